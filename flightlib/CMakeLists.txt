@@ -1,0 +1,22 @@
+# flightlib: the flight code. No heap, no exceptions, no RTTI (DESIGN.md "flightlib rules").
+# The models are templates in include/; src/ holds the explicit instantiations for the three
+# scalar types (float, double, Fix64), so a flight build links ordinary object code and the
+# no-heap check (tests/flightlib/test_no_heap) can inspect it with nm.
+file(GLOB DOSEKIT_FLIGHT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(dosekit_flight STATIC ${DOSEKIT_FLIGHT_SOURCES})
+add_library(dosekit::flight ALIAS dosekit_flight)
+target_include_directories(dosekit_flight PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_compile_features(dosekit_flight PUBLIC cxx_std_23)
+
+# Eigen (header-only) for the estimator's fixed-size Kalman filter. Never allocates:
+# EIGEN_NO_MALLOC turns any heap use inside Eigen into an assertion.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+target_link_libraries(dosekit_flight PUBLIC Eigen3::Eigen)
+target_compile_definitions(dosekit_flight PUBLIC EIGEN_NO_MALLOC EIGEN_NO_IO)
+
+# The flight rules are part of the library's contract, not a developer preference, so they are
+# set here rather than in a preset: every build of flightlib, host or cross, obeys them.
+target_compile_options(dosekit_flight PRIVATE
+  -fno-exceptions -fno-rtti -Wall -Wextra -Wconversion -Wsign-conversion -Wdouble-promotion
+  -Wshadow -Werror)

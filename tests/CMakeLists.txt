@@ -1,0 +1,8 @@
+include(${PROJECT_SOURCE_DIR}/cmake/DosekitTesting.cmake)
+foreach(part flightlib ground_dem hil_sim cli integration)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    if(part STREQUAL "flightlib" OR NOT DOSEKIT_FLIGHT_ONLY)
+      add_subdirectory(${part})
+    endif()
+  endif()
+endforeach()

@@ -34,9 +34,16 @@ if(GIT_FOUND)
 endif()
 set(DOSEKIT_VERSION_STRING "${PROJECT_VERSION}+${DOSEKIT_GIT_DESCRIBE}")
 
-if(DOSEKIT_BUILD_TESTS AND NOT DOSEKIT_BARE_METAL)
+if(DOSEKIT_BUILD_TESTS)
+  # Bare metal too: its tests are the semihosted image under qemu-system-arm and size checks.
   enable_testing()
-  find_package(GTest REQUIRED)
+endif()
+if(DOSEKIT_BUILD_TESTS AND NOT DOSEKIT_BARE_METAL)
+  if(CMAKE_CROSSCOMPILING)
+    include(${PROJECT_SOURCE_DIR}/toolchain/googletest-from-source.cmake)
+  else()
+    find_package(GTest REQUIRED)
+  endif()
   include(GoogleTest)
 endif()
 

@@ -1,0 +1,116 @@
+# Bare-metal tests (cross-arm-none-eabi preset): images for QEMU's MPS2-AN500 (Cortex-M7,
+# FPv5-D16) run with semihosting; each prints "N passed, N failed" and its exit status is the
+# verdict. Also: the heap/exception link rules and their proof, and the stack budgets.
+# Added by tests/flightlib/CMakeLists.txt when DOSEKIT_BARE_METAL.
+if(NOT CMAKE_CXX_FLAGS MATCHES "-mcpu=cortex-m7")
+  # A -DCMAKE_CXX_FLAGS=... on the command line replaces the toolchain's CMAKE_CXX_FLAGS_INIT.
+  message(FATAL_ERROR "tests/baremetal: CMAKE_CXX_FLAGS lost the toolchain's CPU flags "
+                      "('${CMAKE_CXX_FLAGS}'); configure with toolchain/arm-none-eabi.cmake "
+                      "and without overriding CMAKE_CXX_FLAGS")
+endif()
+if(NOT DOSEKIT_QEMU_SYSTEM_ARM)
+  message(FATAL_ERROR "tests/baremetal: qemu-system-arm not found (Debian package qemu-system-arm)")
+endif()
+
+set(DOSEKIT_QEMU_COMMAND ${DOSEKIT_QEMU_SYSTEM_ARM} -M ${DOSEKIT_QEMU_MACHINE} -cpu ${DOSEKIT_QEMU_CPU}
+    -nographic -monitor none -semihosting-config enable=on,target=native -kernel)
+
+# Start-up code + semihosting, shared by every image.
+add_library(dosekit_baremetal_runtime STATIC startup.cpp semihosting.cpp)
+target_compile_options(dosekit_baremetal_runtime PRIVATE -Wall -Wextra -Wconversion -Werror)
+
+# Every allocator and every piece of exception support is wrapped to a symbol nobody defines:
+# a reference from anywhere in the image (flightlib, libstdc++, newlib) fails the link with
+# "undefined reference to `__wrap_<name>'". Sized for ILP32 (size_t = unsigned int: 'j').
+set(DOSEKIT_BAREMETAL_FORBIDDEN
+  malloc free calloc realloc memalign aligned_alloc posix_memalign
+  _malloc_r _free_r _calloc_r _realloc_r _memalign_r _sbrk _sbrk_r
+  _Znwj _Znaj _ZnwjRKSt9nothrow_t _ZnajRKSt9nothrow_t _ZnwjSt11align_val_t _ZnajSt11align_val_t
+  _ZdlPv _ZdaPv _ZdlPvj _ZdaPvj _ZdlPvSt11align_val_t _ZdaPvSt11align_val_t
+  _ZdlPvjSt11align_val_t _ZdaPvjSt11align_val_t
+  __cxa_allocate_exception __cxa_free_exception __cxa_throw __cxa_rethrow
+  __cxa_begin_catch __cxa_end_catch __gxx_personality_v0 _Unwind_Resume _Unwind_RaiseException)
+list(TRANSFORM DOSEKIT_BAREMETAL_FORBIDDEN PREPEND "-Wl,--wrap=" OUTPUT_VARIABLE DOSEKIT_BAREMETAL_WRAPS)
+
+set(DOSEKIT_BAREMETAL_LDSCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
+
+# dosekit_add_baremetal_image(NAME SOURCES files... [LIBS targets...] [EXCLUDE_FROM_ALL])
+function(dosekit_add_baremetal_image name)
+  cmake_parse_arguments(ARG "EXCLUDE_FROM_ALL" "" "SOURCES;LIBS" ${ARGN})
+  if(ARG_EXCLUDE_FROM_ALL)
+    add_executable(${name} EXCLUDE_FROM_ALL ${ARG_SOURCES})
+  else()
+    add_executable(${name} ${ARG_SOURCES})
+  endif()
+  set_target_properties(${name} PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${DOSEKIT_BAREMETAL_LDSCRIPT})
+  target_link_libraries(${name} PRIVATE dosekit_baremetal_runtime ${ARG_LIBS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
+  target_link_options(${name} PRIVATE -nostartfiles -T${DOSEKIT_BAREMETAL_LDSCRIPT}
+    -Wl,-Map=$<TARGET_FILE_DIR:${name}>/${name}.map ${DOSEKIT_BAREMETAL_WRAPS})
+endfunction()
+
+# dosekit_add_qemu_test(NAME IMAGE target [EXPECT_STATUS n])
+function(dosekit_add_qemu_test name)
+  cmake_parse_arguments(ARG "" "IMAGE;EXPECT_STATUS" "" ${ARGN})
+  if(NOT DEFINED ARG_EXPECT_STATUS)
+    set(ARG_EXPECT_STATUS 0)
+  endif()
+  add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} -DEXPECT_STATUS=${ARG_EXPECT_STATUS}
+    "-DCOMMAND=${DOSEKIT_QEMU_COMMAND};$<TARGET_FILE:${ARG_IMAGE}>"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect_status.cmake)
+  set_tests_properties(${name} PROPERTIES LABELS "flight;baremetal" TIMEOUT 120)
+endfunction()
+
+# 1. The runtime itself, and that an exit status reaches ctest.
+dosekit_add_baremetal_image(baremetal_runtime_selftest SOURCES runtime_selftest.cpp)
+dosekit_add_qemu_test(baremetal.runtime_selftest IMAGE baremetal_runtime_selftest)
+dosekit_add_baremetal_image(baremetal_exit_status_probe SOURCES exit_status_probe.cpp)
+dosekit_add_qemu_test(baremetal.exit_status_reaches_host IMAGE baremetal_exit_status_probe EXPECT_STATUS 7)
+
+# 2. Proof that the link rules bite: each deliberately violating image must fail to link,
+#    naming the wrapped symbol. (Built on demand by the test; one ninja at a time.)
+foreach(kind malloc new throw)
+  dosekit_add_baremetal_image(baremetal_violation_${kind} SOURCES violation_${kind}.cpp EXCLUDE_FROM_ALL)
+endforeach()
+target_compile_options(baremetal_violation_throw PRIVATE -fexceptions)
+set(DOSEKIT_VIOLATION_malloc "__wrap_malloc")
+set(DOSEKIT_VIOLATION_new "__wrap__Znwj")
+set(DOSEKIT_VIOLATION_throw "__wrap___cxa_allocate_exception")
+foreach(kind malloc new throw)
+  add_test(NAME baremetal.link_rejects_${kind}
+    COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target baremetal_violation_${kind})
+  set_tests_properties(baremetal.link_rejects_${kind} PROPERTIES LABELS "flight;baremetal"
+    PASS_REGULAR_EXPRESSION "undefined reference to `${DOSEKIT_VIOLATION_${kind}}'"
+    RESOURCE_LOCK dosekit_cross_build TIMEOUT 120)
+endforeach()
+
+# 3. The symbol check (second line of defence) passes on clean images and catches a violation:
+#    the violating sources as plain objects must be rejected.
+add_library(dosekit_baremetal_violation_objects OBJECT violation_malloc.cpp violation_new.cpp violation_throw.cpp)
+set_source_files_properties(violation_throw.cpp TARGET_DIRECTORY dosekit_baremetal_violation_objects
+  PROPERTIES COMPILE_OPTIONS -fexceptions)
+add_test(NAME baremetal.symbol_check_catches_violations
+  COMMAND ${CMAKE_COMMAND} -DNM=${DOSEKIT_CROSS_NM}
+    "-DFILES=$<JOIN:$<TARGET_OBJECTS:dosekit_baremetal_violation_objects>,|>"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_symbols.cmake)
+set_tests_properties(baremetal.symbol_check_catches_violations PROPERTIES LABELS "flight;baremetal"
+  PASS_REGULAR_EXPRESSION "violation_malloc.cpp.obj: U malloc.*violation_new.cpp.obj: U _Znwj.*violation_throw.cpp.obj: U __cxa_throw")
+
+set(DOSEKIT_BAREMETAL_CLEAN_IMAGES baremetal_runtime_selftest)
+
+# 4. The shared test vectors (tests/vectors/, generated by the models engineer) for every model
+#    and every scalar type, on the target.
+if(EXISTS ${PROJECT_SOURCE_DIR}/tests/vectors/vector_check.hpp)
+  dosekit_add_baremetal_image(baremetal_flight_vectors SOURCES flight_vectors_image.cpp LIBS dosekit::flight)
+  dosekit_add_qemu_test(baremetal.flight_vectors IMAGE baremetal_flight_vectors)
+  list(APPEND DOSEKIT_BAREMETAL_CLEAN_IMAGES baremetal_flight_vectors)
+endif()
+
+set(clean_files "")
+foreach(image IN LISTS DOSEKIT_BAREMETAL_CLEAN_IMAGES)
+  list(APPEND clean_files "$<TARGET_FILE:${image}>")
+endforeach()
+add_test(NAME baremetal.images_have_no_heap_or_exception_symbols
+  COMMAND ${CMAKE_COMMAND} -DNM=${DOSEKIT_CROSS_NM} "-DFILES=$<JOIN:${clean_files},|>"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_symbols.cmake)
+set_tests_properties(baremetal.images_have_no_heap_or_exception_symbols PROPERTIES LABELS "flight;baremetal")

@@ -26,3 +26,23 @@ foreach(src IN LISTS tests)
   dosekit_add_gtest(flight_${name} SOURCES ${src} LIBS ${libs} LABELS flight)
   target_include_directories(flight_${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 endforeach()
+
+# Shared test vectors (tests/vectors/): regenerate flight_vectors.hpp into the build tree and
+# fail if the committed one differs. Host only: the reference uses the host's long double.
+# The no-heap test inspects libdosekit_flight.a with nm, and a probe object that must be flagged.
+if(NOT CMAKE_CROSSCOMPILING)
+  add_executable(gen_flight_vectors ${PROJECT_SOURCE_DIR}/tests/vectors/gen_flight_vectors.cpp)
+  add_test(NAME flight_vectors_up_to_date
+    COMMAND ${CMAKE_COMMAND} -DGEN=$<TARGET_FILE:gen_flight_vectors>
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/flight_vectors.hpp
+            -DREF=${PROJECT_SOURCE_DIR}/tests/vectors/flight_vectors.hpp
+            -P ${PROJECT_SOURCE_DIR}/tests/vectors/check_generated.cmake)
+  set_tests_properties(flight_vectors_up_to_date PROPERTIES LABELS flight)
+  if(TARGET flight_test_no_heap)
+    add_library(dosekit_no_heap_probe OBJECT no_heap_probe.cpp)
+    add_dependencies(flight_test_no_heap dosekit_no_heap_probe)
+    target_compile_definitions(flight_test_no_heap PRIVATE
+      DOSEKIT_NM="${CMAKE_NM}" DOSEKIT_FLIGHT_LIB="$<TARGET_FILE:dosekit_flight>"
+      DOSEKIT_NO_HEAP_PROBE="$<TARGET_OBJECTS:dosekit_no_heap_probe>")
+  endif()
+endif()

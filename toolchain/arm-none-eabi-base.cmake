@@ -11,7 +11,10 @@ set(CMAKE_FIND_ROOT_PATH /usr/lib/${DOSEKIT_CROSS_TRIPLE})
 
 # Dead code goes away at link time (per-function sections + --gc-sections); no exceptions,
 # no RTTI anywhere in the image; no thread-safe statics (no OS, no __cxa_guard_* locks).
-set(DOSEKIT_BAREMETAL_FLAGS "-ffunction-sections -fdata-sections")
+# Every object also writes its stack frames (-fstack-usage: .su) and its call graph with them
+# (-fcallgraph-info=su: .ci), from which tests/baremetal/stack_report.py computes the
+# worst-case stack of each flightlib entry point and checks it against a budget.
+set(DOSEKIT_BAREMETAL_FLAGS "-ffunction-sections -fdata-sections -fstack-usage -fcallgraph-info=su")
 set(DOSEKIT_BAREMETAL_CXX_FLAGS "-fno-exceptions -fno-rtti -fno-threadsafe-statics -fno-use-cxa-atexit")
 # newlib + librdimon (Arm semihosting syscalls); the image brings its own start-up code.
 set(DOSEKIT_BAREMETAL_LINK_FLAGS "--specs=rdimon.specs -Wl,--gc-sections")

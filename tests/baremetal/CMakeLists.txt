@@ -114,3 +114,19 @@ add_test(NAME baremetal.images_have_no_heap_or_exception_symbols
   COMMAND ${CMAKE_COMMAND} -DNM=${DOSEKIT_CROSS_NM} "-DFILES=$<JOIN:${clean_files},|>"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_symbols.cmake)
 set_tests_properties(baremetal.images_have_no_heap_or_exception_symbols PROPERTIES LABELS "flight;baremetal")
+
+# 5. Worst-case stack of every flightlib global function (from the .ci call graphs written by
+#    -fcallgraph-info=su, see toolchain/arm-none-eabi-base.cmake) against stack_budgets.txt,
+#    and proof that an over-budget function fails the check.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(DOSEKIT_STACK_REPORT ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/stack_report.py
+    --ci-dir $<TARGET_FILE_DIR:dosekit_flight>/CMakeFiles/dosekit_flight.dir
+    --nm ${DOSEKIT_CROSS_NM} --lib $<TARGET_FILE:dosekit_flight>)
+add_test(NAME baremetal.stack_budgets
+  COMMAND ${DOSEKIT_STACK_REPORT} --budgets ${CMAKE_CURRENT_SOURCE_DIR}/stack_budgets.txt)
+add_test(NAME baremetal.stack_check_catches_over_budget
+  COMMAND ${DOSEKIT_STACK_REPORT} --budgets ${CMAKE_CURRENT_SOURCE_DIR}/stack_budgets_probe.txt)
+set_tests_properties(baremetal.stack_budgets baremetal.stack_check_catches_over_budget
+  PROPERTIES LABELS "flight;baremetal")
+set_tests_properties(baremetal.stack_check_catches_over_budget PROPERTIES
+  PASS_REGULAR_EXPRESSION "OVER .* entry points, [1-9][0-9]* over budget or unbounded")

@@ -1,0 +1,110 @@
+// A HIL replay: play a gravity profile through the plant and sensors, exchange CCSDS packets
+// with the dosekit-flight process over loopback UDP (lockstep or paced to the wall clock),
+// inject link faults, and score the flight estimator against the plant's truth.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dosekit/hil/faults.hpp"
+#include "dosekit/hil/ground_table.hpp"
+#include "dosekit/hil/plant.hpp"
+#include "dosekit/hil/profile.hpp"
+#include "dosekit/hil/sensors.hpp"
+
+namespace dosekit::hil {
+
+enum class Mode { lockstep, realtime };
+
+/// Pass/fail tolerances of a replay (docs/hil.md states and justifies them).
+struct Tolerances {
+  double lead_time_s = 5.0;            ///< t_dose_est_s is the estimate made this long before t_dose_true_s
+  double dose_time_s = 1.0;            ///< |dose_error_s| limit (s)
+  double dose_mass_rel = 0.03;         ///< |delivered - dose| / dose limit at the end
+  double jam_min_duration_s = 1.0;     ///< shorter jams need not be detected
+  double jam_latency_s = 2.5;          ///< detection within this time of the jam's start
+};
+
+struct ReplayConfig {
+  GravityProfile profile = GravityProfile::builtin("fig11");
+  GroundTable table = GroundTable::shipped();
+  std::string table_path = GroundTable::shipped_path();  ///< handed to the flight side
+  PlantConfig plant{};
+  SensorConfig sensors{};
+  FaultConfig faults{};            ///< applied to both directions (independent streams)
+  double sensor_dropout_p = 0.0;   ///< copied into sensors.dropout_p
+  std::optional<double> dose_mass_kg;  ///< default: what the table delivers by the scenario target
+  std::uint64_t seed = 1;
+  Mode mode = Mode::lockstep;
+  Tolerances tol{};
+  double plant_dt_s = 1e-3;        ///< plant integration step (s)
+  double close_lead_s = 0.02;      ///< flight controller's close anticipation (s): one tick
+  double settle_s = 2.0;           ///< keep running this long after the gate closed at dose
+  std::string flight_exe;          ///< "" = find_flight_executable()
+  std::string flight_log;          ///< child stdout/stderr ("" = /dev/null)
+  double flight_timeout_s = 2.0;   ///< no answer for this long = dead flight side
+  std::optional<double> kill_flight_at_s;  ///< test hook: SIGKILL the flight side at this time
+};
+
+/// One control tick of the trace.
+struct TraceRow {
+  double t_s = 0.0;
+  double g_m_s2 = 0.0, gx_m_s2 = 0.0, gy_m_s2 = 0.0;
+  double accel_meas_m_s2 = 0.0;
+  double load_meas_kg = 0.0;
+  bool accel_valid = false, load_valid = false;
+  double flow_true_kg_s = 0.0;     ///< mean plant flow over the tick
+  double mass_true_kg = 0.0;       ///< delivered at the start of the tick
+  bool jammed_true = false;
+  bool gate_open = false, vibrator_on = false;  ///< actuator state during the tick
+  bool have_tm = false;            ///< telemetry of this tick reached the bench intact
+  double flow_est_kg_s = 0.0, flow_sigma_kg_s = 0.0, mass_est_kg = 0.0;
+  double ttd_est_s = 0.0, ttd_sigma_s = 0.0;
+  bool ttd_valid = false, stale = false;
+  int health = 6;                  ///< dosekit::flight::link::LinkHealth code
+};
+
+struct ReplayResult {
+  bool pass = false;
+  std::vector<std::string> failures;  ///< why not, one line each
+  std::string error;                  ///< a run that could not finish (dead flight side ...)
+  double dose_mass_kg = 0.0;
+  double delivered_kg = 0.0;
+  std::optional<double> t_dose_true_s;
+  std::optional<double> t_dose_est_s;   ///< estimate made at t_dose_true_s - lead_time_s
+  std::optional<double> t_estimate_made_s;
+  std::optional<double> dose_error_s;
+  std::optional<double> t_gate_closed_s;
+  int jam_events_true = 0;
+  int jam_events_detectable = 0;        ///< lasted >= jam_min_duration_s
+  int jam_events_detected = 0;
+  std::optional<double> jam_detect_latency_s;  ///< worst over the detected jams
+  int jam_false_alarms = 0;
+  std::vector<JamEvent> jams;
+  std::uint64_t packets_sent = 0;         ///< datagrams the bench put on the wire (all APIDs)
+  std::uint64_t packets_received = 0;     ///< datagrams the bench got back
+  std::uint64_t packets_rejected = 0;     ///< rejected by the flight side (its last telemetry)
+  std::uint64_t packets_rejected_bench = 0;  ///< rejected by the bench (CRC, header, old seq)
+  std::uint64_t flight_frames_accepted = 0;
+  std::uint64_t flight_stale_steps = 0;
+  FaultCounts faults_up, faults_down;
+  std::optional<int> flight_exit_code;
+  std::string flight_exit;            ///< "exit code 0", "killed by signal 9 (Killed)"
+  int ticks = 0;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  std::vector<TraceRow> trace;
+};
+
+/// The default dose: what the table delivers, gate open from the start, no jams, by the
+/// scenario's target time (profile.hpp, ScenarioDefaults).
+double default_dose_mass_kg(const GravityProfile& profile, const GroundTable& table, const PlantConfig& plant);
+
+/// Runs one replay. Throws LinkError when the bench itself cannot run (no flight executable,
+/// sockets); a flight side that dies or stops answering ends the run with result.error set.
+ReplayResult run_replay(const ReplayConfig& config, const std::function<void(double)>& progress = {});
+
+}  // namespace dosekit::hil

@@ -12,4 +12,7 @@ if(DOSEKIT_DEM_SOURCES)
   target_compile_definitions(dosekit_dem PRIVATE DOSEKIT_VERSION_STRING="${DOSEKIT_VERSION_STRING}")
   target_link_libraries(dosekit_dem PUBLIC dosekit::flight OpenMP::OpenMP_CXX
                         PRIVATE SQLite::SQLite3 GSL::gsl PkgConfig::TOMLPP)
+  # Sweeps spread their cases over MPI ranks when started by mpirun (src/sweep_run.cpp).
+  find_package(MPI REQUIRED COMPONENTS C)
+  target_link_libraries(dosekit_dem PRIVATE MPI::MPI_C)
 endif()

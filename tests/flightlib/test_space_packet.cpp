@@ -5,7 +5,12 @@
 
 #include <array>
 #include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 namespace {
@@ -229,6 +234,51 @@ TEST(SpacePacket, WriterAndReaderStopAtTheBufferEndWithAStickyStatus) {
   EXPECT_EQ(r.remaining(), 0U);
   EXPECT_EQ(r.u32(), 0U);
   EXPECT_EQ(r.status(), Status::malformed);
+}
+
+// Corpus replay: every file of tests/data/packet_corpus/ (seeds from fuzz/make_seed_corpus.py
+// plus anything the fuzzer found) goes through the decoder from an exactly-sized heap buffer,
+// so an out-of-bounds read is an ASan error under the asan preset. Seeds named valid_* must
+// decode, bad_crc* must be a CRC fault, the other seeds must be rejected; any packet that
+// decodes must re-encode to the same bytes (so the decoder cannot accept garbage silently).
+TEST(SpacePacket, CorpusReplayNeverCrashesAndGivesTheExpectedVerdicts) {
+  const std::filesystem::path dir = std::filesystem::path(DOSEKIT_SOURCE_DIR) / "tests/data/packet_corpus";
+  ASSERT_TRUE(std::filesystem::is_directory(dir)) << dir;
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (!entry.is_regular_file()) continue;
+    ++files;
+    const std::string name = entry.path().filename().string();
+    std::ifstream f(entry.path(), std::ios::binary);
+    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    // Exactly-sized copy on the heap: ASan redzones sit right after the last octet.
+    auto heap = std::make_unique<std::uint8_t[]>(bytes.size() + 1);  // +1: make_unique of 0
+    std::copy(bytes.begin(), bytes.end(), heap.get());
+    const std::span<const std::uint8_t> in(heap.get(), bytes.size());
+    const std::array<std::uint16_t, 1> only{0x123};
+    const auto any = decode_space_packet(in);
+    const auto filtered = decode_space_packet(in, only);
+    if (any.has_value()) {
+      std::vector<std::uint8_t> again(in.size() + 4, 0);
+      auto n = encode_space_packet(any->header, any->payload, again);
+      ASSERT_TRUE(n.has_value()) << name;
+      again.resize(*n);
+      EXPECT_EQ(again, bytes) << name << ": decoded but does not re-encode to itself";
+      EXPECT_EQ(filtered.has_value(), any->header.apid == 0x123) << name;
+    } else {
+      EXPECT_FALSE(filtered.has_value()) << name;
+    }
+    if (name.starts_with("valid_")) {
+      EXPECT_TRUE(any.has_value()) << name;
+    } else if (name.starts_with("bad_crc")) {
+      ASSERT_FALSE(any.has_value()) << name;
+      EXPECT_EQ(any.error(), Status::bad_crc) << name;
+    } else if (!name.starts_with("crash-") && !name.starts_with("found_")) {
+      ASSERT_FALSE(any.has_value()) << name;
+      EXPECT_EQ(any.error(), Status::malformed) << name;
+    }
+  }
+  EXPECT_GE(files, 13);  // the seeds of fuzz/make_seed_corpus.py
 }
 
 }  // namespace

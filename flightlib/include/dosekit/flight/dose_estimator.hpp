@@ -1,0 +1,199 @@
+// Online dose estimator: fuses the load cell (delivered mass) with the flow a model predicts
+// at the measured gravity, estimates the flow rate and the time at which the commanded dose
+// will be complete, and watches the flow's health (slow at low gravity, jammed, resumed, stale
+// or implausible sensors).
+//
+// Filter. A linear Kalman filter over x = [m, r, c]: delivered mass m (kg), flow rate r (kg/s)
+// and the model-correction factor c (true flow / prior flow). Per tick of length dt, with the
+// prior p = prior(g) at the measured g (0 when the gate is shut or the hopper jammed):
+//   r' = a r + (1 - a) c p,    a = tau / (tau + dt)    (flow relaxes to c p in time tau;
+//                                                       implicit Euler: stable for any dt)
+//   m' = m + dt (r + r') / 2                           (trapezoid)
+//   c' = c                                             (random walk, frozen while not flowing)
+// and the load cell measures m. The flow state r lets the flow follow a gravity change at once
+// (through p) while c learns slowly how wrong the model is; keeping c separate from r is what
+// makes a 0.16 g -> 2 g step trackable within tau instead of within the learning time of c.
+//
+// Jam detection runs beside the filter on the raw load-cell window (jam_window_s): the
+// least-squares slope of mass over the window against the flow expected from c p. Jammed when
+// the slope falls below jam_fraction of it (and the deficit is significant against the load-cell
+// noise), resumed when it climbs above resume_fraction. While jammed the filter's flow model
+// is "no flow" and c is restored to its value from before the jam, so a blockage never teaches
+// the filter that the model is wrong.
+//
+// Rules: no heap, no exceptions; fixed memory (Eigen fixed-size 3x3, a ring buffer of
+// WindowCapacity samples), bounded work per tick (O(WindowCapacity)). Stale or invalid inputs
+// are never fed into the state: flagged-invalid or NaN values are skipped, time that does not
+// advance rejects the whole sample, spikes are gated by the innovation.
+// Context: one task; not reentrant, not thread-safe (one instance per dosing station).
+#pragma once
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "dosekit/flight/flow_prior.hpp"
+#include "dosekit/flight/status.hpp"
+
+namespace dosekit::flight {
+
+/// Health of the dose, most severe first in the order they are reported.
+enum class DoseHealth : std::uint8_t {
+  nominal = 0,
+  slow,         ///< gravity below Config::slow_g_m_s2: flowing, but slowly
+  jammed,       ///< gate open and the expected flow has stopped
+  resumed,      ///< flow came back after a jam (held for jam_window_s, then nominal/slow)
+  stale,        ///< no usable load-cell or accelerometer data for longer than stale_after_s
+  implausible,  ///< NaN with a valid flag, a spike, or mass decreasing beyond the noise
+  not_started,  ///< configured, no valid load-cell sample yet
+};
+
+[[nodiscard]] constexpr const char* to_string(DoseHealth h) noexcept {
+  switch (h) {
+    case DoseHealth::nominal: return "nominal";
+    case DoseHealth::slow: return "slow";
+    case DoseHealth::jammed: return "jammed";
+    case DoseHealth::resumed: return "resumed";
+    case DoseHealth::stale: return "stale";
+    case DoseHealth::implausible: return "implausible";
+    case DoseHealth::not_started: return "not_started";
+  }
+  return "unknown";
+}
+
+/// One control tick of sensor data.
+template <class T>
+struct DoseSample {
+  T t_s{};                  ///< time (s), strictly increasing
+  T accel_m_s2{};           ///< acceleration along the hopper axis, towards the orifice (m/s^2)
+  T mass_kg{};              ///< load cell: mass delivered so far (kg)
+  bool gate_open = false;
+  bool vibrator_on = false;
+  bool accel_valid = true;  ///< the sensor's own validity flag
+  bool mass_valid = true;
+};
+
+template <class T>
+struct DoseConfig {
+  FlowPrior<T> prior;                                      ///< model prior flow at g
+  T target_mass_kg = static_cast<T>(0.1);                  ///< commanded dose (kg)
+  T mass_sigma_kg = static_cast<T>(1e-3);                  ///< load-cell noise (1 sigma, kg)
+  T accel_sigma_m_s2 = static_cast<T>(0.05);               ///< accelerometer noise (1 sigma)
+  T tick_s = static_cast<T>(0.01);                         ///< nominal tick period (s)
+  T flow_tau_s = static_cast<T>(0.05);                     ///< flow response time (s)
+  T flow_noise_rel = static_cast<T>(0.2);                  ///< flow process noise, x prior, per sqrt(s)
+  T correction_sigma0 = static_cast<T>(0.3);               ///< initial sigma of c (model trust)
+  T correction_noise = static_cast<T>(0.02);               ///< drift of c per sqrt(s)
+  T jam_window_s = static_cast<T>(0.4);                    ///< jam/resume/decrease detection window
+  T jam_fraction = static_cast<T>(0.3);                    ///< jammed below this x expected flow
+  T resume_fraction = static_cast<T>(0.5);                 ///< resumed above this x expected flow
+  T spike_sigma = static_cast<T>(6);                       ///< innovation gate (sigmas)
+  std::uint16_t spike_reseat_ticks = 10;                   ///< consecutive rejects before re-seating m
+  T stale_after_s = static_cast<T>(0.1);                   ///< no valid data this long = stale
+  T slow_g_m_s2 = static_cast<T>(1.96133);                 ///< 0.2 g0: below it, "slow"
+  T accel_max_m_s2 = static_cast<T>(50);                   ///< |a| above it is implausible
+  T vibration_noise_factor = static_cast<T>(3);            ///< load-cell sigma x this when vibrating
+};
+
+/// What the estimator believes after a tick. Never NaN or inf: a time to dose that cannot be
+/// predicted (not flowing) has t_done_valid = false and t_done_s = t_done_sd_s = 0.
+template <class T>
+struct DoseEstimate {
+  T t_s{};
+  T mass_kg{}, mass_sd_kg{};
+  T flow_kg_s{}, flow_sd_kg_s{};
+  T correction{}, correction_sd{};
+  T prior_flow_kg_s{};   ///< prior p at the gravity used this tick (0 when not flowing)
+  T g_used_m_s2{};       ///< the gravity the prior was evaluated at (last good sample)
+  T t_done_s{}, t_done_sd_s{};
+  bool t_done_valid = false;
+  bool dose_complete = false;
+  DoseHealth health = DoseHealth::not_started;
+  bool jam_detected_now = false;  ///< true on the tick a jam was flagged
+  std::uint32_t jam_count = 0;
+  T last_jam_t_s{};               ///< time of the latest jam detection
+};
+
+template <class T, std::size_t WindowCapacity = 128>
+class DoseEstimator {
+  static_assert(WindowCapacity >= 8, "the detection window needs a few samples");
+
+ public:
+  using Config = DoseConfig<T>;
+  using Sample = DoseSample<T>;
+  using Estimate = DoseEstimate<T>;
+
+  /// Validates and stores the configuration and resets the state. Errors: invalid_parameter
+  /// (a value not finite/positive, no prior, resume_fraction <= jam_fraction or > 1),
+  /// capacity_exceeded (jam_window_s / tick_s + 2 samples exceed WindowCapacity).
+  [[nodiscard]] Status configure(const Config& cfg) noexcept;
+
+  /// One tick. Returns ok when the sample was used entirely; stale_input when the sample was
+  /// rejected (time not advancing, not finite) or an input was flagged invalid; implausible_input
+  /// when an input was NaN with a valid flag, out of range, or a spike; not_configured before
+  /// a successful configure(). In every case estimate() stays finite and consistent.
+  [[nodiscard]] Status update(const Sample& s) noexcept;
+
+  [[nodiscard]] const Estimate& estimate() const noexcept { return m_est; }
+  [[nodiscard]] bool configured() const noexcept { return m_configured; }
+
+ private:
+  using Vec3 = Eigen::Matrix<T, 3, 1>;
+  using Mat3 = Eigen::Matrix<T, 3, 3>;
+
+  struct WindowEntry {
+    T t_s{}, mass_kg{}, correction{}, correction_var{}, prior_kg_s{};
+  };
+  struct Slope {
+    T slope{}, sd{}, mean_prior{};
+    bool ok = false;
+  };
+
+  void reset_state() noexcept;
+  void predict(T dt, T p, bool flowing) noexcept;
+  bool measure(T mass_kg, T sigma_kg) noexcept;  // false: gated out as a spike
+  void push_window(T t_s, T mass_kg, T prior_kg_s) noexcept;
+  void apply_input_changes(T p, T g, bool flowing) noexcept;
+  [[nodiscard]] Slope window_slope(T t_now) const noexcept;
+  void detect_flow_events(T t_now, T p, bool gate_open) noexcept;
+  void publish(T t_now, T p, T g, bool flowing, bool implausible, bool stale) noexcept;
+
+  Config m_cfg{};
+  bool m_configured = false;
+  bool m_started = false;
+  Vec3 m_x = Vec3::Zero();
+  Mat3 m_P = Mat3::Zero();
+  T m_t_last{};
+  T m_t_mass{};     // last accepted load-cell time
+  T m_t_accel{};    // last accepted accelerometer time
+  T m_g_last{};     // last accepted gravity
+  bool m_have_g = false;
+  bool m_gate_was_open = false;
+  T m_t_gate_open{};
+  bool m_jammed = false;
+  T m_t_resumed{};
+  bool m_resumed_recent = false;
+  T m_t_done_reached{};
+  bool m_done_reached = false;
+  bool m_decreasing = false;
+  std::uint16_t m_rejects = 0;
+  T m_sigma_now{};  // load-cell sigma this tick (vibrator raises it)
+  T m_p_prev{}, m_g_prev{};  // prior and gravity of the previous tick
+  bool m_flowing_prev = false;
+  bool m_pending = false;  // a rejected load-cell sample waiting to see if the deviation repeats
+  bool m_pending_up = false;
+  bool m_pending_in_window = false;
+  T m_pending_t{}, m_pending_mass{};
+  std::array<WindowEntry, WindowCapacity> m_win{};
+  std::size_t m_win_head = 0;  // index of the oldest entry
+  std::size_t m_win_size = 0;
+  Estimate m_est{};
+};
+
+}  // namespace dosekit::flight
+
+// The member functions are defined in src/dose_estimator.cpp and instantiated there for float
+// and double (WindowCapacity = 128).

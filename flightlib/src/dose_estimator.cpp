@@ -1,0 +1,409 @@
+// DoseEstimator: Kalman filter over [mass, flow, correction] + window-slope jam detector
+// (see dose_estimator.hpp for the model). Instantiated for float and double.
+#include "dosekit/flight/dose_estimator.hpp"
+
+namespace dosekit::flight {
+namespace {
+
+template <class T>
+bool finite(T v) noexcept {
+  return v == v && v < static_cast<T>(1e30F) && v > static_cast<T>(-1e30F);
+}
+template <class T>
+bool positive(T v) noexcept {
+  return finite(v) && v > T{};
+}
+template <class T>
+T abs_of(T v) noexcept {
+  return v < T{} ? -v : v;
+}
+template <class T>
+T sqrt_of(T v) noexcept {
+  using std::sqrt;
+  return v > T{} ? sqrt(v) : T{};
+}
+
+}  // namespace
+
+template <class T, std::size_t W>
+Status DoseEstimator<T, W>::configure(const Config& cfg) noexcept {
+  m_configured = false;
+  const T one = static_cast<T>(1);
+  const bool ok = cfg.prior.kind() != FlowPrior<T>::Kind::none && positive(cfg.target_mass_kg) &&
+                  positive(cfg.mass_sigma_kg) && positive(cfg.accel_sigma_m_s2) &&
+                  positive(cfg.tick_s) && positive(cfg.flow_tau_s) && positive(cfg.flow_noise_rel) &&
+                  positive(cfg.correction_sigma0) && positive(cfg.correction_noise) &&
+                  positive(cfg.jam_window_s) && positive(cfg.jam_fraction) &&
+                  positive(cfg.resume_fraction) && cfg.jam_fraction < cfg.resume_fraction &&
+                  !(cfg.resume_fraction > one) && positive(cfg.spike_sigma) &&
+                  cfg.spike_reseat_ticks > 0 && positive(cfg.stale_after_s) &&
+                  finite(cfg.slow_g_m_s2) && !(cfg.slow_g_m_s2 < T{}) &&
+                  positive(cfg.accel_max_m_s2) && finite(cfg.vibration_noise_factor) &&
+                  !(cfg.vibration_noise_factor < one);
+  if (!ok) return Status::invalid_parameter;
+  // Samples the window must hold at the nominal tick rate, plus one at each end.
+  const T needed = cfg.jam_window_s / cfg.tick_s + static_cast<T>(2);
+  if (!(needed <= static_cast<T>(W))) return Status::capacity_exceeded;
+  m_cfg = cfg;
+  reset_state();
+  m_configured = true;
+  return Status::ok;
+}
+
+template <class T, std::size_t W>
+void DoseEstimator<T, W>::reset_state() noexcept {
+  m_started = false;
+  m_x = Vec3(T{}, T{}, static_cast<T>(1));
+  m_P = Mat3::Zero();
+  m_t_last = m_t_mass = m_t_accel = m_g_last = T{};
+  m_have_g = false;
+  m_gate_was_open = false;
+  m_t_gate_open = T{};
+  m_jammed = false;
+  m_resumed_recent = false;
+  m_t_resumed = T{};
+  m_done_reached = false;
+  m_t_done_reached = T{};
+  m_decreasing = false;
+  m_rejects = 0;
+  m_p_prev = m_g_prev = T{};
+  m_flowing_prev = false;
+  m_pending = false;
+  m_win_head = m_win_size = 0;
+  m_sigma_now = m_cfg.mass_sigma_kg;
+  m_est = Estimate{};
+  m_est.correction = static_cast<T>(1);
+  m_est.correction_sd = m_cfg.correction_sigma0;
+}
+
+template <class T, std::size_t W>
+void DoseEstimator<T, W>::predict(T dt, T p, bool flowing) noexcept {
+  const T half = static_cast<T>(0.5), one = static_cast<T>(1);
+  const T a = m_cfg.flow_tau_s / (m_cfg.flow_tau_s + dt);
+  const T pe = flowing ? p : T{};
+  Mat3 F;
+  F << one, dt * (one + a) * half, dt * (one - a) * pe * half,  //
+      T{}, a, (one - a) * pe,                                   //
+      T{}, T{}, one;
+  m_x = F * m_x;
+  // Process noise: flow fluctuates around c p (relative), the accelerometer's noise moves p
+  // (sqrt law: dp/p = dg/(2g)), c drifts only while grains flow (unobservable otherwise).
+  const T c = abs_of(m_x(2));
+  const T flow_scale = pe * c;
+  const T g = m_g_last > m_cfg.accel_sigma_m_s2 ? m_g_last : m_cfg.accel_sigma_m_s2;
+  const T sigma_p = flowing ? (one - a) * c * p * m_cfg.accel_sigma_m_s2 / (static_cast<T>(2) * g) : T{};
+  const T floor_rate = static_cast<T>(0.01) * m_cfg.mass_sigma_kg;  // kg/s per sqrt(s)
+  const T q_r = m_cfg.flow_noise_rel * m_cfg.flow_noise_rel * flow_scale * flow_scale * dt +
+                floor_rate * floor_rate * dt + sigma_p * sigma_p;
+  const T q_m = floor_rate * floor_rate * dt;
+  const T q_c = flowing ? m_cfg.correction_noise * m_cfg.correction_noise * dt : T{};
+  m_P = F * m_P * F.transpose();
+  m_P(0, 0) += q_m;
+  m_P(1, 1) += q_r;
+  m_P(2, 2) += q_c;
+}
+
+template <class T, std::size_t W>
+bool DoseEstimator<T, W>::measure(T z, T sigma) noexcept {
+  const T r = sigma * sigma;
+  const T s = m_P(0, 0) + r;
+  const T nu = z - m_x(0);
+  if (nu * nu > m_cfg.spike_sigma * m_cfg.spike_sigma * s) return false;
+  const Vec3 k = m_P.col(0) / s;
+  m_x += k * nu;
+  // Joseph form keeps P symmetric positive semi-definite in float.
+  Mat3 a = Mat3::Identity();
+  a.col(0) -= k;
+  m_P = a * m_P * a.transpose() + (k * k.transpose()) * r;
+  m_P = (m_P + m_P.transpose()) * static_cast<T>(0.5);
+  return true;
+}
+
+template <class T, std::size_t W>
+void DoseEstimator<T, W>::push_window(T t_s, T mass_kg, T prior_kg_s) noexcept {
+  // Drop what has left the window (keep one sample just beyond it so the span covers W).
+  while (m_win_size > 1) {
+    const std::size_t second = (m_win_head + 1) % W;
+    if (t_s - m_win[second].t_s < m_cfg.jam_window_s) break;
+    m_win_head = second;
+    --m_win_size;
+  }
+  if (m_win_size == W) {  // faster ticks than configured: the window just gets shorter
+    m_win_head = (m_win_head + 1) % W;
+    --m_win_size;
+  }
+  m_win[(m_win_head + m_win_size) % W] = WindowEntry{t_s, mass_kg, m_x(2), m_P(2, 2), prior_kg_s};
+  ++m_win_size;
+}
+
+template <class T, std::size_t W>
+typename DoseEstimator<T, W>::Slope DoseEstimator<T, W>::window_slope(T t_now) const noexcept {
+  Slope out;
+  if (m_win_size < 5) return out;
+  const WindowEntry& oldest = m_win[m_win_head];
+  const WindowEntry& newest = m_win[(m_win_head + m_win_size - 1) % W];
+  if (t_now - oldest.t_s < static_cast<T>(0.75) * m_cfg.jam_window_s) return out;
+  // Least squares on values relative to the newest sample (small numbers for float).
+  const T n = static_cast<T>(m_win_size);
+  T st{}, sm{}, sp{};
+  for (std::size_t i = 0; i < m_win_size; ++i) {
+    const WindowEntry& e = m_win[(m_win_head + i) % W];
+    st += e.t_s - newest.t_s;
+    sm += e.mass_kg - newest.mass_kg;
+    sp += e.prior_kg_s;
+  }
+  out.mean_prior = sp / n;
+  const T mt = st / n, mm = sm / n;
+  T sxx{}, sxy{};
+  for (std::size_t i = 0; i < m_win_size; ++i) {
+    const WindowEntry& e = m_win[(m_win_head + i) % W];
+    const T dt = e.t_s - newest.t_s - mt;
+    sxx += dt * dt;
+    sxy += dt * (e.mass_kg - newest.mass_kg - mm);
+  }
+  if (!(sxx > T{})) return out;
+  out.slope = sxy / sxx;
+  out.sd = m_sigma_now / sqrt_of(sxx);
+  out.ok = true;
+  return out;
+}
+
+template <class T, std::size_t W>
+void DoseEstimator<T, W>::detect_flow_events(T t_now, T p, bool gate_open) noexcept {
+  m_est.jam_detected_now = false;
+  const Slope s = window_slope(t_now);
+  const T four = static_cast<T>(4);
+  // Mass may not go down by more than the noise allows (5 sigma of the window slope).
+  m_decreasing = s.ok && s.slope < -static_cast<T>(5) * s.sd;
+  if (m_resumed_recent && t_now - m_t_resumed > m_cfg.jam_window_s) m_resumed_recent = false;
+  if (!gate_open || !s.ok || t_now - m_t_gate_open < m_cfg.jam_window_s) return;
+  // Expected flow over the same window the slope covers (a gravity step inside the window
+  // must not look like a jam); while jammed, c is the value from before the jam.
+  (void)p;
+  const T expected = m_x(2) * s.mean_prior;
+  if (!m_jammed) {
+    if (s.slope < m_cfg.jam_fraction * expected && expected - s.slope > four * s.sd) {
+      m_jammed = true;
+      m_resumed_recent = false;
+      ++m_est.jam_count;
+      m_est.last_jam_t_s = t_now;
+      m_est.jam_detected_now = true;
+      // The filter has spent the detection latency learning "the model is wrong": undo that
+      // by restoring c from the oldest window sample (taken before the flow stopped).
+      const WindowEntry& before = m_win[m_win_head];
+      m_x(2) = before.correction;
+      m_P(2, 2) = before.correction_var;
+      m_P(0, 2) = m_P(2, 0) = m_P(1, 2) = m_P(2, 1) = T{};
+    }
+  } else {
+    const T need = m_cfg.resume_fraction * expected > four * s.sd ? m_cfg.resume_fraction * expected
+                                                                   : four * s.sd;
+    if (s.slope > need) {
+      m_jammed = false;
+      m_resumed_recent = true;
+      m_t_resumed = t_now;
+    }
+  }
+}
+
+template <class T, std::size_t W>
+void DoseEstimator<T, W>::publish(T t_now, T p, T g, bool flowing, bool implausible,
+                                  bool stale) noexcept {
+  Estimate& e = m_est;
+  e.t_s = t_now;
+  e.mass_kg = m_x(0);
+  e.mass_sd_kg = sqrt_of(m_P(0, 0));
+  e.flow_kg_s = m_x(1);
+  e.flow_sd_kg_s = sqrt_of(m_P(1, 1));
+  e.correction = m_x(2);
+  e.correction_sd = sqrt_of(m_P(2, 2));
+  e.prior_flow_kg_s = flowing ? p : T{};
+  e.g_used_m_s2 = g;
+  const T remaining = m_cfg.target_mass_kg - m_x(0);
+  if (!m_done_reached && !(remaining > T{})) {
+    m_done_reached = true;
+    m_t_done_reached = t_now;
+  }
+  e.dose_complete = m_done_reached;
+  e.t_done_valid = false;
+  e.t_done_s = e.t_done_sd_s = T{};
+  if (m_done_reached) {
+    e.t_done_valid = true;
+    e.t_done_s = m_t_done_reached;
+  } else if (flowing && m_x(1) > static_cast<T>(2) * e.flow_sd_kg_s && m_x(1) > T{}) {
+    // t_done = t + (M - m) / r; first-order propagation of the (m, r) covariance.
+    const T r = m_x(1);
+    const T j0 = -static_cast<T>(1) / r;
+    const T j1 = -remaining / (r * r);
+    const T var = j0 * j0 * m_P(0, 0) + static_cast<T>(2) * j0 * j1 * m_P(0, 1) + j1 * j1 * m_P(1, 1);
+    const T t_done = t_now + remaining / r;
+    if (finite(t_done)) {
+      e.t_done_valid = true;
+      e.t_done_s = t_done;
+      e.t_done_sd_s = sqrt_of(var);
+    }
+  }
+  if (implausible || m_decreasing) {
+    e.health = DoseHealth::implausible;
+  } else if (stale) {
+    e.health = DoseHealth::stale;
+  } else if (m_jammed) {
+    e.health = DoseHealth::jammed;
+  } else if (m_resumed_recent) {
+    e.health = DoseHealth::resumed;
+  } else if (g < m_cfg.slow_g_m_s2) {
+    e.health = DoseHealth::slow;
+  } else {
+    e.health = DoseHealth::nominal;
+  }
+}
+
+template <class T, std::size_t W>
+void DoseEstimator<T, W>::apply_input_changes(T p, T g, bool flowing) noexcept {
+  // The inputs for the next interval are known now. Two of their changes act on the flow at
+  // once, as linear maps of the state (covariance mapped alike):
+  Mat3 a = Mat3::Identity();
+  bool changed = false;
+  if (flowing && !m_flowing_prev) {
+    // Gate opened (or a jam cleared): the flow starts at the prior, r := c p.
+    a(1, 1) = T{};
+    a(1, 2) = p;
+    changed = true;
+  } else if (flowing && m_p_prev > T{} && p > T{} &&
+             abs_of(g - m_g_prev) > static_cast<T>(6) * m_cfg.accel_sigma_m_s2) {
+    // A gravity step beyond the accelerometer noise: the law says r is proportional to p(g),
+    // and the grains respond far faster than a tick, so r := r p / p_prev. Smaller changes
+    // (noise, slow ramps) are left to the relaxation, so accelerometer noise is not multiplied in.
+    a(1, 1) = p / m_p_prev;
+    changed = true;
+  }
+  if (changed) {
+    m_x = a * m_x;
+    m_P = a * m_P * a.transpose();
+  }
+  m_p_prev = p;
+  m_g_prev = g;
+  m_flowing_prev = flowing;
+}
+
+template <class T, std::size_t W>
+Status DoseEstimator<T, W>::update(const Sample& s) noexcept {
+  if (!m_configured) return Status::not_configured;
+  if (!finite(s.t_s) || ((m_started || m_have_g) && !(s.t_s > m_t_last))) {
+    return Status::stale_input;  // out of order, duplicated or no time: the state is untouched
+  }
+  Status ret = Status::ok;
+  bool implausible = false;
+  if (!s.accel_valid) {
+    ret = Status::stale_input;
+  } else if (!finite(s.accel_m_s2) || abs_of(s.accel_m_s2) > m_cfg.accel_max_m_s2) {
+    ret = Status::implausible_input;
+    implausible = true;
+  } else {
+    m_g_last = s.accel_m_s2;
+    m_t_accel = s.t_s;
+    m_have_g = true;
+  }
+  bool mass_ok = false;
+  if (!s.mass_valid) {
+    if (ret == Status::ok) ret = Status::stale_input;
+  } else if (!finite(s.mass_kg)) {
+    ret = Status::implausible_input;
+    implausible = true;
+  } else {
+    mass_ok = true;
+  }
+  const T g = m_have_g ? m_g_last : T{};
+  const Sampled<T> prior = m_have_g ? m_cfg.prior.rate_kg_s(g) : Sampled<T>{};
+  const T p = prior.status == Status::invalid_parameter ? T{} : prior.value;
+  m_sigma_now = m_cfg.mass_sigma_kg * (s.vibrator_on ? m_cfg.vibration_noise_factor : static_cast<T>(1));
+
+  if (s.gate_open && !m_gate_was_open) {
+    m_t_gate_open = s.t_s;
+    m_win_head = m_win_size = 0;  // the detection window only ever spans an open gate
+  }
+  if (!s.gate_open) {
+    m_jammed = false;  // a shut gate is not a jam
+    m_resumed_recent = false;
+  }
+  m_gate_was_open = s.gate_open;
+
+  if (!m_started) {
+    m_t_last = s.t_s;
+    if (!mass_ok) {
+      m_est.t_s = s.t_s;
+      m_est.health = DoseHealth::not_started;
+      return ret;
+    }
+    m_started = true;
+    m_x = Vec3(s.mass_kg, T{}, static_cast<T>(1));
+    m_P = Mat3::Zero();
+    m_P(0, 0) = m_sigma_now * m_sigma_now;
+    const T r0 = m_cfg.correction_sigma0 * p;
+    m_P(1, 1) = r0 * r0 + static_cast<T>(1e-4) * m_cfg.mass_sigma_kg * m_cfg.mass_sigma_kg;
+    m_P(2, 2) = m_cfg.correction_sigma0 * m_cfg.correction_sigma0;
+    m_t_mass = s.t_s;
+    if (!m_have_g) m_t_accel = s.t_s;
+    m_flowing_prev = false;
+    m_p_prev = p;
+    m_g_prev = g;
+    apply_input_changes(p, g, s.gate_open);
+    push_window(s.t_s, s.mass_kg, p);
+    publish(s.t_s, p, g, s.gate_open, implausible, !m_have_g);
+    return ret;
+  }
+
+  // Zero-order hold: the interval (t_prev, t] ran under the previous tick's gate state and
+  // gravity, exactly as the sensors reported them then.
+  const T dt = s.t_s - m_t_last;
+  m_t_last = s.t_s;
+  predict(dt, m_p_prev, m_flowing_prev);
+  if (mass_ok) {
+    const T innovation = s.mass_kg - m_x(0);
+    if (measure(s.mass_kg, m_sigma_now)) {
+      m_rejects = 0;
+      m_pending = false;
+      m_t_mass = s.t_s;
+      push_window(s.t_s, s.mass_kg, p);
+    } else {
+      ret = Status::implausible_input;
+      implausible = true;
+      // A one-tick outlier never reaches the detection window; a deviation that repeats with
+      // the same sign on the next tick is a signal (drift, step) and goes in, with its
+      // predecessor, so the window slope sees it.
+      const bool up = innovation > T{};
+      if (m_pending && m_pending_up == up) {
+        if (!m_pending_in_window) push_window(m_pending_t, m_pending_mass, p);
+        push_window(s.t_s, s.mass_kg, p);
+        m_pending_in_window = true;  // later repeats push only themselves
+      } else {
+        m_pending = true;
+        m_pending_up = up;
+        m_pending_in_window = false;
+        m_pending_t = s.t_s;
+        m_pending_mass = s.mass_kg;
+      }
+      if (++m_rejects >= m_cfg.spike_reseat_ticks) {
+        // The "spike" persists: the load cell really moved (bump, re-tare). Re-seat the mass
+        // on it rather than reject it forever; the health stays implausible for this tick.
+        m_x(0) = s.mass_kg;
+        m_P(0, 1) = m_P(1, 0) = m_P(0, 2) = m_P(2, 0) = T{};
+        m_P(0, 0) = m_sigma_now * m_sigma_now;
+        m_rejects = 0;
+        m_pending = false;
+        m_t_mass = s.t_s;
+      }
+    }
+  }
+  detect_flow_events(s.t_s, p, s.gate_open);
+  apply_input_changes(p, g, s.gate_open && !m_jammed);
+  const bool stale = s.t_s - m_t_mass > m_cfg.stale_after_s || !m_have_g ||
+                     s.t_s - m_t_accel > m_cfg.stale_after_s;
+  publish(s.t_s, p, g, s.gate_open && !m_jammed, implausible, stale);
+  return ret;
+}
+
+template class DoseEstimator<float>;
+template class DoseEstimator<double>;
+
+}  // namespace dosekit::flight

@@ -1,0 +1,431 @@
+// DoseEstimator on synthetic logs made from the sqrt(g) law plus seeded noise: time-to-dose
+// accuracy, jam detection and clearing latency, gravity-step tracking, and that stale, NaN,
+// out-of-order and spiky inputs never corrupt the state. Every test runs for float and double.
+#include "dosekit/flight/dose_estimator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <random>
+#include <vector>
+
+namespace {
+
+using dosekit::flight::DoseHealth;
+using dosekit::flight::FlowPrior;
+using dosekit::flight::Status;
+
+constexpr double kG0 = 9.80665;
+constexpr double kMars = 3.71;
+constexpr double kRateRef = 0.039;  // kg/s at g0: ~24 g/s at Mars (a 10 mm orifice, Kirya scale)
+
+/// A synthetic dosing run: the true flow is c_true * kRateRef * sqrt(g/g0) while the gate is
+/// open and the hopper is not blocked; the load cell adds N(0, sigma_m), the accelerometer
+/// N(0, sigma_a). Seeded, so a run is the same every time.
+struct Scenario {
+  double tick_s = 0.01;
+  double t_end_s = 10.0;
+  double t_open_s = 0.5;
+  double c_true = 0.85;  // the model over-predicts by 18 %: the filter must learn it
+  double sigma_m = 1e-3, sigma_a = 0.05;
+  std::uint32_t seed = 1;
+  std::function<double(double)> g = [](double) { return kMars; };
+  std::function<bool(double)> blocked = [](double) { return false; };
+};
+
+struct Tick {
+  double t, g, flow_true, mass_true, mass_meas, accel_meas;
+  bool gate;
+};
+
+std::vector<Tick> make_log(const Scenario& sc) {
+  std::mt19937 rng(sc.seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::vector<Tick> log;
+  double mass = 0.0;
+  double flow_before = 0.0;  // flow over the interval ending at this tick
+  const auto steps = static_cast<int>(std::lround(sc.t_end_s / sc.tick_s));
+  for (int i = 0; i <= steps; ++i) {
+    const double t = i * sc.tick_s;
+    const double g = sc.g(t);
+    const bool gate = t >= sc.t_open_s - 1e-9;
+    mass += flow_before * sc.tick_s;  // exact for a flow that is constant between ticks
+    const double flow = (gate && !sc.blocked(t)) ? sc.c_true * kRateRef * std::sqrt(g / kG0) : 0.0;
+    flow_before = flow;
+    log.push_back({t, g, flow, mass, mass + sc.sigma_m * n01(rng), g + sc.sigma_a * n01(rng), gate});
+  }
+  return log;
+}
+
+template <class T>
+dosekit::flight::DoseConfig<T> make_config(double target_kg, const Scenario& sc) {
+  dosekit::flight::DoseConfig<T> cfg;
+  cfg.prior = FlowPrior<T>::sqrt_law(static_cast<T>(kRateRef), static_cast<T>(kG0)).value();
+  cfg.target_mass_kg = static_cast<T>(target_kg);
+  cfg.mass_sigma_kg = static_cast<T>(sc.sigma_m);
+  cfg.accel_sigma_m_s2 = static_cast<T>(sc.sigma_a);
+  cfg.tick_s = static_cast<T>(sc.tick_s);
+  return cfg;
+}
+
+template <class T>
+dosekit::flight::DoseSample<T> sample_of(const Tick& k) {
+  dosekit::flight::DoseSample<T> s;
+  s.t_s = static_cast<T>(k.t);
+  s.accel_m_s2 = static_cast<T>(k.accel_meas);
+  s.mass_kg = static_cast<T>(k.mass_meas);
+  s.gate_open = k.gate;
+  return s;
+}
+
+template <class T>
+bool all_finite(const dosekit::flight::DoseEstimate<T>& e) {
+  const T v[] = {e.t_s, e.mass_kg, e.mass_sd_kg, e.flow_kg_s, e.flow_sd_kg_s, e.correction,
+                 e.correction_sd, e.prior_flow_kg_s, e.t_done_s, e.t_done_sd_s};
+  for (T x : v) {
+    if (!std::isfinite(static_cast<double>(x))) return false;
+  }
+  return true;
+}
+
+template <class T>
+class DoseEstimatorT : public ::testing::Test {};
+using Scalars = ::testing::Types<float, double>;
+TYPED_TEST_SUITE(DoseEstimatorT, Scalars);
+
+TYPED_TEST(DoseEstimatorT, ConfigureRejectsInvalidSettingsAndUpdateNeedsConfigure) {
+  using T = TypeParam;
+  dosekit::flight::DoseEstimator<T> est;
+  dosekit::flight::DoseSample<T> s;
+  EXPECT_EQ(est.update(s), Status::not_configured);
+  Scenario sc;
+  auto cfg = make_config<T>(0.1, sc);
+  EXPECT_EQ(est.configure(cfg), Status::ok);
+  auto bad = cfg;
+  bad.target_mass_kg = std::numeric_limits<T>::quiet_NaN();
+  EXPECT_EQ(est.configure(bad), Status::invalid_parameter);
+  EXPECT_FALSE(est.configured());  // a failed configure leaves it unconfigured
+  bad = cfg;
+  bad.prior = FlowPrior<T>{};
+  EXPECT_EQ(est.configure(bad), Status::invalid_parameter);
+  bad = cfg;
+  bad.resume_fraction = bad.jam_fraction;  // no hysteresis
+  EXPECT_EQ(est.configure(bad), Status::invalid_parameter);
+  bad = cfg;
+  bad.mass_sigma_kg = T{};
+  EXPECT_EQ(est.configure(bad), Status::invalid_parameter);
+  bad = cfg;
+  bad.jam_window_s = static_cast<T>(2);  // 200 ticks > 128-sample window
+  EXPECT_EQ(est.configure(bad), Status::capacity_exceeded);
+  EXPECT_FALSE(FlowPrior<T>::sqrt_law(T{}, static_cast<T>(kG0)).has_value());
+}
+
+TYPED_TEST(DoseEstimatorT, ClosedGateWithSteadyMassEstimatesNoFlowAndNoTime) {
+  // Hand-solvable: nothing flows, the load cell reads 10 g exactly. The filter must report
+  // 10 g, zero flow, no prediction and no alarm.
+  using T = TypeParam;
+  dosekit::flight::DoseEstimator<T> est;
+  Scenario sc;
+  ASSERT_EQ(est.configure(make_config<T>(0.1, sc)), Status::ok);
+  for (int i = 0; i < 200; ++i) {
+    dosekit::flight::DoseSample<T> s;
+    s.t_s = static_cast<T>(i * 0.01);
+    s.accel_m_s2 = static_cast<T>(kMars);
+    s.mass_kg = static_cast<T>(0.010);
+    ASSERT_EQ(est.update(s), Status::ok) << i;
+  }
+  const auto& e = est.estimate();
+  EXPECT_NEAR(static_cast<double>(e.mass_kg), 0.010, 1e-6);
+  EXPECT_NEAR(static_cast<double>(e.flow_kg_s), 0.0, 1e-6);
+  EXPECT_FALSE(e.t_done_valid);
+  EXPECT_EQ(e.health, DoseHealth::nominal);
+  EXPECT_EQ(e.jam_count, 0U);
+}
+
+TYPED_TEST(DoseEstimatorT, NoiseFreeFlowWithAnExactModelPredictsTheDoseTimeExactly) {
+  // c_true = 1 and no noise: after 1 s of flow the predicted completion time must equal
+  // t_open + M / r within 0.5 % (a wrong time integration or sign would miss it by far more).
+  using T = TypeParam;
+  Scenario sc;
+  sc.c_true = 1.0;
+  sc.sigma_m = 1e-9;
+  sc.sigma_a = 1e-9;
+  const auto log = make_log(sc);
+  auto cfg = make_config<T>(0.15, sc);
+  cfg.mass_sigma_kg = static_cast<T>(1e-4);  // the filter still assumes some noise
+  dosekit::flight::DoseEstimator<T> est;
+  ASSERT_EQ(est.configure(cfg), Status::ok);
+  const double r = kRateRef * std::sqrt(kMars / kG0);
+  const double t_done_true = sc.t_open_s + 0.15 / r;
+  for (const auto& k : log) {
+    ASSERT_EQ(est.update(sample_of<T>(k)), Status::ok);
+    if (k.t >= sc.t_open_s + 1.0 && k.t < t_done_true - 0.5) {
+      const auto& e = est.estimate();
+      ASSERT_TRUE(e.t_done_valid) << k.t;
+      ASSERT_NEAR(static_cast<double>(e.flow_kg_s), r, 0.005 * r) << k.t;
+      ASSERT_NEAR(static_cast<double>(e.t_done_s), t_done_true, 0.005 * (t_done_true - k.t)) << k.t;
+    }
+  }
+  EXPECT_TRUE(est.estimate().dose_complete);
+}
+
+TYPED_TEST(DoseEstimatorT, AtMarsGravityTimeToDoseIsWithinFivePercentAfterTwoSecondsOfFlow) {
+  // The target. Model 18 % high (c_true = 0.85), 1 g load-cell noise at 100 Hz. From
+  // 2 s after the gate opens until 1 s before completion, the predicted remaining time must be
+  // within 5 % of the true remaining time. A filter that trusted the model (c frozen at 1)
+  // would be 15 % early and fail; one that ignored g would still pass here, which is why the
+  // gravity-step test exists.
+  using T = TypeParam;
+  for (std::uint32_t seed : {1U, 2U, 3U}) {
+    Scenario sc;
+    sc.seed = seed;
+    sc.t_end_s = 12.0;
+    const double target = 0.2;
+    const auto log = make_log(sc);
+    const double r = sc.c_true * kRateRef * std::sqrt(kMars / kG0);
+    const double t_done_true = sc.t_open_s + target / r;
+    dosekit::flight::DoseEstimator<T> est;
+    ASSERT_EQ(est.configure(make_config<T>(target, sc)), Status::ok);
+    int checked = 0;
+    for (const auto& k : log) {
+      ASSERT_EQ(est.update(sample_of<T>(k)), Status::ok);
+      const auto& e = est.estimate();
+      ASSERT_TRUE(all_finite(e));
+      if (k.t >= sc.t_open_s + 2.0 && k.t <= t_done_true - 1.0) {
+        ASSERT_TRUE(e.t_done_valid) << k.t;
+        const double remaining_true = t_done_true - k.t;
+        const double remaining_est = static_cast<double>(e.t_done_s) - k.t;
+        ASSERT_NEAR(remaining_est, remaining_true, 0.05 * remaining_true) << "seed " << seed << " t " << k.t;
+        ASSERT_GT(static_cast<double>(e.t_done_sd_s), 0.0);
+        ASSERT_EQ(e.health, DoseHealth::nominal) << k.t;
+        ++checked;
+      }
+    }
+    EXPECT_GT(checked, 400);
+    EXPECT_NEAR(static_cast<double>(est.estimate().correction), sc.c_true, 0.03);
+    EXPECT_TRUE(est.estimate().dose_complete);
+    EXPECT_NEAR(static_cast<double>(est.estimate().t_done_s), t_done_true, 0.05);
+    EXPECT_EQ(est.estimate().jam_count, 0U);
+  }
+}
+
+TYPED_TEST(DoseEstimatorT, JamIsFlaggedWithinOneSecondAndClearedWithinOneSecondOfResuming) {
+  // Flow stops at 3 s with the gate open and resumes at 5 s. Detection later than 1 s, an
+  // alarm before 3 s, a jam that never clears or a second spurious jam all fail.
+  using T = TypeParam;
+  Scenario sc;
+  sc.t_end_s = 8.0;
+  sc.blocked = [](double t) { return t >= 3.0 && t < 5.0; };
+  const auto log = make_log(sc);
+  dosekit::flight::DoseEstimator<T> est;
+  ASSERT_EQ(est.configure(make_config<T>(1.0, sc)), Status::ok);
+  double t_flag = -1, t_clear = -1;
+  double c_before = 0;
+  for (const auto& k : log) {
+    ASSERT_EQ(est.update(sample_of<T>(k)), Status::ok);
+    const auto& e = est.estimate();
+    ASSERT_TRUE(all_finite(e));
+    if (k.t < 3.0) {
+      ASSERT_NE(e.health, DoseHealth::jammed) << k.t;
+      c_before = static_cast<double>(e.correction);
+    }
+    if (e.jam_detected_now && t_flag < 0) t_flag = k.t;
+    if (t_flag > 0 && t_clear < 0 && k.t >= 5.0 && e.health != DoseHealth::jammed) {
+      t_clear = k.t;
+      EXPECT_EQ(e.health, DoseHealth::resumed);
+    }
+    if (k.t > 3.9 && k.t < 5.0) {
+      ASSERT_EQ(e.health, DoseHealth::jammed) << k.t;
+      ASSERT_FALSE(e.t_done_valid);  // no promise of a time while blocked
+    }
+  }
+  ASSERT_GT(t_flag, 3.0);
+  EXPECT_LT(t_flag - 3.0, 1.0);
+  ASSERT_GT(t_clear, 5.0);
+  EXPECT_LT(t_clear - 5.0, 1.0);
+  const auto& e = est.estimate();
+  EXPECT_EQ(e.jam_count, 1U);
+  EXPECT_NEAR(static_cast<double>(e.last_jam_t_s), t_flag, 1e-4);
+  // The jam did not teach the filter that the model is wrong: c is where it was before.
+  EXPECT_NEAR(static_cast<double>(e.correction), c_before, 0.05);
+  EXPECT_NEAR(static_cast<double>(e.flow_kg_s), log.back().flow_true, 0.05 * log.back().flow_true);
+  EXPECT_EQ(e.health, DoseHealth::nominal);
+}
+
+TYPED_TEST(DoseEstimatorT, GravityStepFromLunarToTwoGIsTrackedWithinOneSecond) {
+  // 0.16 g -> 2 g at t = 4 s while flowing (the paper's Fig. 11 sequence). From 1 s after the
+  // step the flow estimate must be within 5 % of the truth; a filter without the prior at the
+  // measured g (flow as a pure random walk) needs several seconds and fails.
+  using T = TypeParam;
+  Scenario sc;
+  sc.t_end_s = 7.0;
+  sc.g = [](double t) { return t < 4.0 ? 0.16 * kG0 : 2.0 * kG0; };
+  const auto log = make_log(sc);
+  dosekit::flight::DoseEstimator<T> est;
+  ASSERT_EQ(est.configure(make_config<T>(1.0, sc)), Status::ok);
+  int checked = 0;
+  for (const auto& k : log) {
+    ASSERT_EQ(est.update(sample_of<T>(k)), Status::ok);
+    const auto& e = est.estimate();
+    if (k.t > 3.0 && k.t < 4.0) {
+      ASSERT_EQ(e.health, DoseHealth::slow) << k.t;
+      ASSERT_NEAR(static_cast<double>(e.flow_kg_s), k.flow_true, 0.05 * k.flow_true) << k.t << " c " << e.correction;
+    }
+    if (k.t >= 5.0) {
+      ASSERT_EQ(e.health, DoseHealth::nominal) << k.t;
+      ASSERT_NEAR(static_cast<double>(e.flow_kg_s), k.flow_true, 0.05 * k.flow_true) << k.t;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 150);
+  EXPECT_EQ(est.estimate().jam_count, 0U);
+}
+
+TYPED_TEST(DoseEstimatorT, StaleNanOutOfOrderAndSpikyInputsNeverCorruptTheState) {
+  // The same Mars log twice: clean, and with faults injected (NaN with a valid flag, a 0.3 s
+  // load-cell dropout, invalid accelerometer, duplicated and out-of-order times, +50 g and
+  // -50 g one-tick spikes). Every output stays finite, each fault gets its status and health,
+  // and at the end the faulty run agrees with the clean run (flow within 2 %, completion time
+  // within 1 %). Feeding a NaN or a spike into the filter would fail the agreement at once.
+  using T = TypeParam;
+  Scenario sc;
+  sc.t_end_s = 8.0;
+  const auto log = make_log(sc);
+  dosekit::flight::DoseEstimator<T> clean, faulty;
+  ASSERT_EQ(clean.configure(make_config<T>(0.3, sc)), Status::ok);
+  ASSERT_EQ(faulty.configure(make_config<T>(0.3, sc)), Status::ok);
+  const T nan = std::numeric_limits<T>::quiet_NaN();
+  bool saw_stale = false;
+  for (std::size_t i = 0; i < log.size(); ++i) {
+    const auto s = sample_of<T>(log[i]);
+    ASSERT_EQ(clean.update(s), Status::ok);
+    const double t = log[i].t;
+    auto f = s;
+    Status want = Status::ok;
+    DoseHealth want_health = DoseHealth::nominal;
+    bool check_health = false;
+    if (i == 250) {
+      f.mass_kg = nan;
+      want = Status::implausible_input;
+      want_health = DoseHealth::implausible;
+      check_health = true;
+    } else if (i == 300 || i == 301) {
+      f.mass_kg = s.mass_kg + static_cast<T>(i == 300 ? 0.05 : -0.05);
+      want = Status::implausible_input;
+      want_health = DoseHealth::implausible;
+      check_health = true;
+    } else if (i >= 400 && i < 430) {
+      f.mass_valid = false;
+      f.mass_kg = nan;
+      want = Status::stale_input;
+    } else if (i >= 500 && i < 505) {
+      f.accel_valid = false;
+      f.accel_m_s2 = static_cast<T>(1e6);
+      want = Status::stale_input;
+    } else if (i == 600) {
+      f.accel_m_s2 = nan;
+      want = Status::implausible_input;
+    }
+    ASSERT_EQ(faulty.update(f), want) << "tick " << i;
+    const auto& e = faulty.estimate();
+    ASSERT_TRUE(all_finite(e)) << i;
+    if (check_health) {
+      EXPECT_EQ(e.health, want_health) << i;
+    }
+    if (i >= 412 && i < 430) {
+      EXPECT_EQ(e.health, DoseHealth::stale) << i;  // > 0.1 s without a load-cell value
+      saw_stale = true;
+    }
+    if (i == 700) {
+      // Replays: the same time again, then an older time. Rejected, state untouched.
+      const auto before = faulty.estimate();
+      ASSERT_EQ(faulty.update(f), Status::stale_input);
+      auto older = f;
+      older.t_s = static_cast<T>(t - 0.5);
+      older.mass_kg = static_cast<T>(0);
+      ASSERT_EQ(faulty.update(older), Status::stale_input);
+      EXPECT_EQ(faulty.estimate().mass_kg, before.mass_kg);
+      EXPECT_EQ(faulty.estimate().flow_kg_s, before.flow_kg_s);
+    }
+  }
+  EXPECT_TRUE(saw_stale);
+  const auto& a = clean.estimate();
+  const auto& b = faulty.estimate();
+  EXPECT_NEAR(static_cast<double>(b.flow_kg_s), static_cast<double>(a.flow_kg_s), 0.02 * static_cast<double>(a.flow_kg_s));
+  EXPECT_NEAR(static_cast<double>(b.mass_kg), static_cast<double>(a.mass_kg), 0.002);
+  EXPECT_EQ(b.health, DoseHealth::nominal);
+  EXPECT_EQ(b.jam_count, 0U);
+  ASSERT_TRUE(a.t_done_valid && b.t_done_valid);
+  EXPECT_NEAR(static_cast<double>(b.t_done_s), static_cast<double>(a.t_done_s), 0.01 * static_cast<double>(a.t_done_s));
+}
+
+TYPED_TEST(DoseEstimatorT, MassDecreasingBeyondNoiseIsImplausible) {
+  // Gate shut, the load cell drifts down at 20 g/s (a leaking pan, a failing bridge): the
+  // window slope is far below -5 sigma, so within the window (0.4 s) health is implausible.
+  // With the 1 g noise alone (no drift) it must stay nominal.
+  using T = TypeParam;
+  for (const double drift : {0.0, -0.02}) {
+    dosekit::flight::DoseEstimator<T> est;
+    Scenario sc;
+    ASSERT_EQ(est.configure(make_config<T>(0.1, sc)), Status::ok);
+    std::mt19937 rng(9);
+    std::normal_distribution<double> n01(0.0, 1.0);
+    int implausible = 0;
+    for (int i = 0; i < 200; ++i) {
+      dosekit::flight::DoseSample<T> s;
+      const double t = i * 0.01;
+      s.t_s = static_cast<T>(t);
+      s.accel_m_s2 = static_cast<T>(kMars);
+      s.mass_kg = static_cast<T>(0.05 + (t > 1.0 ? drift * (t - 1.0) : 0.0) + 1e-3 * n01(rng));
+      (void)est.update(s);
+      if (est.estimate().health == DoseHealth::implausible) ++implausible;
+      if (drift < 0 && t > 1.5) {
+        ASSERT_EQ(est.estimate().health, DoseHealth::implausible) << t;
+      }
+    }
+    if (drift == 0.0) {
+      EXPECT_EQ(implausible, 0);
+    }
+  }
+}
+
+TYPED_TEST(DoseEstimatorT, PersistentLoadCellStepIsReseatedAfterTheConfiguredTicks) {
+  // A real 30 g step (re-tare) is gated as a spike for spike_reseat_ticks, then accepted.
+  using T = TypeParam;
+  dosekit::flight::DoseEstimator<T> est;
+  Scenario sc;
+  ASSERT_EQ(est.configure(make_config<T>(0.5, sc)), Status::ok);
+  int rejected = 0;
+  for (int i = 0; i < 100; ++i) {
+    dosekit::flight::DoseSample<T> s;
+    s.t_s = static_cast<T>(i * 0.01);
+    s.accel_m_s2 = static_cast<T>(kMars);
+    s.mass_kg = static_cast<T>(i < 50 ? 0.0 : 0.03);
+    if (est.update(s) == Status::implausible_input) ++rejected;
+  }
+  EXPECT_EQ(rejected, 10);
+  EXPECT_NEAR(static_cast<double>(est.estimate().mass_kg), 0.03, 1e-4);
+}
+
+TEST(DoseEstimator, FloatAndDoubleAgreeOnTheMarsRun) {
+  Scenario sc;
+  const auto log = make_log(sc);
+  dosekit::flight::DoseEstimator<float> ef;
+  dosekit::flight::DoseEstimator<double> ed;
+  ASSERT_EQ(ef.configure(make_config<float>(0.2, sc)), Status::ok);
+  ASSERT_EQ(ed.configure(make_config<double>(0.2, sc)), Status::ok);
+  double worst = 0;
+  for (const auto& k : log) {
+    (void)ef.update(sample_of<float>(k));
+    (void)ed.update(sample_of<double>(k));
+    if (k.t > sc.t_open_s + 1.0) {
+      const double rel = std::abs(static_cast<double>(ef.estimate().flow_kg_s) - ed.estimate().flow_kg_s) /
+                         ed.estimate().flow_kg_s;
+      worst = std::max(worst, rel);
+    }
+  }
+  EXPECT_LT(worst, 1e-3);
+}
+
+}  // namespace

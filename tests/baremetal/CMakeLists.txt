@@ -106,14 +106,6 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/tests/vectors/vector_check.hpp)
   list(APPEND DOSEKIT_BAREMETAL_CLEAN_IMAGES baremetal_flight_vectors)
 endif()
 
-set(clean_files "")
-foreach(image IN LISTS DOSEKIT_BAREMETAL_CLEAN_IMAGES)
-  list(APPEND clean_files "$<TARGET_FILE:${image}>")
-endforeach()
-add_test(NAME baremetal.images_have_no_heap_or_exception_symbols
-  COMMAND ${CMAKE_COMMAND} -DNM=${DOSEKIT_CROSS_NM} "-DFILES=$<JOIN:${clean_files},|>"
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_symbols.cmake)
-set_tests_properties(baremetal.images_have_no_heap_or_exception_symbols PROPERTIES LABELS "flight;baremetal")
 
 # 5. Worst-case stack of every flightlib global function (from the .ci call graphs written by
 #    -fcallgraph-info=su, see toolchain/arm-none-eabi-base.cmake) against stack_budgets.txt,
@@ -130,3 +122,36 @@ set_tests_properties(baremetal.stack_budgets baremetal.stack_check_catches_over_
   PROPERTIES LABELS "flight;baremetal")
 set_tests_properties(baremetal.stack_check_catches_over_budget PROPERTIES
   PASS_REGULAR_EXPRESSION "OVER .* entry points, [1-9][0-9]* over budget or unbounded")
+
+# 6. Footprint of each model per scalar type: one image per (model, type) and a baseline per
+#    type; footprint_report.py prints the differences and checks footprint_budgets.txt.
+set(footprint_images "")
+set(footprint_type_ids 1 2 3)
+set(footprint_types float double Fix64)
+set(footprint_model_ids 0 1 2 3 4)
+set(footprint_models baseline kirya beverloo dla dose_time)
+foreach(type_id type IN ZIP_LISTS footprint_type_ids footprint_types)
+  foreach(model_id model IN ZIP_LISTS footprint_model_ids footprint_models)
+    set(image baremetal_footprint_${model}_${type})
+    dosekit_add_baremetal_image(${image} SOURCES footprint_image.cpp LIBS dosekit::flight)
+    target_compile_definitions(${image} PRIVATE DOSEKIT_FOOTPRINT_MODEL=${model_id}
+      DOSEKIT_FOOTPRINT_TYPE=${type_id})
+    list(APPEND footprint_images ${image})
+    list(APPEND DOSEKIT_BAREMETAL_CLEAN_IMAGES ${image})
+  endforeach()
+endforeach()
+add_custom_target(dosekit_footprint_images DEPENDS ${footprint_images})
+add_test(NAME baremetal.footprint_budgets
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/footprint_report.py
+    --dir ${CMAKE_CURRENT_BINARY_DIR} --budgets ${CMAKE_CURRENT_SOURCE_DIR}/footprint_budgets.txt)
+set_tests_properties(baremetal.footprint_budgets PROPERTIES LABELS "flight;baremetal")
+
+# 7. No image that links flightlib holds a heap or exception symbol (checked on the final ELFs).
+set(clean_files "")
+foreach(image IN LISTS DOSEKIT_BAREMETAL_CLEAN_IMAGES)
+  list(APPEND clean_files "$<TARGET_FILE:${image}>")
+endforeach()
+add_test(NAME baremetal.images_have_no_heap_or_exception_symbols
+  COMMAND ${CMAKE_COMMAND} -DNM=${DOSEKIT_CROSS_NM} "-DFILES=$<JOIN:${clean_files},|>"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_symbols.cmake)
+set_tests_properties(baremetal.images_have_no_heap_or_exception_symbols PROPERTIES LABELS "flight;baremetal")

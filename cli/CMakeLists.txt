@@ -10,6 +10,11 @@ list(REMOVE_ITEM DOSEKIT_CLI_CORE ${DOSEKIT_CLI_COMMANDS} ${CMAKE_CURRENT_SOURCE
 add_library(dosekit_cli_core STATIC ${DOSEKIT_CLI_CORE})
 target_include_directories(dosekit_cli_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dosekit_cli_core PUBLIC dosekit::flight)
+foreach(part dosekit::dem dosekit::hil)
+  if(TARGET ${part})
+    target_link_libraries(dosekit_cli_core PUBLIC ${part})
+  endif()
+endforeach()
 
 add_executable(dosekit ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp ${DOSEKIT_CLI_COMMANDS})
 target_compile_definitions(dosekit PRIVATE DOSEKIT_VERSION_STRING="${DOSEKIT_VERSION_STRING}")

@@ -1,0 +1,195 @@
+// DEM figures of the seed paper: Fig. 9 (emptying time against g), Fig. 10 (DEM flow rate
+// against g beside Kirya and Beverloo) and Fig. 11 (discharge under lunar, then 2 g, gravity
+// with cohesion). The case sizes are stated in the JSON and in docs/validation.md.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "dosekit/cli/command.hpp"
+#include "dosekit/cli/figures.hpp"
+#include "dosekit/cli/gnuplot.hpp"
+#include "dosekit/dem/run.hpp"
+#include "dosekit/flight/beverloo.hpp"
+#include "dosekit/flight/kirya.hpp"
+
+namespace dosekit::cli {
+namespace {
+
+namespace fl = dosekit::flight;
+constexpr double kG0 = 9.80665;
+
+struct DemPlan {
+  std::vector<double> g_over_g0;
+  std::int64_t particles;
+  double t_max_s;
+};
+
+DemPlan plan(bool quick) {
+  if (quick) return {{0.16, 0.38, 1.0, 2.0}, 1500, 20.0};
+  return {{0.16, 0.25, 0.38, 0.6, 1.0, 1.5, 2.0}, 6000, 40.0};
+}
+
+// Kirya mass rate through the fig8 outlet: a 10 mm x 10 mm opening read as a 10 mm slit of
+// length 10 mm (Q*L, docs/models.md), grains of the DEM's mean size and bulk density.
+double kirya_mass_rate(double g, double d, double mu, double rho_b, double a) {
+  fl::KiryaParams<double> p;
+  p.g_m_s2 = g;
+  p.mu = mu;
+  p.a_m = a;
+  p.d_m = d;
+  auto f = fl::kirya_flow(p);
+  if (!f) throw std::runtime_error(std::string("Kirya: ") + fl::to_string(f.error()));
+  return rho_b * f->Q_m2_s * a;
+}
+
+double beverloo_mass_rate(double g, double d, double rho_b, double D) {
+  fl::BeverlooParams<double> p;
+  p.g_m_s2 = g;
+  p.D_m = D;
+  p.d_m = d;
+  p.shape = fl::OrificeShape::square;
+  fl::Material<double> m;
+  m.density_kg_m3 = rho_b;
+  m.porosity = 0.0;  // rho_b given directly
+  auto w = fl::beverloo_mass_rate(p, m);
+  if (!w) throw std::runtime_error(std::string("Beverloo: ") + fl::to_string(w.error()));
+  return *w;
+}
+
+dem::CaseConfig base_case(const DemPlan& pl, int threads) {
+  dem::CaseConfig c = dem::default_case("fig8");
+  c.particles = pl.particles;
+  c.t_max_s = pl.t_max_s;
+  c.threads = threads > 0 ? threads : 1;
+  c.seed = 1;
+  return c;
+}
+
+std::vector<FigureInfo> gravity_sweep(const std::string& dir, bool quick, int threads, bool fig9,
+                                      bool fig10) {
+  const DemPlan pl = plan(quick);
+  std::vector<std::vector<double>> rows;
+  Json runs = Json::array();
+  double porosity_sum = 0.0;
+  for (std::size_t i = 0; i < pl.g_over_g0.size(); ++i) {
+    dem::CaseConfig c = base_case(pl, threads);
+    c.g_m_s2 = pl.g_over_g0[i] * kG0;
+    char label[96];
+    std::snprintf(label, sizeof label, "figures: DEM fig8 case %zu/%zu, g = %.2f g0",
+                  i + 1, pl.g_over_g0.size(), pl.g_over_g0[i]);
+    progress(label);
+    const dem::CaseResult r = dem::run_case(c, [&](double t, double m, std::size_t left) {
+      char line[160];
+      std::snprintf(line, sizeof line, "%s: t = %.2f s, out %.2f g, %zu left", label, t, m * 1e3,
+                    left);
+      progress(line);
+    });
+    const double rho_b = c.density_kg_m3 * (1.0 - r.porosity);
+    porosity_sum += r.porosity;
+    rows.push_back({c.g_m_s2, c.g_m_s2 / kG0, r.mass_rate_kg_s, r.mass_rate_ci95_kg_s,
+                    r.t_empty_s.value_or(NAN),
+                    kirya_mass_rate(c.g_m_s2, c.diameter_m, c.friction, rho_b, c.orifice_m),
+                    beverloo_mass_rate(c.g_m_s2, c.diameter_m, rho_b, c.orifice_m),
+                    r.porosity, r.jammed ? 1.0 : 0.0});
+    Json j = Json::object();
+    j.set("g_m_s2", c.g_m_s2).set("particles", r.particles).set("porosity", r.porosity);
+    j.set("mass_rate_kg_s", r.mass_rate_kg_s).set("mass_rate_ci95_kg_s", r.mass_rate_ci95_kg_s);
+    j.set("t_empty_s", r.t_empty_s).set("jammed", r.jammed).set("wall_s", r.wall_s);
+    runs.push(j);
+  }
+  const std::string csv = dir + "/fig9_fig10_dem.csv";
+  write_csv(csv,
+            "g_m_s2,g_over_g0,dem_mass_rate_kg_s,dem_mass_rate_ci95_kg_s,dem_t_empty_s,"
+            "kirya_mass_rate_kg_s,beverloo_mass_rate_kg_s,porosity,jammed",
+            rows);
+  Json extra = Json::object();
+  extra.set("scenario", "fig8").set("particles_requested", pl.particles);
+  extra.set("coarse_graining", "1 mm grains, kn = 1e4 N/m (Table 1: 100 um, 1e8 N/m)");
+  extra.set("runs", runs);
+  std::vector<FigureInfo> out;
+  if (fig9) {
+    render_plot({dir + "/fig9.png", "Fig. 9: DEM emptying time against gravity (fig8 hopper)",
+                 "g/g0", "T_empty (s)", true, true, "set key top right",
+                 {{csv, 2, 5, "DEM (dosekit)", "linespoints lw 2 pt 7"}}});
+    out.push_back({"fig9", "DEM emptying time against g", {dir + "/fig9.png"}, {csv}, extra});
+  }
+  if (fig10) {
+    render_plot({dir + "/fig10.png", "Fig. 10: mass flow rate against gravity (fig8 hopper)",
+                 "g/g0", "mass flow rate (kg/s)", true, true, "set key top left",
+                 {{csv, 2, 3, "DEM (dosekit)", "linespoints lw 2 pt 7"},
+                  {csv, 2, 6, "Kirya eq 18 x L", "lines lw 2"},
+                  {csv, 2, 7, "Beverloo (square, C = 0.58, k = 1.5)", "lines lw 2 dt 2"}}});
+    out.push_back({"fig10", "DEM against Kirya and Beverloo flow rate against g",
+                   {dir + "/fig10.png"}, {csv}, extra});
+  }
+  return out;
+}
+
+FigureInfo fig11(const std::string& dir, bool quick, int threads) {
+  // Lunar gravity from the gate opening until t_switch, then 2 g (paper Fig. 11). Cohesion
+  // makes the lunar-gravity blockage the paper saw: a constant pull-off force of a few grain
+  // weights at lunar g (Bond number Bo = F_c / (m g)), which 2 g overcomes.
+  const DemPlan pl = plan(quick);
+  dem::CaseConfig c = base_case(pl, threads);
+  const double t_switch = quick ? 2.0 : 3.0;
+  const std::string prof = dir + "/fig11_profile.csv";
+  {
+    std::ofstream f(prof);
+    f << "t_s,g\n0," << 1.62 << "\n" << t_switch << "," << 1.62 << "\n"
+      << t_switch + 0.05 << "," << 2.0 * kG0 << "\n" << t_switch + 100.0 << "," << 2.0 * kG0
+      << "\n";
+  }
+  c.g_profile_csv = prof;
+  const double grain_mass = c.density_kg_m3 * 3.14159265358979 / 6.0 * std::pow(c.diameter_m, 3);
+  const double bond_lunar = 4.0;  // cohesion / weight at lunar gravity
+  c.cohesion_n = bond_lunar * grain_mass * 1.62;
+  c.jam_window_s = t_switch + 1.0;  // do not stop on the lunar blockage: wait for 2 g
+  c.t_max_s = t_switch + (quick ? 4.0 : 8.0);
+  progress("figures: DEM fig11 (lunar, then 2 g, cohesion)");
+  const dem::CaseResult r = dem::run_case(c, [&](double t, double m, std::size_t left) {
+    char line[160];
+    std::snprintf(line, sizeof line, "figures: DEM fig11: t = %.2f s, out %.2f g, %zu left", t,
+                  m * 1e3, left);
+    progress(line);
+  });
+  std::vector<std::vector<double>> rows;
+  double mass_at_switch = 0.0;
+  for (const auto& [t, m] : r.discharge) {
+    rows.push_back({t, m, t < t_switch ? 1.62 : 2.0 * kG0});
+    if (t <= t_switch) mass_at_switch = m;
+  }
+  const std::string csv = dir + "/fig11.csv";
+  write_csv(csv, "t_s,mass_kg,g_m_s2", rows);
+  char extra_cmd[128];
+  std::snprintf(extra_cmd, sizeof extra_cmd,
+                "set key top left\nset arrow from %g, graph 0 to %g, graph 1 nohead dt 3", t_switch,
+                t_switch);
+  render_plot({dir + "/fig11.png", "Fig. 11: mass discharged, lunar gravity then 2 g (cohesive)",
+               "t after gate opening (s)", "discharged mass (kg)", false, false, extra_cmd,
+               {{csv, 1, 2, "DEM (dosekit), Bo = 4 at lunar g", "lines lw 2"}}});
+  Json extra = Json::object();
+  extra.set("t_switch_s", t_switch).set("cohesion_n", c.cohesion_n).set("bond_lunar", bond_lunar);
+  extra.set("mass_initial_kg", r.mass_initial_kg).set("mass_at_switch_kg", mass_at_switch);
+  extra.set("mass_discharged_kg", r.mass_discharged_kg).set("stop_reason", r.stop_reason);
+  extra.set("particles", r.particles);
+  return {"fig11", "DEM discharge under lunar, then 2 g gravity (cohesion)", {dir + "/fig11.png"},
+          {csv, prof}, extra};
+}
+
+}  // namespace
+
+std::vector<FigureInfo> dem_figures(const std::string& dir, bool quick, int threads,
+                                    const std::function<bool(const std::string&)>& want) {
+  std::vector<FigureInfo> out;
+  if (want("fig9") || want("fig10")) {
+    for (auto& f : gravity_sweep(dir, quick, threads, want("fig9"), want("fig10"))) {
+      out.push_back(std::move(f));
+    }
+  }
+  if (want("fig11")) out.push_back(fig11(dir, quick, threads));
+  return out;
+}
+
+}  // namespace dosekit::cli

@@ -109,10 +109,7 @@ SweepConfig load_sweep_toml(const std::string& path, const std::set<std::string>
       const toml::table* run = node.as_table();
       if (run == nullptr) bad(path, node, "key 'run' must be a table of run options");
       for (auto&& [rk, rnode] : *run) {
-        std::string name(rk.str());
-        for (char& c : name) {
-          if (c == '_') c = '-';
-        }
+        const std::string name(rk.str());
         if (!allowed_run_flags.count(name)) {
           throw SweepConfigError(where(path, rk.source()) + ": unknown key 'run." +
                                  std::string(rk.str()) + "' (not a run option of dem sweep)");

@@ -8,8 +8,9 @@
 //   db = "results.sqlite"
 //   export = "table.csv"         # also writes table.json beside it
 //   beverloo_k = 1.5             # k of the Beverloo fit
-//   [run]                        # run options as for `dem run` (CaseConfig field names)
+//   [run]                        # case inputs: CaseConfig field names, as in a `dem run` TOML
 //   particles = 600
+//   diameter_m = 1.0e-3
 //
 // Context: host only.
 #pragma once
@@ -38,13 +39,13 @@ struct SweepConfig {
   std::optional<std::string> db;
   std::optional<std::string> export_csv;
   std::optional<double> beverloo_k;
-  /// [run]: option name (with '-' for '_') → canonical value text.
+  /// [run]: CaseConfig field name → canonical value text.
   std::map<std::string, std::string> run_flags;
   /// [run] keys → their line, for error messages of later checks.
   std::map<std::string, std::int64_t> run_flag_lines;
 };
 
-/// Reads SWEEP.toml. `allowed_run_flags` lists the names accepted in [run] (with '-').
+/// Reads SWEEP.toml. `allowed_run_flags` lists the names accepted in [run] (CaseConfig fields).
 /// Throws SweepConfigError naming the file, line and key.
 [[nodiscard]] SweepConfig load_sweep_toml(const std::string& path,
                                           const std::set<std::string>& allowed_run_flags);

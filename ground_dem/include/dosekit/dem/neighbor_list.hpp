@@ -1,0 +1,49 @@
+// Verlet neighbour list with a skin, built by cell binning after a spatial (cell-order) sort.
+// Half list: each pair once, i < j, stored CSR by i; a reverse CSR lists for each grain the
+// pairs where it is j, so that forces are gathered per grain in a fixed order (results do
+// not depend on the thread count). Contact history is carried across rebuilds by grain id.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "dosekit/dem/contact/contact_model.hpp"
+#include "dosekit/dem/particles.hpp"
+#include "dosekit/dem/walls.hpp"
+
+namespace dosekit::dem {
+
+/// Periodic boundary along y (the slit of the slot hopper): [lo, hi).
+struct Periodic {
+  bool on = false;
+  double lo = 0.0, hi = 0.0;
+  [[nodiscard]] double length() const { return hi - lo; }
+};
+
+/// Axis-aligned box that bounds the cell grid (grains outside are clamped to its edge cells).
+struct Bounds {
+  Vec3 lo, hi;
+};
+
+struct NeighborList {
+  std::vector<std::uint32_t> start;    ///< size N+1: pairs of i are [start[i], start[i+1])
+  std::vector<std::uint32_t> partner;  ///< j of each pair
+  std::vector<ContactHistory> hist;    ///< per pair
+  std::vector<std::uint32_t> rstart;   ///< size N+1: reverse CSR
+  std::vector<std::uint32_t> rpair;    ///< pair indices where the grain is j, ascending
+  std::vector<std::uint32_t> wstart;   ///< size N+1: walls near each grain
+  std::vector<std::uint16_t> wlist;
+  std::vector<double> x0, y0, z0;      ///< positions at the last build
+  // Scratch for the pair pass: force on i and torque on j of each pair.
+  std::vector<Vec3> pair_f, pair_tj;
+
+  /// Drops inactive grains, sorts the rest into cell order, wraps periodic coordinates and
+  /// rebuilds the lists; history of surviving contacts is kept. `threads` >= 1.
+  void build(Particles& p, const std::vector<Wall>& walls, double skin, const Periodic& per,
+             const Bounds& bounds, int threads);
+  /// Largest squared displacement since the last build.
+  [[nodiscard]] double max_displacement2(const Particles& p, int threads) const;
+  [[nodiscard]] std::size_t pairs() const { return partner.size(); }
+};
+
+}  // namespace dosekit::dem

@@ -1,0 +1,39 @@
+// Grains in structure-of-arrays form (one std::vector per component, hot loops stream them).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace dosekit::dem {
+
+/// A grain's contact with one wall, kept per grain in a few fixed slots.
+struct WallSlot {
+  std::int32_t wall = -1;  ///< wall index, -1 = free
+  double xi[3] = {0.0, 0.0, 0.0};
+  double m_roll[3] = {0.0, 0.0, 0.0};
+};
+inline constexpr std::size_t kWallSlots = 4;  ///< walls one grain can touch at once
+
+struct Particles {
+  std::vector<double> x, y, z;     ///< position (m)
+  std::vector<double> vx, vy, vz;  ///< velocity (m/s)
+  std::vector<double> wx, wy, wz;  ///< angular velocity (rad/s)
+  std::vector<double> fx, fy, fz;  ///< force (N)
+  std::vector<double> tx, ty, tz;  ///< torque (N m)
+  std::vector<double> r;           ///< radius (m)
+  std::vector<double> m;           ///< mass (kg)
+  std::vector<double> inv_m;       ///< 1/m (1/kg)
+  std::vector<double> inv_i;       ///< 1/I, I = 2/5 m r^2 (0 = rotation locked)
+  std::vector<std::uint32_t> id;   ///< insertion order, stable across re-sorting
+  std::vector<std::uint8_t> active;  ///< 0 once the grain has left (compacted at the next rebuild)
+  std::vector<WallSlot> walls;     ///< kWallSlots per grain
+
+  [[nodiscard]] std::size_t size() const { return x.size(); }
+  /// Appends a grain at rest.
+  void add(double px, double py, double pz, double radius, double density);
+  /// Keeps the grains `order[k]` (old indices) in that order; drops the others.
+  void reorder(const std::vector<std::uint32_t>& order);
+};
+
+}  // namespace dosekit::dem

@@ -1,0 +1,54 @@
+// The DEM system: grains, walls, gravity and the contact laws, advanced by velocity Verlet
+// (translation and rotation). The driver loop is written once here; scenarios set it up.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "dosekit/dem/contact/contact_model.hpp"
+#include "dosekit/dem/gravity.hpp"
+#include "dosekit/dem/neighbor_list.hpp"
+#include "dosekit/dem/particles.hpp"
+#include "dosekit/dem/walls.hpp"
+
+namespace dosekit::dem {
+
+struct SystemParams {
+  ContactModel pair;       ///< grain-grain law
+  ContactModel wall;       ///< grain-wall law (same law, wall friction)
+  double dt_s = 1e-6;
+  double skin_m = 2.5e-4;
+  Periodic periodic;
+  Bounds bounds{{-1, -1, -1}, {1, 1, 1}};
+  int threads = 1;
+};
+
+class System {
+ public:
+  Particles p;
+  std::vector<Wall> walls;
+  GravityProfile gravity;
+  SystemParams prm;
+  NeighborList nl;
+  double t_s = 0.0;
+  std::uint64_t steps = 0;
+  std::uint64_t rebuilds = 0;
+  double worst_overlap_rel = 0.0;  ///< max over the run of overlap / (smaller diameter)
+  /// The gravity profile's clock starts here (gate opening); before it, g = profile(0).
+  double gravity_t0_s = std::numeric_limits<double>::infinity();
+
+  /// Builds the lists and the initial forces; call after filling p and walls.
+  void setup();
+  /// One velocity-Verlet step of dt.
+  void step();
+  /// Forces a rebuild (after grains were removed or a wall switched).
+  void rebuild();
+  /// Translational + rotational kinetic energy of the active grains (J), summed in index order.
+  [[nodiscard]] double kinetic_energy() const;
+
+ private:
+  void compute_forces();
+};
+
+}  // namespace dosekit::dem

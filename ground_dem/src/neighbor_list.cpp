@@ -1,0 +1,225 @@
+#include "dosekit/dem/neighbor_list.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <unordered_map>
+
+namespace dosekit::dem {
+
+namespace {
+
+std::uint64_t pair_key(std::uint32_t a, std::uint32_t b) {
+  return a < b ? (std::uint64_t{a} << 32) | b : (std::uint64_t{b} << 32) | a;
+}
+
+bool nonzero(const ContactHistory& h) {
+  return h.xi.x != 0.0 || h.xi.y != 0.0 || h.xi.z != 0.0 || h.m_roll.x != 0.0 ||
+         h.m_roll.y != 0.0 || h.m_roll.z != 0.0;
+}
+
+struct Grid {
+  double lo[3];
+  double inv_c[3];
+  int n[3];
+  [[nodiscard]] int cell_of(double v, int axis) const {
+    int c = static_cast<int>(std::floor((v - lo[axis]) * inv_c[axis]));
+    return std::clamp(c, 0, n[axis] - 1);
+  }
+};
+
+}  // namespace
+
+void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double skin,
+                         const Periodic& per, const Bounds& bounds, int threads) {
+  // 1. History of live contacts, keyed by grain ids (stored for the lower id as "i").
+  std::unordered_map<std::uint64_t, ContactHistory> old_hist;
+  if (!partner.empty()) {
+    old_hist.reserve(partner.size());
+    for (std::size_t i = 0; i + 1 < start.size(); ++i) {
+      for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
+        const ContactHistory& h = hist[k];
+        if (!nonzero(h)) continue;
+        const std::uint32_t a = p.id[i], b = p.id[partner[k]];
+        ContactHistory s = h;
+        if (a > b) s = ContactHistory{-h.xi, -h.m_roll};
+        old_hist.emplace(pair_key(a, b), s);
+      }
+    }
+  }
+
+  // 2. Wrap periodic coordinates; grid over the bounds.
+  if (per.on) {
+    const double L = per.length();
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      double y = p.y[i];
+      if (y < per.lo || y >= per.hi) {
+        y = per.lo + std::fmod(y - per.lo, L);
+        if (y < per.lo) y += L;
+        if (y >= per.hi) y = per.lo;
+        p.y[i] = y;
+      }
+    }
+  }
+  double r_max = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) r_max = std::max(r_max, p.r[i]);
+  const double cut = 2.0 * r_max + skin;
+  Grid g{};
+  const double lo[3] = {bounds.lo.x, per.on ? per.lo : bounds.lo.y, bounds.lo.z};
+  const double hi[3] = {bounds.hi.x, per.on ? per.hi : bounds.hi.y, bounds.hi.z};
+  for (int a = 0; a < 3; ++a) {
+    g.lo[a] = lo[a];
+    const double span = hi[a] - lo[a];
+    g.n[a] = std::max(1, static_cast<int>(std::floor(span / cut)));
+    g.inv_c[a] = g.n[a] / span;
+  }
+  if (per.on && g.n[1] < 3) {
+    throw std::invalid_argument("periodic length must hold at least 3 neighbour cells (2 r_max + skin each)");
+  }
+  const bool wrap_y = per.on;
+
+  // 3. Cell of each active grain; counting sort (stable) into cell order.
+  const std::size_t n_old = p.size();
+  const std::size_t n_cells = static_cast<std::size_t>(g.n[0]) * static_cast<std::size_t>(g.n[1]) *
+                              static_cast<std::size_t>(g.n[2]);
+  std::vector<std::uint32_t> cell(n_old);
+  std::vector<std::uint32_t> cell_start(n_cells + 1, 0);
+  for (std::size_t i = 0; i < n_old; ++i) {
+    if (!p.active[i]) continue;
+    const auto cx = static_cast<std::size_t>(g.cell_of(p.x[i], 0));
+    const auto cy = static_cast<std::size_t>(g.cell_of(p.y[i], 1));
+    const auto cz = static_cast<std::size_t>(g.cell_of(p.z[i], 2));
+    cell[i] = static_cast<std::uint32_t>((cz * static_cast<std::size_t>(g.n[1]) + cy) * static_cast<std::size_t>(g.n[0]) + cx);
+    ++cell_start[cell[i] + 1];
+  }
+  for (std::size_t c = 0; c < n_cells; ++c) cell_start[c + 1] += cell_start[c];
+  const std::size_t n = cell_start[n_cells];
+  std::vector<std::uint32_t> order(n);
+  {
+    std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+    for (std::size_t i = 0; i < n_old; ++i) {
+      if (p.active[i]) order[fill[cell[i]]++] = static_cast<std::uint32_t>(i);
+    }
+    std::vector<std::uint32_t> new_cell(n);
+    for (std::size_t k = 0; k < n; ++k) new_cell[k] = cell[order[k]];
+    cell.swap(new_cell);
+  }
+  p.reorder(order);
+
+  // 4. Half list: j > i within r_i + r_j + skin, from the 27 surrounding cells.
+  start.assign(n + 1, 0);
+  const int nx = g.n[0], ny = g.n[1], nz = g.n[2];
+  const double L = per.length();
+  auto visit = [&](std::size_t i, auto&& emit) {
+    const std::uint32_t c = cell[i];
+    const int cx = static_cast<int>(c % static_cast<std::uint32_t>(nx));
+    const int cy = static_cast<int>((c / static_cast<std::uint32_t>(nx)) % static_cast<std::uint32_t>(ny));
+    const int cz = static_cast<int>(c / static_cast<std::uint32_t>(nx * ny));
+    int ys[3];
+    int ny_count = 0;
+    for (int dy = -1; dy <= 1; ++dy) {
+      int yy = cy + dy;
+      if (wrap_y) yy = (yy + ny) % ny;
+      else if (yy < 0 || yy >= ny) continue;
+      ys[ny_count++] = yy;
+    }
+    for (int zz = std::max(0, cz - 1); zz <= std::min(nz - 1, cz + 1); ++zz) {
+      for (int k = 0; k < ny_count; ++k) {
+        for (int xx = std::max(0, cx - 1); xx <= std::min(nx - 1, cx + 1); ++xx) {
+          const std::size_t cc = (static_cast<std::size_t>(zz) * static_cast<std::size_t>(ny) + static_cast<std::size_t>(ys[k])) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(xx);
+          for (std::uint32_t j = cell_start[cc]; j < cell_start[cc + 1]; ++j) {
+            if (j <= i) continue;
+            const double dx = p.x[i] - p.x[j];
+            double dyv = p.y[i] - p.y[j];
+            if (per.on) dyv -= L * std::nearbyint(dyv / L);
+            const double dz = p.z[i] - p.z[j];
+            const double rc = p.r[i] + p.r[j] + skin;
+            if (dx * dx + dyv * dyv + dz * dz < rc * rc) emit(j);
+          }
+        }
+      }
+    }
+  };
+  const long long nn = static_cast<long long>(n);
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (long long ii = 0; ii < nn; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    std::uint32_t count = 0;
+    visit(i, [&](std::uint32_t) { ++count; });
+    start[i + 1] = count;
+  }
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+  partner.assign(start[n], 0);
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (long long ii = 0; ii < nn; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    std::uint32_t k = start[i];
+    visit(i, [&](std::uint32_t j) { partner[k++] = j; });
+    // Fixed order within a grain's list (the cell walk is already fixed; sort for clarity).
+    std::sort(partner.begin() + start[i], partner.begin() + k);
+  }
+
+  // 5. Reverse CSR (pairs where the grain is j), in ascending pair order.
+  rstart.assign(n + 1, 0);
+  for (std::uint32_t j : partner) ++rstart[j + 1];
+  for (std::size_t i = 0; i < n; ++i) rstart[i + 1] += rstart[i];
+  rpair.assign(partner.size(), 0);
+  {
+    std::vector<std::uint32_t> fill(rstart.begin(), rstart.end() - 1);
+    for (std::size_t k = 0; k < partner.size(); ++k) rpair[fill[partner[k]]++] = static_cast<std::uint32_t>(k);
+  }
+
+  // 6. Restore history of surviving contacts.
+  hist.assign(partner.size(), ContactHistory{});
+  if (!old_hist.empty()) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
+        const std::uint32_t a = p.id[i], b = p.id[partner[k]];
+        const auto it = old_hist.find(pair_key(a, b));
+        if (it == old_hist.end()) continue;
+        hist[k] = a < b ? it->second : ContactHistory{-it->second.xi, -it->second.m_roll};
+      }
+    }
+  }
+  pair_f.assign(partner.size(), Vec3{});
+  pair_tj.assign(partner.size(), Vec3{});
+
+  // 7. Walls within reach of each grain; free the wall slots of walls out of reach.
+  wstart.assign(n + 1, 0);
+  wlist.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 pos{p.x[i], p.y[i], p.z[i]};
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+      Vec3 c;
+      if (!walls[w].closest_point(pos, c)) continue;
+      const double reach = p.r[i] + skin;
+      const Vec3 d = pos - c;
+      if (dot(d, d) < reach * reach) wlist.push_back(static_cast<std::uint16_t>(w));
+    }
+    wstart[i + 1] = static_cast<std::uint32_t>(wlist.size());
+    for (std::size_t s = 0; s < kWallSlots; ++s) {
+      WallSlot& slot = p.walls[i * kWallSlots + s];
+      if (slot.wall < 0) continue;
+      bool near = false;
+      for (std::uint32_t k = wstart[i]; k < wstart[i + 1]; ++k) near = near || wlist[k] == slot.wall;
+      if (!near) slot = WallSlot{};
+    }
+  }
+  x0 = p.x;
+  y0 = p.y;
+  z0 = p.z;
+}
+
+double NeighborList::max_displacement2(const Particles& p, int threads) const {
+  double best = 0.0;
+  const long long n = static_cast<long long>(p.size());
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(max : best)
+  for (long long ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    const double dx = p.x[i] - x0[i], dy = p.y[i] - y0[i], dz = p.z[i] - z0[i];
+    best = std::max(best, dx * dx + dy * dy + dz * dz);
+  }
+  return best;
+}
+
+}  // namespace dosekit::dem

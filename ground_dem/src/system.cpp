@@ -1,0 +1,194 @@
+#include "dosekit/dem/system.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dosekit::dem {
+
+void System::setup() {
+  rebuild();
+  compute_forces();
+}
+
+void System::rebuild() {
+  nl.build(p, walls, prm.skin_m, prm.periodic, prm.bounds, prm.threads);
+  ++rebuilds;
+}
+
+void System::step() {
+  const double dt = prm.dt_s;
+  const double h = 0.5 * dt;
+  const long long n = static_cast<long long>(p.size());
+  Particles& q = p;
+#pragma omp parallel for num_threads(prm.threads) schedule(static)
+  for (long long ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    if (!q.active[i]) continue;
+    q.vx[i] += h * q.fx[i] * q.inv_m[i];
+    q.vy[i] += h * q.fy[i] * q.inv_m[i];
+    q.vz[i] += h * q.fz[i] * q.inv_m[i];
+    q.x[i] += dt * q.vx[i];
+    q.y[i] += dt * q.vy[i];
+    q.z[i] += dt * q.vz[i];
+    q.wx[i] += h * q.tx[i] * q.inv_i[i];
+    q.wy[i] += h * q.ty[i] * q.inv_i[i];
+    q.wz[i] += h * q.tz[i] * q.inv_i[i];
+  }
+  const double half_skin = 0.5 * prm.skin_m;
+  if (nl.max_displacement2(p, prm.threads) > half_skin * half_skin) rebuild();
+  t_s += dt;
+  compute_forces();
+  const long long n2 = static_cast<long long>(p.size());
+#pragma omp parallel for num_threads(prm.threads) schedule(static)
+  for (long long ii = 0; ii < n2; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    if (!q.active[i]) continue;
+    q.vx[i] += h * q.fx[i] * q.inv_m[i];
+    q.vy[i] += h * q.fy[i] * q.inv_m[i];
+    q.vz[i] += h * q.fz[i] * q.inv_m[i];
+    q.wx[i] += h * q.tx[i] * q.inv_i[i];
+    q.wy[i] += h * q.ty[i] * q.inv_i[i];
+    q.wz[i] += h * q.tz[i] * q.inv_i[i];
+  }
+  ++steps;
+}
+
+void System::compute_forces() {
+  const double dt = prm.dt_s;
+  const long long n = static_cast<long long>(p.size());
+  const Vec3 g = gravity.at(t_s - gravity_t0_s);
+  const bool periodic = prm.periodic.on;
+  const double L = prm.periodic.length();
+  Particles& q = p;
+  NeighborList& list = nl;
+  const ContactModel& law = prm.pair;
+  const ContactModel& wlaw = prm.wall;
+  double worst = worst_overlap_rel;
+
+  // Pass 1: each pair once (i's own pairs are contiguous); force on i summed here, the
+  // reaction and j's torque parked in the pair's slot.
+#pragma omp parallel for num_threads(prm.threads) schedule(static) reduction(max : worst)
+  for (long long ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    Vec3 f_i, t_i;
+    const bool act_i = q.active[i] != 0;
+    const Vec3 x_i{q.x[i], q.y[i], q.z[i]};
+    const Vec3 v_i{q.vx[i], q.vy[i], q.vz[i]};
+    const Vec3 w_i{q.wx[i], q.wy[i], q.wz[i]};
+    const double r_i = q.r[i], m_i = q.m[i];
+    for (std::uint32_t k = list.start[i]; k < list.start[i + 1]; ++k) {
+      const std::uint32_t j = list.partner[k];
+      Vec3 d{x_i.x - q.x[j], x_i.y - q.y[j], x_i.z - q.z[j]};
+      if (periodic) d.y -= L * std::nearbyint(d.y / L);
+      const double r_sum = r_i + q.r[j];
+      const double d2 = dot(d, d);
+      if (d2 >= r_sum * r_sum || !act_i || !q.active[j]) {
+        list.hist[k] = ContactHistory{};
+        list.pair_f[k] = Vec3{};
+        list.pair_tj[k] = Vec3{};
+        continue;
+      }
+      const double dist = std::sqrt(d2);
+      const Vec3 nrm = (1.0 / dist) * d;
+      const double overlap = r_sum - dist;
+      const double r_j = q.r[j], m_j = q.m[j];
+      worst = std::max(worst, overlap / (2.0 * std::min(r_i, r_j)));
+      const double m_eff = m_i * m_j / (m_i + m_j);
+      const double r_eff = r_i * r_j / r_sum;
+      const Vec3 v_rel{v_i.x - q.vx[j], v_i.y - q.vy[j], v_i.z - q.vz[j]};
+      const Vec3 w_j{q.wx[j], q.wy[j], q.wz[j]};
+      const ContactOut o =
+          law.eval(nrm, overlap, r_i, r_j, m_eff, r_eff, v_rel, w_i, w_j, dt, list.hist[k]);
+      f_i = f_i + o.f;
+      t_i = t_i + o.t_i;
+      list.pair_f[k] = o.f;
+      list.pair_tj[k] = o.t_j;
+    }
+    q.fx[i] = f_i.x;
+    q.fy[i] = f_i.y;
+    q.fz[i] = f_i.z;
+    q.tx[i] = t_i.x;
+    q.ty[i] = t_i.y;
+    q.tz[i] = t_i.z;
+  }
+
+  // Pass 2: per grain in fixed order: reactions from pairs where it is j, walls, gravity.
+  const std::vector<Wall>& wall_list = walls;
+#pragma omp parallel for num_threads(prm.threads) schedule(static) reduction(max : worst)
+  for (long long ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    if (!q.active[i]) continue;
+    Vec3 f{q.fx[i], q.fy[i], q.fz[i]};
+    Vec3 t{q.tx[i], q.ty[i], q.tz[i]};
+    for (std::uint32_t k = list.rstart[i]; k < list.rstart[i + 1]; ++k) {
+      const std::uint32_t pk = list.rpair[k];
+      f = f - list.pair_f[pk];
+      t = t + list.pair_tj[pk];
+    }
+    const Vec3 x_i{q.x[i], q.y[i], q.z[i]};
+    const double r_i = q.r[i];
+    WallSlot* slots = &q.walls[i * kWallSlots];
+    for (std::uint32_t k = list.wstart[i]; k < list.wstart[i + 1]; ++k) {
+      const int w = list.wlist[k];
+      Vec3 c;
+      bool touching = wall_list[static_cast<std::size_t>(w)].closest_point(x_i, c);
+      Vec3 d = x_i - c;
+      const double d2 = dot(d, d);
+      touching = touching && d2 < r_i * r_i && d2 > 0.0;
+      WallSlot* slot = nullptr;
+      for (std::size_t s = 0; s < kWallSlots; ++s) {
+        if (slots[s].wall == w) slot = &slots[s];
+      }
+      if (!touching) {
+        if (slot != nullptr) *slot = WallSlot{};
+        continue;
+      }
+      if (slot == nullptr) {
+        for (std::size_t s = 0; s < kWallSlots && slot == nullptr; ++s) {
+          if (slots[s].wall < 0) slot = &slots[s];
+        }
+        if (slot == nullptr) continue;  // more than kWallSlots walls at once: ignore extra
+        slot->wall = w;
+      }
+      const double dist = std::sqrt(d2);
+      const Vec3 nrm = (1.0 / dist) * d;
+      const double overlap = r_i - dist;
+      worst = std::max(worst, overlap / (2.0 * r_i));
+      ContactHistory h{{slot->xi[0], slot->xi[1], slot->xi[2]},
+                       {slot->m_roll[0], slot->m_roll[1], slot->m_roll[2]}};
+      const Vec3 v_i{q.vx[i], q.vy[i], q.vz[i]};
+      const Vec3 w_i{q.wx[i], q.wy[i], q.wz[i]};
+      const ContactOut o = wlaw.eval(nrm, overlap, r_i, 0.0, q.m[i], r_i, v_i, w_i, Vec3{}, dt, h);
+      slot->xi[0] = h.xi.x;
+      slot->xi[1] = h.xi.y;
+      slot->xi[2] = h.xi.z;
+      slot->m_roll[0] = h.m_roll.x;
+      slot->m_roll[1] = h.m_roll.y;
+      slot->m_roll[2] = h.m_roll.z;
+      f = f + o.f;
+      t = t + o.t_i;
+    }
+    f = f + q.m[i] * g;
+    q.fx[i] = f.x;
+    q.fy[i] = f.y;
+    q.fz[i] = f.z;
+    q.tx[i] = t.x;
+    q.ty[i] = t.y;
+    q.tz[i] = t.z;
+  }
+  worst_overlap_rel = worst;
+}
+
+double System::kinetic_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!p.active[i]) continue;
+    e += 0.5 * p.m[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]);
+    if (p.inv_i[i] > 0.0) {
+      e += 0.5 / p.inv_i[i] * (p.wx[i] * p.wx[i] + p.wy[i] * p.wy[i] + p.wz[i] * p.wz[i]);
+    }
+  }
+  return e;
+}
+
+}  // namespace dosekit::dem

@@ -1,7 +1,8 @@
 // Flight tables: a ground reference table (flow rate against gravity, <= 64 points) held in
 // fixed memory and interpolated monotonically with Fritsch-Carlson PCHIP, so the interpolant
 // never overshoots the two table values around it. Outside the table it clamps to the end
-// value and says so. Context: configure() at start-up; eval() from any task (const, no state).
+// value and says so. T = float, double or Fix64 (table values are converted once, at configure).
+// Context: configure() at start-up; eval() from any task (const, no state).
 #pragma once
 
 #include <array>
@@ -9,6 +10,7 @@
 #include <cstddef>
 #include <span>
 
+#include "dosekit/flight/scalar.hpp"
 #include "dosekit/flight/status.hpp"
 
 namespace dosekit::flight {
@@ -17,7 +19,7 @@ inline constexpr std::size_t kMaxTablePoints = 64;
 
 /// A value with the status it was obtained under (ok, or out_of_domain when clamped; the value
 /// is still usable then). invalid_parameter comes with value 0.
-template <class T>
+template <Scalar T>
 struct Sampled {
   T value{};
   Status status = Status::ok;
@@ -25,7 +27,7 @@ struct Sampled {
 
 /// Non-owning view of a configured table (abscissae x, ordinates y, PCHIP slopes d), as used by
 /// FlowPrior. The FlowTable it came from must outlive it.
-template <class T>
+template <Scalar T>
 struct FlowTableView {
   std::span<const T> x;  ///< gravity (m/s^2), strictly increasing
   std::span<const T> y;  ///< mass rate (kg/s)
@@ -37,7 +39,7 @@ struct FlowTableView {
 
   /// PCHIP value at `x_query`; clamps to the first/last value outside [x0, xn] (out_of_domain).
   [[nodiscard]] Sampled<T> eval(T x_query) const noexcept {
-    if (!valid() || !(x_query == x_query)) return {T{}, Status::invalid_parameter};  // NaN
+    if (!valid() || !is_finite(x_query)) return {T{}, Status::invalid_parameter};  // NaN / NaR
     const std::size_t n = x.size();
     if (x_query <= x[0]) return {y[0], x_query < x[0] ? Status::out_of_domain : Status::ok};
     if (x_query >= x[n - 1]) {
@@ -55,21 +57,15 @@ struct FlowTableView {
     }
     const T h = x[hi] - x[lo];
     const T s = (x_query - x[lo]) / h;
-    const T one = static_cast<T>(1), two = static_cast<T>(2), three = static_cast<T>(3);
+    const T one = from_double<T>(1.0), two = from_double<T>(2.0), three = from_double<T>(3.0);
     const T s2 = s * s, s3 = s2 * s;
     // Cubic Hermite basis on [x_lo, x_hi].
     const T h00 = two * s3 - three * s2 + one;
     const T h10 = s3 - two * s2 + s;
     const T h01 = three * s2 - two * s3;
     const T h11 = s3 - s2;
-    T v = h00 * y[lo] + h10 * h * d[lo] + h01 * y[hi] + h11 * h * d[hi];
-    // Rounding guard: the exact interpolant lies between y[lo] and y[hi] (see header comment of
-    // FlowTable); keep the computed one there too, so "no overshoot" holds bit for bit.
-    const T lo_v = y[lo] < y[hi] ? y[lo] : y[hi];
-    const T hi_v = y[lo] < y[hi] ? y[hi] : y[lo];
-    if (v < lo_v) v = lo_v;
-    if (v > hi_v) v = hi_v;
-    return {v, Status::ok};
+    // Between y[lo] and y[hi] by construction of the slopes (see FlowTable), up to rounding.
+    return {h00 * y[lo] + h10 * h * d[lo] + h01 * y[hi] + h11 * h * d[hi], Status::ok};
   }
 };
 
@@ -77,13 +73,14 @@ struct FlowTableView {
 /// of the neighbouring secant slopes (0 where they differ in sign), so on every interval
 /// d_k/delta and d_{k+1}/delta lie in [0, 3], which is sufficient for the Hermite cubic to be
 /// monotone there (Fritsch & Carlson 1980), i.e. it stays between the two node values.
-template <class T, std::size_t N = kMaxTablePoints>
+template <Scalar T, std::size_t N = kMaxTablePoints>
 class FlowTable {
   static_assert(N >= 2 && N <= kMaxTablePoints, "a flight table holds 2..64 points");
 
  public:
   /// Loads the table. Errors: invalid_parameter (sizes differ, < 2 points, a value not finite,
-  /// g <= 0, rate < 0, g not strictly increasing), capacity_exceeded (more than N points).
+  /// g <= 0, rate < 0, g not strictly increasing), capacity_exceeded (more than N points),
+  /// overflow (Fix64 only: a value or slope outside Q31.32).
   [[nodiscard]] Status configure(std::span<const double> g_m_s2,
                                  std::span<const double> rate_kg_s) noexcept {
     m_n = 0;
@@ -97,13 +94,17 @@ class FlowTable {
     }
     const std::size_t n = g_m_s2.size();
     for (std::size_t i = 0; i < n; ++i) {
-      m_x[i] = static_cast<T>(g_m_s2[i]);
-      m_y[i] = static_cast<T>(rate_kg_s[i]);
+      m_x[i] = from_double<T>(g_m_s2[i]);
+      m_y[i] = from_double<T>(rate_kg_s[i]);
+      if (!is_finite(m_x[i]) || !is_finite(m_y[i])) return Status::overflow;  // Fix64 range
     }
     for (std::size_t i = 1; i < n; ++i) {
       if (!(m_x[i] > m_x[i - 1])) return Status::invalid_parameter;  // collapsed in T
     }
     compute_slopes(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!is_finite(m_d[i])) return Status::overflow;  // Fix64: a secant slope out of range
+    }
     m_n = n;
     return Status::ok;
   }
@@ -122,7 +123,7 @@ class FlowTable {
  private:
   static T edge_slope(T h0, T h1, T del0, T del1) noexcept {
     // Three-point end formula with the shape-preserving limits of Fritsch-Carlson/Moler.
-    const T two = static_cast<T>(2), three = static_cast<T>(3), zero{};
+    const T two = from_double<T>(2.0), three = from_double<T>(3.0), zero{};
     T d = ((two * h0 + h1) * del0 - h0 * del1) / (h0 + h1);
     if ((d > zero) != (del0 > zero) || del0 == zero) {
       d = zero;
@@ -148,7 +149,7 @@ class FlowTable {
       if (del[k - 1] == zero || del[k] == zero || (del[k - 1] > zero) != (del[k] > zero)) {
         m_d[k] = zero;  // local extremum or flat: zero slope keeps the curve between the nodes
       } else {
-        const T two = static_cast<T>(2);
+        const T two = from_double<T>(2.0);
         const T w1 = two * h[k] + h[k - 1];
         const T w2 = h[k] + two * h[k - 1];
         m_d[k] = (w1 + w2) / (w1 / del[k - 1] + w2 / del[k]);

@@ -62,6 +62,18 @@ if(DOSEKIT_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
+# Installed package: find_package(dosekit) -> dosekit::flight (install rules in flightlib/).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(DOSEKIT_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/dosekit)
+install(EXPORT dosekitTargets NAMESPACE dosekit:: DESTINATION ${DOSEKIT_INSTALL_CMAKEDIR} COMPONENT flight)
+configure_package_config_file(cmake/dosekitConfig.cmake.in ${PROJECT_BINARY_DIR}/dosekitConfig.cmake
+  INSTALL_DESTINATION ${DOSEKIT_INSTALL_CMAKEDIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/dosekitConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/dosekitConfig.cmake ${PROJECT_BINARY_DIR}/dosekitConfigVersion.cmake
+  DESTINATION ${DOSEKIT_INSTALL_CMAKEDIR} COMPONENT flight)
+
 # format-check / format: clang-format over the project's own sources.
 find_program(CLANG_FORMAT_EXE NAMES clang-format clang-format-14)
 if(CLANG_FORMAT_EXE AND NOT DOSEKIT_BARE_METAL)

@@ -10,3 +10,5 @@ foreach(src IN LISTS DOSEKIT_BENCH_SOURCES)
     endif()
   endforeach()
 endforeach()
+# Instruction counts per flightlib call under callgrind (bench/callgrind/run).
+add_subdirectory(callgrind)

@@ -20,3 +20,11 @@ target_compile_definitions(dosekit_flight PUBLIC EIGEN_NO_MALLOC EIGEN_NO_IO)
 target_compile_options(dosekit_flight PRIVATE
   -fno-exceptions -fno-rtti -Wall -Wextra -Wconversion -Wsign-conversion -Wdouble-promotion
   -Wshadow -Werror)
+
+# Installed package (component "flight"): static library + headers + exported target, so flight
+# software can `find_package(dosekit)` and link `dosekit::flight` (docs/flight-integration.md).
+include(GNUInstallDirs)
+set_target_properties(dosekit_flight PROPERTIES EXPORT_NAME flight)
+install(TARGETS dosekit_flight EXPORT dosekitTargets COMPONENT flight
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT flight)

@@ -38,11 +38,23 @@ if(NOT CMAKE_CROSSCOMPILING)
             -DREF=${PROJECT_SOURCE_DIR}/tests/vectors/flight_vectors.hpp
             -P ${PROJECT_SOURCE_DIR}/tests/vectors/check_generated.cmake)
   set_tests_properties(flight_vectors_up_to_date PROPERTIES LABELS flight)
-  if(TARGET flight_test_no_heap)
-    add_library(dosekit_no_heap_probe OBJECT no_heap_probe.cpp)
-    add_dependencies(flight_test_no_heap dosekit_no_heap_probe)
-    target_compile_definitions(flight_test_no_heap PRIVATE
-      DOSEKIT_NM="${CMAKE_NM}" DOSEKIT_FLIGHT_LIB="$<TARGET_FILE:dosekit_flight>"
-      DOSEKIT_NO_HEAP_PROBE="$<TARGET_OBJECTS:dosekit_no_heap_probe>")
-  endif()
+endif()
+# Host and cross (aarch64: the test runs under qemu and calls the cross nm on the cross library).
+if(TARGET flight_test_no_heap)
+  add_library(dosekit_no_heap_probe OBJECT no_heap_probe.cpp)
+  add_dependencies(flight_test_no_heap dosekit_no_heap_probe)
+  target_compile_definitions(flight_test_no_heap PRIVATE
+    DOSEKIT_NM="${CMAKE_NM}" DOSEKIT_FLIGHT_LIB="$<TARGET_FILE:dosekit_flight>"
+    DOSEKIT_NO_HEAP_PROBE="$<TARGET_OBJECTS:dosekit_no_heap_probe>")
+endif()
+
+# Installed package: `cmake --install` (component flight) into a scratch prefix, then an
+# out-of-tree consumer configured with find_package(dosekit), built and run. Host only; label
+# integration (a configure + a build: seconds, and not worth repeating under ASan).
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME flight_install_consumer
+    COMMAND ${CMAKE_COMMAND} -DBIN=${PROJECT_BINARY_DIR} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/install_consumer
+            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_consumer "-DGENERATOR=${CMAKE_GENERATOR}"
+            -DCXX=${CMAKE_CXX_COMPILER} -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run_consumer.cmake)
+  set_tests_properties(flight_install_consumer PROPERTIES LABELS integration TIMEOUT 300)
 endif()

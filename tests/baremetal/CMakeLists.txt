@@ -128,10 +128,13 @@ set_tests_properties(baremetal.stack_check_catches_over_budget PROPERTIES
 set(footprint_images "")
 set(footprint_type_ids 1 2 3)
 set(footprint_types float double Fix64)
-set(footprint_model_ids 0 1 2 3 4)
-set(footprint_models baseline kirya beverloo dla dose_time)
+set(footprint_model_ids 0 1 2 3 4 5)
+set(footprint_models baseline kirya beverloo dla dose_time dose_estimator)
 foreach(type_id type IN ZIP_LISTS footprint_type_ids footprint_types)
   foreach(model_id model IN ZIP_LISTS footprint_model_ids footprint_models)
+    if(model STREQUAL "dose_estimator" AND type STREQUAL "Fix64")
+      continue()  # the estimator is instantiated for float and double only
+    endif()
     set(image baremetal_footprint_${model}_${type})
     dosekit_add_baremetal_image(${image} SOURCES footprint_image.cpp LIBS dosekit::flight)
     target_compile_definitions(${image} PRIVATE DOSEKIT_FOOTPRINT_MODEL=${model_id}

@@ -4,11 +4,13 @@
 // counts exactly what linking that model adds: its code, constants and the libm/libgcc helpers
 // it pulls in (--gc-sections drops everything else).
 // Compile definitions: DOSEKIT_FOOTPRINT_MODEL (0 baseline, 1 kirya, 2 beverloo, 3 dla,
-// 4 dose_time) and DOSEKIT_FOOTPRINT_TYPE (1 float, 2 double, 3 Fix64).
+// 4 dose_time, 5 dose_estimator: float/double only) and DOSEKIT_FOOTPRINT_TYPE (1 float,
+// 2 double, 3 Fix64). The estimator object is a static, so its state shows up as .bss (RAM).
 #include <cstdint>
 
 #include "dosekit/flight/beverloo.hpp"
 #include "dosekit/flight/dla.hpp"
+#include "dosekit/flight/dose_estimator.hpp"
 #include "dosekit/flight/dose_time.hpp"
 #include "dosekit/flight/fixed_point.hpp"
 #include "dosekit/flight/gravity_profile.hpp"
@@ -62,6 +64,21 @@ int main() {
   const T g[2] = {in(2), in(3)};
   const fl::GravityProfileView<T> profile{t, g};
   sink(fl::time_to_deliver(profile, fl::SqrtGravityRate<T>{in(4), in(5)}, in(6), in(7)));
+#elif DOSEKIT_FOOTPRINT_MODEL == 5
+  static fl::DoseEstimator<T> estimator;
+  fl::DoseConfig<T> cfg;
+  const fl::Result<fl::FlowPrior<T>> prior = fl::FlowPrior<T>::sqrt_law(in(0), in(1));
+  sink(prior);
+  if (prior) {
+    cfg.prior = *prior;
+    g_sink = g_sink + static_cast<std::int32_t>(estimator.configure(cfg));
+    fl::DoseSample<T> sample;
+    sample.t_s = in(2);
+    sample.accel_m_s2 = in(3);
+    sample.mass_kg = in(4);
+    sample.gate_open = true;
+    g_sink = g_sink + static_cast<std::int32_t>(estimator.update(sample));
+  }
 #else
   const T zero = fl::from_double<T>(0.0);
   for (int i = 0; i < 8; ++i) {

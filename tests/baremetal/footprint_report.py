@@ -19,7 +19,8 @@ import pathlib
 import re
 import sys
 
-MODELS = ["kirya", "beverloo", "dla", "dose_time"]
+MODELS = ["kirya", "beverloo", "dla", "dose_time", "dose_estimator"]
+NOT_BUILT = {("dose_estimator", "Fix64")}  # instantiated for float and double only
 TYPES = ["float", "double", "Fix64"]
 FLASH_OUT = re.compile(r"^\.(vectors|text|rodata|ARM\.extab|ARM\.exidx|preinit_array|init_array|data)$")
 RAM_OUT = re.compile(r"^\.(data|bss)$")
@@ -92,6 +93,8 @@ def main():
             sys.exit(f"missing {base_map} (build target dosekit_footprint_images)")
         base = parse_map(base_map)
         for model in MODELS:
+            if (model, scalar) in NOT_BUILT:
+                continue
             s = parse_map(directory / f"baremetal_footprint_{model}_{scalar}.map")
             added_flash = s["flash"] - base["flash"]
             added_ram = s["ram"] - base["ram"]

@@ -20,13 +20,15 @@ struct DlaParams {
   T h_m = from_double<T>(0.001);            ///< layer thickness h (m)
 };
 
-/// Configuration-time constants: A = xi tan(alpha1) + a/2, B = (h/2) tan(alpha1), Q tan(alpha1).
+/// Configuration-time constants, lengths normalised by the slit width a so that the near-exit
+/// differences of eqs 5-6 keep their resolution in fixed point: A/a, B/a with
+/// A = xi tan(alpha1) + a/2, B = (h/2) tan(alpha1), and Q tan(alpha1) / a^2.
 template <Scalar T>
 struct DlaConfig {
   T xi_m, Q_m2_s, a_m, h_m;
-  T tan_a1;       ///< tan(alpha/2) (-)
-  T A_m, B_m;     ///< half-widths of eqs 5-6 (m)
-  T q_tan_m2_s;   ///< Q tan(alpha1) (m^2/s)
+  T tan_a1;    ///< tan(alpha/2) (-)
+  T A_n, B_n;  ///< A/a, B/a (-)
+  T q_n_1_s;   ///< Q tan(alpha1) / a^2 (1/s)
 };
 
 template <Scalar T>
@@ -53,38 +55,39 @@ template <Scalar T>
   c.h_m = p.h_m;
   c.tan_a1 = tan(p.alpha_rad * half);
   if (!is_positive(c.tan_a1)) return fail(Status::out_of_domain);
-  c.A_m = p.xi_m * c.tan_a1 + p.a_m * half;
-  c.B_m = p.h_m * half * c.tan_a1;
-  c.q_tan_m2_s = p.Q_m2_s * c.tan_a1;
-  if (!is_finite(c.A_m) || !is_finite(c.B_m) || !is_finite(c.q_tan_m2_s)) return fail(Status::overflow);
-  if (!(c.A_m > c.B_m)) return fail(Status::out_of_domain);
+  c.A_n = p.xi_m * c.tan_a1 / p.a_m + half;
+  c.B_n = p.h_m * half * c.tan_a1 / p.a_m;
+  c.q_n_1_s = (p.Q_m2_s / p.a_m) * (c.tan_a1 / p.a_m);
+  if (!is_finite(c.A_n) || !is_finite(c.B_n) || !is_finite(c.q_n_1_s)) return fail(Status::overflow);
+  if (!(c.A_n > c.B_n)) return fail(Status::out_of_domain);
   return c;
 }
 
 /// Layer state at t_s = t - t0 >= 0, in forms algebraically identical to eqs 3-7 without their
-/// cancellations (h11 - h12 = 4AB/(h11 + h12)):
+/// cancellations (h11 - h12 = 4AB/(h11 + h12)), evaluated with lengths in units of a:
 ///   h1 = 2 A h / (h11 + h12),  y = ((h11 + h12)/2 - a/2) / tan(alpha1),
 ///   v = -(Q/4) (1/h11 + 1/h12).
 /// layer_exited: the roots of eqs 5-6 are no longer real, or y < 0 (the layer has left).
 template <Scalar T>
 [[nodiscard]] Result<DlaState<T>> dla_state(const DlaConfig<T>& c, T t_s) noexcept {
   const T zero = from_double<T>(0.0);
+  const T one = from_double<T>(1.0);
   if (!is_finite(t_s) || t_s < zero) return fail(Status::invalid_parameter);
-  const T tau = t_s * c.q_tan_m2_s;  // (t - t0) Q tan(alpha1) (m^2)
-  const T upper = c.A_m + c.B_m;
-  const T lower = c.A_m - c.B_m;
+  const T tau = t_s * c.q_n_1_s;  // (t - t0) Q tan(alpha1) / a^2 (-)
+  const T upper = c.A_n + c.B_n;
+  const T lower = c.A_n - c.B_n;
   const T r12 = lower * lower - tau;
   if (!is_finite(tau) || !is_finite(r12)) return fail(Status::overflow);
   if (!(r12 > zero)) return fail(Status::layer_exited);
-  const T h11 = sqrt(upper * upper - tau);  // eq 5
-  const T h12 = sqrt(r12);                  // eq 6
+  const T h11 = sqrt(upper * upper - tau);  // eq 5, / a
+  const T h12 = sqrt(r12);                  // eq 6, / a
   const T sum = h11 + h12;
-  if (sum < c.a_m) return fail(Status::layer_exited);  // y < 0
+  if (sum < one) return fail(Status::layer_exited);  // y < 0
   const T half = from_double<T>(0.5);
   DlaState<T> s{};
-  s.y_m = (sum - c.a_m) * half / c.tan_a1;
-  s.h1_m = (from_double<T>(2.0) * c.A_m) * c.h_m / sum;
-  s.v_m_s = -(c.Q_m2_s * from_double<T>(0.25)) * (from_double<T>(1.0) / h11 + from_double<T>(1.0) / h12);
+  s.y_m = (sum - one) * half * (c.a_m / c.tan_a1);
+  s.h1_m = (from_double<T>(2.0) * c.A_n) * c.h_m / sum;
+  s.v_m_s = -(c.Q_m2_s / c.a_m * from_double<T>(0.25)) * (one / h11 + one / h12);
   if (!is_finite(s.y_m) || !is_finite(s.h1_m) || !is_finite(s.v_m_s)) return fail(Status::overflow);
   return s;
 }
@@ -98,8 +101,8 @@ template <Scalar T>
 [[nodiscard]] Result<T> dla_empty_time(const DlaConfig<T>& c) noexcept {
   const T one = from_double<T>(1.0);
   const T r = c.h_m * c.tan_a1 / c.a_m;
-  // 4AB < a^2  <=>  (2A/a) (h tan(alpha1) / a) < 1
-  const T fit = (from_double<T>(2.0) * c.A_m / c.a_m) * r;
+  // 4AB < a^2  <=>  4 (A/a) (B/a) < 1
+  const T fit = from_double<T>(4.0) * c.A_n * c.B_n;
   if (!is_finite(fit)) return fail(Status::overflow);
   if (!(fit < one)) return fail(Status::out_of_domain);
   const T t = c.xi_m * ((c.xi_m * c.tan_a1 + c.a_m) / c.Q_m2_s) * (one - r * r);

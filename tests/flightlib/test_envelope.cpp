@@ -1,0 +1,269 @@
+// Worst relative error of every entry point and scalar type against the long double reference
+// (tests/vectors/reference.hpp, the paper's equations written literally) over the operating
+// envelope of DESIGN.md: g 0.05-3 g0, mu 0.05-1.2, a 2-100 mm, d 10 um-3 mm (d < a; Beverloo
+// D >= 2 k d). Prints the table published in docs/models.md and asserts the published bounds.
+// DLA y is judged relative to the layer's start height xi (y -> 0 at the exit).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "dosekit/flight/beverloo.hpp"
+#include "dosekit/flight/dla.hpp"
+#include "dosekit/flight/dose_time.hpp"
+#include "dosekit/flight/fixed_point.hpp"
+#include "dosekit/flight/kirya.hpp"
+#include "vectors/reference.hpp"
+
+using namespace dosekit::flight;
+using ld = long double;
+
+namespace {
+constexpr double kG0 = 9.80665;
+constexpr double kPi = 3.14159265358979323846;
+
+struct Worst {
+  double dbl = 0, flt = 0, fix = 0;
+  long count = 0;
+  long failures = 0;  // a status where the reference has a value
+};
+std::map<std::string, Worst>& table() {
+  static std::map<std::string, Worst> t;
+  return t;
+}
+
+template <class T>
+double& slot(Worst& w) {
+  if constexpr (std::is_same_v<T, double>) return w.dbl;
+  if constexpr (std::is_same_v<T, float>) return w.flt;
+  if constexpr (std::is_same_v<T, Fix64>) return w.fix;
+}
+
+template <class T>
+void record(const std::string& name, double got, ld want, ld scale) {
+  Worst& w = table()[name];
+  const double e = static_cast<double>(fabsl(static_cast<ld>(got) - want) / fabsl(scale));
+  double& s = slot<T>(w);
+  s = std::isfinite(e) ? std::fmax(s, e) : INFINITY;
+  if constexpr (std::is_same_v<T, double>) ++w.count;
+}
+template <class T>
+void record_failure(const std::string& name) {
+  ++table()[name].failures;
+  slot<T>(table()[name]) = INFINITY;
+}
+
+template <class T>
+T in(double x) {
+  return from_double<T>(x);
+}
+
+std::vector<double> grid(double lo, double hi, int n, bool log) {
+  std::vector<double> v;
+  for (int i = 0; i < n; ++i) {
+    const double f = n == 1 ? 0.0 : static_cast<double>(i) / (n - 1);
+    v.push_back(log ? lo * std::pow(hi / lo, f) : lo + (hi - lo) * f);
+  }
+  return v;
+}
+
+template <class T>
+void kirya_sweep() {
+  for (const double g : grid(0.05 * kG0, 3 * kG0, 6, true)) {
+    for (const double mu : grid(0.05, 1.2, 14, false)) {
+      for (const double a : grid(0.002, 0.1, 5, true)) {
+        for (const double d : grid(1e-5, 0.003, 5, true)) {
+          if (!(d < a)) continue;
+          KiryaParams<T> p;
+          p.g_m_s2 = in<T>(g), p.mu = in<T>(mu), p.a_m = in<T>(a), p.d_m = in<T>(d);
+          const auto f = kirya_flow(p);
+          if (!f) {
+            record_failure<T>("kirya_flow Q");
+            continue;
+          }
+          record<T>("kirya_flow Q", to_double(f->Q_m2_s), dosekit::ref::kirya_Q(g, mu, a, d, 10, 1),
+                    dosekit::ref::kirya_Q(g, mu, a, d, 10, 1));
+          const ld K1 = dosekit::ref::kirya_K1(mu), chi = dosekit::ref::kirya_chi(mu);
+          const ld zeta = dosekit::ref::kirya_zeta(mu, a, d, 10, 1), hc = dosekit::ref::kirya_h_c(mu, a);
+          record<T>("kirya_flow K1, chi', h_c", to_double(f->K1), K1, K1);
+          record<T>("kirya_flow K1, chi', h_c", to_double(f->chi), chi, chi);
+          record<T>("kirya_flow K1, chi', h_c", to_double(f->h_c_m), hc, hc);
+          record<T>("kirya_flow zeta (rel. to 1+zeta)", to_double(f->zeta), zeta, 1 + zeta);
+          for (const double fx : {0.0, 0.2, -0.35, 0.5, -0.5}) {
+            const double x = fx * a;
+            const auto v = kirya_exit_velocity(p, in<T>(x));
+            const ld want = dosekit::ref::kirya_v_e(g, mu, a, d, 10, 1, x);
+            if (!v) {
+              record_failure<T>("kirya_exit_velocity");
+            } else {
+              record<T>("kirya_exit_velocity", to_double(*v), want, want);
+            }
+          }
+          const auto o = kirya_orifice_rate(p, in<T>(a), Material<T>{});
+          const ld mass = 2900.0L * (1 - 0.36L) * dosekit::ref::kirya_Q(g, mu, a, d, 10, 1) * a;
+          if (!o) {
+            record_failure<T>("kirya_orifice_rate (L = a)");
+          } else {
+            record<T>("kirya_orifice_rate (L = a)", to_double(o->mass_rate_kg_s), mass, mass);
+          }
+        }
+      }
+    }
+  }
+}
+
+template <class T>
+void beverloo_sweep() {
+  const char* names[] = {"beverloo_mass_rate circle", "beverloo_mass_rate square",
+                         "beverloo_mass_rate slot (L 5-100 mm)"};
+  for (const double g : grid(0.05 * kG0, 3 * kG0, 6, true)) {
+    for (const double D : grid(0.002, 0.1, 8, true)) {
+      for (const double d : grid(1e-5, 0.003, 6, true)) {
+        if (D < 2 * 1.5 * d) continue;
+        for (int shape = 0; shape < 3; ++shape) {
+          for (const double L : shape == 2 ? grid(0.005, 0.1, 3, true) : std::vector<double>{0.0}) {
+            BeverlooParams<T> p;
+            p.g_m_s2 = in<T>(g), p.D_m = in<T>(D), p.d_m = in<T>(d), p.length_m = in<T>(L);
+            p.shape = static_cast<OrificeShape>(shape);
+            const auto w = beverloo_mass_rate(p, Material<T>{});
+            const ld want = dosekit::ref::beverloo_W(g, D, d, 0.58, 1.5, shape, L, 2900, 0.36);
+            if (!w) {
+              record_failure<T>(names[shape]);
+            } else {
+              record<T>(names[shape], to_double(*w), want, want);
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+template <class T>
+void dla_sweep() {
+  for (const double xi : {0.02, 0.05, 0.1, 0.2, 0.3}) {
+    for (const double Q : grid(1e-4, 1e-2, 5, true)) {
+      for (const double a : grid(0.002, 0.1, 5, true)) {
+        for (const double alpha : {kPi / 6, kPi / 4, kPi / 3, kPi / 2, 2 * kPi / 3}) {
+          ld T_ref = 0;
+          if (!dosekit::ref::dla_empty_time_by_bisection(xi, Q, a, alpha, 0.001, T_ref)) continue;
+          const auto c = dla_configure(DlaParams<T>{in<T>(xi), in<T>(Q), in<T>(a), in<T>(alpha), in<T>(0.001)});
+          if (!c) {
+            record_failure<T>("dla_empty_time");
+            continue;
+          }
+          const auto te = dla_empty_time(*c);
+          if (!te) {
+            record_failure<T>("dla_empty_time");
+          } else {
+            record<T>("dla_empty_time", to_double(*te), T_ref, T_ref);
+          }
+          for (const double f : {0.0, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99, 0.999}) {
+            const double t = f * static_cast<double>(T_ref);
+            const auto r = dosekit::ref::dla_literal(xi, Q, a, alpha, 0.001, t);
+            const auto s = dla_state(*c, in<T>(t));
+            if (!s) {
+              record_failure<T>("dla_state y (rel. to xi)");
+              continue;
+            }
+            record<T>("dla_state y (rel. to xi)", to_double(s->y_m), r.y, xi);
+            record<T>("dla_state v", to_double(s->v_m_s), r.v, r.v);
+            record<T>("dla_state h1", to_double(s->h1_m), r.h1, r.h1);
+          }
+        }
+      }
+    }
+  }
+}
+
+template <class T>
+void dose_sweep() {
+  struct Profile {
+    int n;
+    double t[6], g[6];
+  };
+  const Profile profiles[] = {
+      {1, {0}, {3.71}},
+      {2, {0, 100}, {0.05 * kG0, 3 * kG0}},
+      {6, {0, 20, 40, 62, 80, 100}, {9.81, 17.7, 1.57, 1.57, 17.7, 9.81}},  // parabola
+      {4, {0, 10, 30, 31}, {1.62, 1.62, 19.6, 19.6}},                    // Fig. 11: Moon, then 2 g
+      {3, {0, 10, 12}, {9.81, 0.0, 3.71}},                                // a zero-g instant
+  };
+  for (const Profile& pr : profiles) {
+    GravityProfile<T, 6> p;
+    for (int i = 0; i < pr.n; ++i) ASSERT_EQ(p.push_back(in<T>(pr.t[i]), in<T>(pr.g[i])), Status::ok);
+    for (const double rate : {1e-4, 1e-3, 1e-2}) {
+      for (const double t0 : {-3.0, 0.0, 15.0, 50.0}) {
+        for (const double flow_s : {0.5, 5.0, 30.0, 120.0}) {
+          const double mass = rate * flow_s;
+          ld want = 0;
+          if (!dosekit::ref::dose_time_by_bisection(pr.t, pr.g, pr.n, rate, 9.81, mass, t0, want)) continue;
+          const auto got = time_to_deliver(p.view(), SqrtGravityRate<T>{in<T>(rate), in<T>(9.81)}, in<T>(mass), in<T>(t0));
+          if (!got) {
+            record_failure<T>("time_to_deliver (rel. to t_done - t_start)");
+          } else {
+            record<T>("time_to_deliver (rel. to t_done - t_start)", to_double(*got), want, want - t0);
+          }
+        }
+      }
+    }
+  }
+}
+
+template <class T>
+void sweep_all() {
+  kirya_sweep<T>();
+  beverloo_sweep<T>();
+  dla_sweep<T>();
+  dose_sweep<T>();
+}
+
+/// The published bounds (docs/models.md): {double, float, Fix64}.
+struct Bound {
+  double dbl, flt, fix;
+};
+const std::map<std::string, Bound>& bounds() {
+  static const std::map<std::string, Bound> b = {
+      {"kirya_flow Q", {1e-12, 1e-5, 1e-3}},
+      {"kirya_flow K1, chi', h_c", {1e-12, 1e-5, 1e-3}},
+      {"kirya_flow zeta (rel. to 1+zeta)", {1e-12, 1e-5, 1e-3}},
+      {"kirya_exit_velocity", {1e-12, 1e-5, 1e-3}},
+      {"kirya_orifice_rate (L = a)", {1e-12, 1e-5, 1e-3}},
+      {"beverloo_mass_rate circle", {1e-12, 1e-5, 1e-3}},
+      {"beverloo_mass_rate square", {1e-12, 1e-5, 1e-3}},
+      {"beverloo_mass_rate slot (L 5-100 mm)", {1e-12, 1e-5, 1e-3}},
+      {"dla_empty_time", {1e-12, 1e-5, 1e-3}},
+      {"dla_state y (rel. to xi)", {1e-12, 1e-5, 1e-3}},
+      // float misses the 1e-5 aim here: near the exit eq 6 amplifies rounding by
+      // tau / (2 h12^2) (up to ~1e3 in the envelope); measured 5.3e-5 (v), 3.1e-5 (h1).
+      {"dla_state v", {1e-12, 1e-4, 1e-3}},
+      {"dla_state h1", {1e-12, 1e-4, 1e-3}},
+      {"time_to_deliver (rel. to t_done - t_start)", {1e-12, 1e-5, 1e-3}},
+  };
+  return b;
+}
+}  // namespace
+
+TEST(Envelope, WorstRelativeErrorOfEveryEntryPointIsWithinItsPublishedBound) {
+  table().clear();
+  sweep_all<double>();
+  sweep_all<float>();
+  sweep_all<Fix64>();
+  std::printf("| entry point | points | double | float | Fix64 |\n|---|---|---|---|---|\n");
+  for (const auto& [name, w] : table()) {
+    std::printf("| %s | %ld | %.2g | %.2g | %.2g |\n", name.c_str(), w.count, w.dbl, w.flt, w.fix);
+  }
+  ASSERT_EQ(table().size(), bounds().size());
+  for (const auto& [name, w] : table()) {
+    ASSERT_TRUE(bounds().count(name)) << name;
+    const Bound& b = bounds().at(name);
+    EXPECT_EQ(w.failures, 0) << name;
+    EXPECT_GT(w.count, 50) << name;
+    EXPECT_LE(w.dbl, b.dbl) << name << " double";
+    EXPECT_LE(w.flt, b.flt) << name << " float";
+    EXPECT_LE(w.fix, b.fix) << name << " Fix64";
+  }
+}

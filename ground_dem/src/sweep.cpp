@@ -123,6 +123,4 @@ void write_table_csv(const std::string& path, const std::vector<TableRow>& rows)
   if (std::fclose(f) != 0) throw std::runtime_error("cannot write table " + path);
 }
 
-const char* code_version() { return DOSEKIT_VERSION_STRING; }
-
 }  // namespace dosekit::dem

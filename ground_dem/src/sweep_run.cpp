@@ -1,6 +1,8 @@
 // Sweep execution: serial, over MPI ranks, and the fake runner for tests.
 #include "dosekit/dem/sweep_run.hpp"
 
+#include "dosekit/dem/run.hpp"  // code_version()
+
 // The C API only: keep the deprecated MPI C++ bindings (and their library) out.
 #define OMPI_SKIP_MPICXX 1
 #define MPICH_SKIP_MPICXX 1

@@ -2,6 +2,8 @@
 // read (application_id, user_version, schema, quick_check) and refused unless it is ours.
 #include "dosekit/dem/sweep_store.hpp"
 
+#include "dosekit/dem/run.hpp"  // code_version()
+
 #include <sqlite3.h>
 #include <sys/stat.h>
 

@@ -424,7 +424,7 @@ TEST(SweepConfig, ReadsEveryKey) {
              "scenario = \"slot\"\ng = [1.62, 3.71, 9.81]\nseeds = 3\nseed_base = 10\n"
              "db = \"r.sqlite\"\nexport = \"t.csv\"\nbeverloo_k = 1.4\n[run]\nparticles = 600\n"
              "diameter_m = 1e-3\ncontact = \"hertz\"\n");
-  const SweepConfig c = load_sweep_toml((dir / "s.toml").string(), {"particles", "diameter-m", "contact"});
+  const SweepConfig c = load_sweep_toml((dir / "s.toml").string(), {"particles", "diameter_m", "contact"});
   EXPECT_EQ(*c.scenario, "slot");
   EXPECT_EQ(c.g_levels_m_s2->size(), 3u);
   EXPECT_EQ(*c.seeds, 3);
@@ -433,7 +433,7 @@ TEST(SweepConfig, ReadsEveryKey) {
   EXPECT_EQ(*c.export_csv, "t.csv");
   EXPECT_DOUBLE_EQ(*c.beverloo_k, 1.4);
   EXPECT_EQ(c.run_flags.at("particles"), "600");
-  EXPECT_EQ(c.run_flags.at("diameter-m"), "0.001");
+  EXPECT_EQ(c.run_flags.at("diameter_m"), "0.001");
   EXPECT_EQ(c.run_flags.at("contact"), "hertz");
   EXPECT_EQ(c.run_flag_lines.at("contact"), 11);
 }

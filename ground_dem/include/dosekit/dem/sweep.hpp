@@ -83,7 +83,4 @@ inline constexpr const char* kTableCsvHeader =
 /// Throws std::runtime_error if the file cannot be written.
 void write_table_csv(const std::string& path, const std::vector<TableRow>& rows);
 
-/// The code version stamped into every stored case ("0.1.0+<git describe>").
-[[nodiscard]] const char* code_version();
-
 }  // namespace dosekit::dem

@@ -69,10 +69,13 @@ dosekit_add_qemu_test(baremetal.exit_status_reaches_host IMAGE baremetal_exit_st
 
 # 2. Proof that the link rules bite: each deliberately violating image must fail to link,
 #    naming the wrapped symbol. (Built on demand by the test; one ninja at a time.)
+#    The violation sits in a static library, linked into the image the way flightlib is.
 foreach(kind malloc new throw)
-  dosekit_add_baremetal_image(baremetal_violation_${kind} SOURCES violation_${kind}.cpp EXCLUDE_FROM_ALL)
+  add_library(dosekit_violation_${kind} STATIC EXCLUDE_FROM_ALL violation_${kind}.cpp)
+  dosekit_add_baremetal_image(baremetal_violation_${kind} SOURCES violation_main.cpp
+    LIBS dosekit_violation_${kind} EXCLUDE_FROM_ALL)
 endforeach()
-target_compile_options(baremetal_violation_throw PRIVATE -fexceptions)
+target_compile_options(dosekit_violation_throw PRIVATE -fexceptions)
 set(DOSEKIT_VIOLATION_malloc "__wrap_malloc")
 set(DOSEKIT_VIOLATION_new "__wrap__Znwj")
 set(DOSEKIT_VIOLATION_throw "__wrap___cxa_allocate_exception")

@@ -1,8 +1,9 @@
-// Deliberate violation (never part of a real image): calls malloc. Building the image
-// baremetal_violation_malloc must FAIL at link time; test baremetal.link_rejects_malloc checks it.
+// Deliberate violation (never part of a real image): a library function that calls malloc.
+// Linked like flightlib into baremetal_violation_malloc, whose link must FAIL
+// (test baremetal.link_rejects_malloc).
 #include <cstdlib>
 
-int main() {
+int violation_entry(int) {
   void* volatile p = std::malloc(16);
   std::free(p);
   return 0;

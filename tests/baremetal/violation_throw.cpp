@@ -1,6 +1,7 @@
-// Deliberate violation (never part of a real image): throws (compiled with -fexceptions).
-// Building baremetal_violation_throw must FAIL at link time; test baremetal.link_rejects_exceptions.
-int main(int argc, char**) {
+// Deliberate violation (never part of a real image): a library function that throws (compiled
+// with -fexceptions). Linked like flightlib into baremetal_violation_throw, whose link must FAIL
+// (test baremetal.link_rejects_throw).
+int violation_entry(int argc) {
   try {
     if (argc > 100) {
       throw 42;

@@ -7,7 +7,25 @@ namespace dosekit::dem {
 
 void System::setup() {
   rebuild();
+  predict_velocities(0.0);
   compute_forces();
+}
+
+void System::predict_velocities(double h) {
+  Particles& q = p;
+  const std::size_t n = q.size();
+  for (auto* v : {&q.pvx, &q.pvy, &q.pvz, &q.pwx, &q.pwy, &q.pwz}) v->resize(n);
+  const long long nn = static_cast<long long>(n);
+#pragma omp parallel for num_threads(prm.threads) schedule(static)
+  for (long long ii = 0; ii < nn; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    q.pvx[i] = q.vx[i] + h * q.fx[i] * q.inv_m[i];
+    q.pvy[i] = q.vy[i] + h * q.fy[i] * q.inv_m[i];
+    q.pvz[i] = q.vz[i] + h * q.fz[i] * q.inv_m[i];
+    q.pwx[i] = q.wx[i] + h * q.tx[i] * q.inv_i[i];
+    q.pwy[i] = q.wy[i] + h * q.ty[i] * q.inv_i[i];
+    q.pwz[i] = q.wz[i] + h * q.tz[i] * q.inv_i[i];
+  }
 }
 
 void System::rebuild() {
@@ -37,6 +55,7 @@ void System::step() {
   const double half_skin = 0.5 * prm.skin_m;
   if (nl.max_displacement2(p, prm.threads) > half_skin * half_skin) rebuild();
   t_s += dt;
+  predict_velocities(h);
   compute_forces();
   const long long n2 = static_cast<long long>(p.size());
 #pragma omp parallel for num_threads(prm.threads) schedule(static)
@@ -73,8 +92,8 @@ void System::compute_forces() {
     Vec3 f_i, t_i;
     const bool act_i = q.active[i] != 0;
     const Vec3 x_i{q.x[i], q.y[i], q.z[i]};
-    const Vec3 v_i{q.vx[i], q.vy[i], q.vz[i]};
-    const Vec3 w_i{q.wx[i], q.wy[i], q.wz[i]};
+    const Vec3 v_i{q.pvx[i], q.pvy[i], q.pvz[i]};
+    const Vec3 w_i{q.pwx[i], q.pwy[i], q.pwz[i]};
     const double r_i = q.r[i], m_i = q.m[i];
     for (std::uint32_t k = list.start[i]; k < list.start[i + 1]; ++k) {
       const std::uint32_t j = list.partner[k];
@@ -95,8 +114,8 @@ void System::compute_forces() {
       worst = std::max(worst, overlap / (2.0 * std::min(r_i, r_j)));
       const double m_eff = m_i * m_j / (m_i + m_j);
       const double r_eff = r_i * r_j / r_sum;
-      const Vec3 v_rel{v_i.x - q.vx[j], v_i.y - q.vy[j], v_i.z - q.vz[j]};
-      const Vec3 w_j{q.wx[j], q.wy[j], q.wz[j]};
+      const Vec3 v_rel{v_i.x - q.pvx[j], v_i.y - q.pvy[j], v_i.z - q.pvz[j]};
+      const Vec3 w_j{q.pwx[j], q.pwy[j], q.pwz[j]};
       const ContactOut o =
           law.eval(nrm, overlap, r_i, r_j, m_eff, r_eff, v_rel, w_i, w_j, dt, list.hist[k]);
       f_i = f_i + o.f;
@@ -156,8 +175,8 @@ void System::compute_forces() {
       worst = std::max(worst, overlap / (2.0 * r_i));
       ContactHistory h{{slot->xi[0], slot->xi[1], slot->xi[2]},
                        {slot->m_roll[0], slot->m_roll[1], slot->m_roll[2]}};
-      const Vec3 v_i{q.vx[i], q.vy[i], q.vz[i]};
-      const Vec3 w_i{q.wx[i], q.wy[i], q.wz[i]};
+      const Vec3 v_i{q.pvx[i], q.pvy[i], q.pvz[i]};
+      const Vec3 w_i{q.pwx[i], q.pwy[i], q.pwz[i]};
       const ContactOut o = wlaw.eval(nrm, overlap, r_i, 0.0, q.m[i], r_i, v_i, w_i, Vec3{}, dt, h);
       slot->xi[0] = h.xi.x;
       slot->xi[1] = h.xi.y;

@@ -28,6 +28,9 @@ struct Particles {
   std::vector<std::uint32_t> id;   ///< insertion order, stable across re-sorting
   std::vector<std::uint8_t> active;  ///< 0 once the grain has left (compacted at the next rebuild)
   std::vector<WallSlot> walls;     ///< kWallSlots per grain
+  // Scratch, refilled each step: velocities predicted at the force time, v(n+1/2) + dt/2 a(n),
+  // so that the dashpots see a second-order velocity (not a half-step-old one).
+  std::vector<double> pvx, pvy, pvz, pwx, pwy, pwz;
 
   [[nodiscard]] std::size_t size() const { return x.size(); }
   /// Appends a grain at rest.

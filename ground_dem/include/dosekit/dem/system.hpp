@@ -48,6 +48,7 @@ class System {
   [[nodiscard]] double kinetic_energy() const;
 
  private:
+  void predict_velocities(double half_dt);
   void compute_forces();
 };
 

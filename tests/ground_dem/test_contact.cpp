@@ -1,0 +1,193 @@
+// Contact laws on tiny hand-solvable cases: head-on pairs, a grain on an incline, a rolling
+// grain stopped by rolling resistance (ground_dem engine, System driven directly).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "dosekit/dem/contact/normal_linear.hpp"
+#include "dosekit/dem/system.hpp"
+
+namespace dem = dosekit::dem;
+
+namespace {
+
+constexpr double kD = 1.0e-3;      // grain diameter (m)
+constexpr double kRho = 2900.0;    // Table 1 density
+constexpr double kK = 1.0e4;       // default coarse-grained stiffness (N/m)
+
+dem::ContactModel linear_law(double e, double mu, double mu_r = 0.0) {
+  dem::ContactModel m;
+  m.linear = dem::NormalLinear{kK, kK, dem::damping_ratio_from_restitution(e)};
+  m.tangential.mu = mu;
+  m.rolling.mu_r = mu_r;
+  return m;
+}
+
+double grain_mass() { return kRho * std::numbers::pi / 6.0 * kD * kD * kD; }
+// t_c of a grain-wall contact and the default step t_c / 25.
+double default_dt() { return std::numbers::pi * std::sqrt(grain_mass() / kK) / 25.0; }
+
+dem::System make_system(const dem::ContactModel& law, dem::Vec3 g) {
+  dem::System s;
+  s.prm.pair = law;
+  s.prm.wall = law;
+  s.prm.dt_s = default_dt();
+  s.prm.skin_m = 0.25 * kD;
+  s.prm.bounds = dem::Bounds{{-0.02, -0.02, -0.02}, {0.02, 0.02, 0.02}};
+  s.gravity = dem::GravityProfile::constant(g);
+  return s;
+}
+
+struct HeadOn {
+  double v_after_rel;  // separation speed / approach speed
+  double energy_rel;   // (KE_after - KE_before) / KE_before
+};
+
+HeadOn collide(double e, double dt_factor) {
+  dem::System s = make_system(linear_law(e, 0.6), {0, 0, 0});
+  s.prm.dt_s *= dt_factor;
+  const double v = 0.1;
+  s.p.add(-0.6 * kD, 0, 0, 0.5 * kD, kRho);
+  s.p.add(0.6 * kD, 0, 0, 0.5 * kD, kRho);
+  s.p.vx[0] = v;
+  s.p.vx[1] = -v;
+  s.setup();
+  const double ke0 = s.kinetic_energy();
+  // Until the grains have met and separated again by 0.1 mm.
+  for (int k = 0; k < 2000000; ++k) {
+    s.step();
+    const double gap = std::abs(s.p.x[1] - s.p.x[0]) - kD;
+    if (gap > 1e-4 && (s.p.vx[1] - s.p.vx[0]) * (s.p.x[1] - s.p.x[0]) > 0) break;
+  }
+  const double v_rel = std::abs(s.p.vx[1] - s.p.vx[0]);
+  return {v_rel / (2.0 * v), (s.kinetic_energy() - ke0) / ke0};
+}
+
+}  // namespace
+
+TEST(ContactLinear, DampingRatioIsZeroForElasticAndGrowsAsRestitutionFalls) {
+  EXPECT_EQ(dem::damping_ratio_from_restitution(1.0), 0.0);
+  // beta(e) = -ln e / sqrt(pi^2 + ln^2 e): e = exp(-pi) gives 1/sqrt(2).
+  EXPECT_NEAR(dem::damping_ratio_from_restitution(std::exp(-std::numbers::pi)), 1.0 / std::sqrt(2.0), 1e-15);
+  EXPECT_GT(dem::damping_ratio_from_restitution(0.3), dem::damping_ratio_from_restitution(0.7));
+}
+
+TEST(ContactHeadOn, MeasuredRestitutionEqualsTheSetValueWithinOnePercent) {
+  // The dashpot force jumps at first touch, so the contact-onset phase within a step gives an
+  // O(beta omega dt) error: up to ~2.5 % at the default step (t_c/25) for e = 0.3, and inside
+  // 1 % for every e from t_c/250 (dt factor 0.1). Both are checked; the table of measured
+  // errors is in docs/ground_dem.md.
+  for (double e : {0.3, 0.5, 0.7, 0.9}) {
+    const HeadOn fine = collide(e, 0.1);
+    EXPECT_NEAR(fine.v_after_rel / e, 1.0, 0.01) << "e = " << e << " measured " << fine.v_after_rel;
+    const HeadOn coarse = collide(e, 1.0);
+    EXPECT_NEAR(coarse.v_after_rel / e, 1.0, 0.03) << "e = " << e << " measured " << coarse.v_after_rel;
+    std::printf("e = %.1f: measured %.5f at t_c/25, %.5f at t_c/250\n", e, coarse.v_after_rel, fine.v_after_rel);
+  }
+}
+
+TEST(ContactHeadOn, ElasticCollisionConservesEnergyToOnePartPerMillion) {
+  // At the default step (t_c/25) velocity Verlet conserves the energy over a contact to
+  // ~1e-3; resolving the contact with 1000 steps brings it below 1e-6 (second order).
+  const HeadOn coarse = collide(1.0, 1.0);
+  const HeadOn fine = collide(1.0, 0.025);
+  EXPECT_LT(std::abs(fine.energy_rel), 1e-6) << "fine " << fine.energy_rel;
+  EXPECT_LT(std::abs(coarse.energy_rel), 5e-3) << "coarse " << coarse.energy_rel;
+  EXPECT_NEAR(fine.v_after_rel, 1.0, 1e-6);
+}
+
+namespace {
+
+struct InclineRun {
+  double slide_m;     // distance along the slope after t_run
+  double accel_m_s2;  // fitted from the last half
+};
+
+// A grain on a plane inclined at theta about y (downhill = +x' direction).
+InclineRun incline(double theta, double mu, bool rotation, double t_run) {
+  const double g = 9.81;
+  dem::System s = make_system(linear_law(0.5, mu), {0, 0, -g});
+  const dem::Vec3 n{-std::sin(theta), 0.0, std::cos(theta)};
+  s.walls.push_back(dem::Wall::plane("incline", {0, 0, 0}, n));
+  const double m = grain_mass();
+  const double delta = m * g * std::cos(theta) / kK;  // static normal overlap
+  const double r = 0.5 * kD;
+  s.p.add((r - delta) * n.x, 0, (r - delta) * n.z, r, kRho);
+  if (!rotation) s.p.inv_i[0] = 0.0;
+  s.setup();
+  const dem::Vec3 down{std::cos(theta), 0.0, std::sin(theta)};  // along the slope, downhill
+  auto along = [&] { return -(s.p.x[0] * down.x + s.p.z[0] * down.z); };
+  const double x0 = along();
+  const auto steps = static_cast<int>(t_run / s.prm.dt_s);
+  double s_half = 0.0, t_half = 0.0;
+  for (int k = 0; k < steps; ++k) {
+    s.step();
+    if (k == steps / 2) {
+      s_half = along() - x0;
+      t_half = s.t_s;
+    }
+  }
+  const double s_end = along() - x0;
+  // s(t) = a t^2 / 2 from rest: a from the two samples (insensitive to the initial transient).
+  const double a = 2.0 * (s_end - s_half) / (s.t_s * s.t_s - t_half * t_half);
+  return {s_end, a};
+}
+
+}  // namespace
+
+TEST(ContactIncline, LockedGrainSticksBelowTanThetaEqualsMu) {
+  const double mu = 0.5;
+  const double theta = std::atan(0.9 * mu);
+  const InclineRun r = incline(theta, mu, false, 0.05);
+  // Only the tangential spring's elastic creep: far below a grain diameter.
+  EXPECT_LT(std::abs(r.slide_m), 1e-3 * kD) << r.slide_m;
+}
+
+TEST(ContactIncline, LockedGrainSlidesAboveTanThetaEqualsMuAtCoulombAcceleration) {
+  const double mu = 0.5, g = 9.81;
+  const double theta = std::atan(1.2 * mu);
+  const InclineRun r = incline(theta, mu, false, 0.05);
+  const double a_expected = g * (std::sin(theta) - mu * std::cos(theta));
+  EXPECT_NEAR(r.accel_m_s2 / a_expected, 1.0, 0.01) << r.accel_m_s2;
+}
+
+TEST(ContactIncline, FreeGrainRollsWithoutSlipAtFiveSeventhsGSinTheta) {
+  const double mu = 0.5, g = 9.81;
+  const double theta = std::atan(0.9 * mu);  // sticks if locked, rolls if free
+  const InclineRun r = incline(theta, mu, true, 0.05);
+  EXPECT_NEAR(r.accel_m_s2 / (5.0 / 7.0 * g * std::sin(theta)), 1.0, 0.01) << r.accel_m_s2;
+}
+
+TEST(ContactRolling, RollingResistanceStopsARollingGrainAtThePredictedDistance) {
+  const double g = 9.81, mu_r = 0.1, v0 = 0.05, r = 0.5 * kD;
+  dem::System s = make_system(linear_law(0.5, 0.6, mu_r), {0, 0, -g});
+  s.walls.push_back(dem::Wall::plane("floor", {0, 0, 0}, {0, 0, 1}));
+  const double delta = grain_mass() * g / kK;
+  s.p.add(0, 0, r - delta, r, kRho);
+  s.p.vx[0] = v0;
+  s.p.wy[0] = v0 / r;  // rolling without slip along +x
+  s.setup();
+  double x_stop = -1.0;
+  for (int k = 0; k < 400000; ++k) {
+    s.step();
+    if (s.p.vx[0] <= 0.0) {
+      x_stop = s.p.x[0];
+      break;
+    }
+  }
+  // Constant resisting torque mu_r r m g: a = mu_r g / (1 + I/(m r^2)) = mu_r g / 1.4.
+  const double expected = v0 * v0 / (2.0 * mu_r * g / 1.4);
+  ASSERT_GT(x_stop, 0.0) << "grain never stopped";
+  EXPECT_NEAR(x_stop / expected, 1.0, 0.02) << x_stop << " vs " << expected;
+  // Without rolling resistance the same grain keeps rolling.
+  dem::System free = make_system(linear_law(0.5, 0.6, 0.0), {0, 0, -g});
+  free.walls = s.walls;
+  free.p.add(0, 0, r - delta, r, kRho);
+  free.p.vx[0] = v0;
+  free.p.wy[0] = v0 / r;
+  free.setup();
+  for (int k = 0; k < 100000; ++k) free.step();
+  EXPECT_NEAR(free.p.vx[0], v0, 1e-3 * v0);
+}

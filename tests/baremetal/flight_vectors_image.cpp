@@ -54,6 +54,10 @@ void run(const char* model, const char* type, Totals& totals) {
   const unsigned stack = stack_used_below(sp);
   totals.passed += t.passed;
   totals.failed += t.failed;
+  if (t.passed + t.failed == 0U) {
+    ++totals.failed;  // a model without vectors is a broken table, not a pass
+    sh::write("no vectors for this model: ");
+  }
   sh::write(model);
   sh::write(" <");
   sh::write(type);
@@ -87,6 +91,5 @@ int main() {
   sh::write(" passed, ");
   sh::write_unsigned(totals.failed);
   sh::write(" failed\n");
-  // No vectors at all would be a broken table, not a pass.
   return totals.failed == 0U && totals.passed > 0U ? 0 : 1;
 }

@@ -1,0 +1,358 @@
+// `dosekit dem sweep`: runs every (g, seed) case of a DEM sweep into a crash-safe SQLite store,
+// skipping finished cases, and writes the reference table (CSV + JSON sidecar) with a Beverloo
+// fit. Under `mpirun -np N` the cases are spread over the ranks (rank 0 dispatches and writes).
+//
+// Test hooks (documented in docs/tables.md, not for users): `--runner fake` replaces the DEM
+// engine by a deterministic Beverloo law with seeded noise (`--fake-noise`, `--fake-jam-g`),
+// and `--fake-kill-at N` makes the process SIGKILL itself while running its N-th case.
+#include <cmath>
+#include <cstdint>
+#include <exception>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "dosekit/cli/command.hpp"
+#include "dosekit/dem/run.hpp"
+#include "dosekit/dem/sweep.hpp"
+#include "dosekit/dem/sweep_config.hpp"
+#include "dosekit/dem/sweep_fit.hpp"
+#include "dosekit/dem/sweep_run.hpp"
+#include "dosekit/dem/sweep_store.hpp"
+
+namespace {
+
+using dosekit::cli::Json;
+using dosekit::cli::UsageError;
+namespace dem = dosekit::dem;
+
+/// CaseConfig fields that a sweep sets itself per case, or that make no sense per case.
+const std::set<std::string>& excluded_fields() {
+  static const std::set<std::string> s = {"scenario", "g_m_s2", "seed", "threads",
+                                          "g_profile_csv", "out_dir", "vtk_every",
+                                          "checkpoint_every", "kill_after_steps"};
+  return s;
+}
+
+/// Run flags as `dem run` names them: flag -> CaseConfig field.
+const std::vector<std::pair<std::string, std::string>>& flag_fields() {
+  static const std::vector<std::pair<std::string, std::string>> m = {
+      {"diameter", "diameter_m"}, {"orifice", "orifice_m"},
+      {"width", "width_m"},      {"particles", "particles"},
+      {"friction", "friction"},  {"wall-friction", "wall_friction"},
+      {"restitution", "restitution"}, {"stiffness", "stiffness_n_m"},
+      {"contact", "contact"},    {"young", "young_pa"},
+      {"cohesion", "cohesion_n"}, {"rolling-friction", "rolling_friction"},
+      {"dt", "dt_s"},            {"t-max", "t_max_s"},
+      {"jam-window", "jam_window_s"}, {"throat-angle", "throat_angle_deg"},
+      {"slot-thickness", "slot_thickness_m"}, {"init", "init_bed_csv"},
+      {"density", "density_kg_m3"}, {"settle-t-max", "settle_t_max_s"},
+  };
+  return m;
+}
+
+/// Every CaseConfig field a sweep file's [run] table may set.
+std::set<std::string> run_field_names() {
+  std::set<std::string> names;
+  const auto fields = nlohmann::json::parse(dem::config_to_json(dem::default_case("fig8")));
+  for (const auto& item : fields.items()) {
+    if (!excluded_fields().count(item.key())) names.insert(item.key());
+  }
+  return names;
+}
+
+/// The base config of every case: scenario defaults plus the run options, validated.
+dem::CaseConfig base_config(const std::string& scenario, const std::map<std::string, std::string>& flags,
+                            const std::map<std::string, std::string>& origin) {
+  dem::CaseConfig cfg;
+  try {
+    cfg = dem::default_case(scenario);
+  } catch (const std::exception& e) {
+    throw UsageError("--scenario: " + std::string(e.what()));
+  }
+  for (const auto& [name, value] : flags) {
+    try {
+      dem::set_field(cfg, name, value);
+    } catch (const std::exception& e) {
+      throw UsageError(origin.at(name) + ": " + e.what());
+    }
+  }
+  return cfg;
+}
+
+void validate_for_levels(dem::CaseConfig cfg, const std::vector<double>& g_levels,
+                         const std::map<std::string, std::string>& origin) {
+  for (double g : g_levels) {
+    cfg.g_m_s2 = g;
+    try {
+      dem::validate(cfg);
+    } catch (const dem::ConfigError& e) {
+      auto it = origin.find(e.field());
+      std::string who = it != origin.end() ? it->second : e.field();
+      if (e.field() == "g_m_s2") who = "--g";
+      throw UsageError(who + ": " + e.what());
+    }
+  }
+}
+
+dem::CaseRunner make_dem_runner(const dem::CaseConfig& base, std::int64_t threads) {
+  return [base, threads](const dem::CaseSpec& spec) {
+    dem::CaseConfig cfg = base;
+    cfg.g_m_s2 = spec.g_m_s2;
+    cfg.seed = spec.seed;
+    cfg.threads = threads;
+    const dem::CaseResult r = dem::run_case(cfg);
+    dem::CaseOutcome o;
+    o.mass_rate_kg_s = r.mass_rate_kg_s;
+    o.mass_rate_ci95_kg_s = r.mass_rate_ci95_kg_s;
+    o.t_empty_s = r.t_empty_s;
+    o.jammed = r.jammed;
+    o.particles = static_cast<std::int64_t>(r.particles);
+    o.wall_s = r.wall_s;
+    o.inputs_json = dem::config_to_json(cfg);
+    o.result_json = dem::result_to_json(r);
+    return o;
+  };
+}
+
+/// Beverloo geometry of a DEM sweep: the scenario's outlet, the mean settled bulk density.
+dem::BeverlooGeometry dem_geometry(const dem::CaseConfig& base, const std::vector<dem::FinishedCase>& done,
+                                   double k) {
+  dem::BeverlooGeometry geo;
+  geo.orifice_m = base.orifice_m;
+  geo.grain_diameter_m = base.diameter_m;
+  geo.k = k;
+  if (base.scenario == "slot") {
+    geo.form = dem::OrificeForm::slot;
+    geo.slot_length_m = base.slot_thickness_m;
+  } else {
+    geo.form = dem::OrificeForm::square;
+  }
+  double sum = 0.0;
+  std::int64_t n = 0;
+  for (const auto& c : done) {
+    const auto r = nlohmann::json::parse(c.outcome.result_json, nullptr, false);
+    if (r.is_object() && r.contains("bulk_density_kg_m3") && r["bulk_density_kg_m3"].is_number()) {
+      sum += r["bulk_density_kg_m3"].get<double>();
+      ++n;
+    }
+  }
+  geo.bulk_density_kg_m3 = n > 0 ? sum / static_cast<double>(n)
+                                 : base.density_kg_m3 * (1.0 - 0.36);  // Table 1 porosity
+  return geo;
+}
+
+Json fit_json(const dem::BeverlooFit& f, const dem::BeverlooGeometry& geo) {
+  Json fit = Json::object();
+  fit.set("model", geo.form == dem::OrificeForm::slot
+                       ? "W = C rho_b g^n L (D - k d)^(3/2)"
+                       : geo.form == dem::OrificeForm::square ? "W = (4/pi) C rho_b g^n (D - k d)^(5/2)"
+                                                              : "W = C rho_b g^n (D - k d)^(5/2)");
+  fit.set("form", geo.form == dem::OrificeForm::slot ? "slot" : geo.form == dem::OrificeForm::square ? "square" : "circle");
+  fit.set("k", geo.k);
+  fit.set("bulk_density_kg_m3", geo.bulk_density_kg_m3);
+  fit.set("orifice_m", geo.orifice_m);
+  fit.set("grain_diameter_m", geo.grain_diameter_m);
+  if (geo.form == dem::OrificeForm::slot) fit.set("slot_length_m", geo.slot_length_m);
+  fit.set("points", f.points);
+  fit.set("c_half", f.c_half);
+  fit.set("c_half_se", f.c_half_se);
+  fit.set("c_free", f.c_free);
+  fit.set("c_free_se", f.c_free_se);
+  fit.set("g_exponent", f.g_exponent);
+  fit.set("g_exponent_se", f.g_exponent_se);
+  fit.set("rms_residual_kg_s", f.rms_residual_kg_s);
+  fit.set("status", f.status);
+  return fit;
+}
+
+std::string sidecar_path(const std::string& csv) {
+  const std::string ext = ".csv";
+  if (csv.size() > ext.size() && csv.compare(csv.size() - ext.size(), ext.size(), ext) == 0) {
+    return csv.substr(0, csv.size() - ext.size()) + ".json";
+  }
+  return csv + ".json";
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) throw std::runtime_error("cannot write " + path);
+  std::fwrite(text.data(), 1, text.size(), f);
+  std::fputc('\n', f);
+  if (std::fclose(f) != 0) throw std::runtime_error("cannot write " + path);
+}
+
+int run_dem_sweep(const std::vector<std::string>& args) {
+  dosekit::cli::Args a(args, {"json"});
+  const bool as_json = a.flag("json");
+
+  const std::set<std::string> run_names = run_field_names();
+  dem::SweepConfig file;
+  const std::optional<std::string> config_path = a.opt_string("config");
+  if (config_path) {
+    try {
+      file = dem::load_sweep_toml(*config_path, run_names);
+    } catch (const dem::SweepConfigError& e) {
+      throw UsageError("--config " + std::string(e.what()));
+    }
+  }
+  const std::string scenario = a.opt_string("scenario").value_or(file.scenario.value_or("fig8"));
+  std::vector<double> g_levels;
+  if (auto g = a.opt_string("g")) {
+    g_levels = dosekit::cli::parse_double_list(*g, "--g");
+    for (double v : g_levels) {
+      if (!(v > 0.0)) throw UsageError("--g: every level must be > 0");
+    }
+  } else if (file.g_levels_m_s2) {
+    g_levels = *file.g_levels_m_s2;
+  } else {
+    throw UsageError("missing required option --g (or g in the sweep file)");
+  }
+  std::int64_t seeds = 0;
+  if (auto s = a.opt_int("seeds")) {
+    seeds = *s;
+  } else if (file.seeds) {
+    seeds = *file.seeds;
+  } else {
+    throw UsageError("missing required option --seeds (or seeds in the sweep file)");
+  }
+  if (seeds < 1) throw UsageError("--seeds must be >= 1, got " + std::to_string(seeds));
+  const std::int64_t seed_base = a.opt_int("seed-base").value_or(file.seed_base.value_or(1));
+  if (seed_base < 0) throw UsageError("--seed-base must be >= 0");
+  const std::optional<std::string> db_opt = a.opt_string("db");
+  if (!db_opt && !file.db) throw UsageError("missing required option --db (or db in the sweep file)");
+  const std::string db_path = db_opt.value_or(file.db.value_or(""));
+  const std::optional<std::string> export_csv =
+      a.opt_string("export") ? a.opt_string("export") : file.export_csv;
+  const double k = a.opt_double("beverloo-k").value_or(file.beverloo_k.value_or(1.5));
+  if (!(k >= 0.0)) throw UsageError("--beverloo-k must be >= 0");
+  const std::int64_t threads = a.get_int("threads", 1);
+  if (threads < 1) throw UsageError("--threads must be >= 1");
+
+  // Run options: the sweep file's [run] table, overridden by the command line.
+  std::map<std::string, std::string> flags = file.run_flags;
+  std::map<std::string, std::string> origin;
+  for (const auto& [name, line] : file.run_flag_lines) {
+    origin[name] = "--config " + *config_path + ":" + std::to_string(line) + ": run." + name;
+  }
+  for (const auto& [flag, field] : flag_fields()) {
+    if (const auto v = a.opt_string(flag)) {
+      flags[field] = dem::canonical_value(*v);
+      origin[field] = "--" + flag;
+    }
+  }
+
+  const std::string runner_kind = a.get_choice("runner", "dem", {"dem", "fake"});
+  dem::FakeRunnerParams fake;
+  fake.noise_rel = a.get_double("fake-noise", fake.noise_rel);
+  fake.jam_g_m_s2 = a.get_double("fake-jam-g", fake.jam_g_m_s2);
+  fake.kill_at = a.get_int("fake-kill-at", -1);
+  fake.geometry.k = k;
+  a.finish();
+
+  dem::CaseConfig base;
+  dem::CaseRunner runner;
+  if (runner_kind == "fake") {
+    if (fake.noise_rel < 0.0) throw UsageError("--fake-noise must be >= 0");
+    runner = dem::make_fake_runner(fake);
+  } else {
+    base = base_config(scenario, flags, origin);
+    validate_for_levels(base, g_levels, origin);
+    runner = make_dem_runner(base, threads);
+  }
+  const std::vector<dem::CaseSpec> cases =
+      dem::plan_cases(scenario, flags, g_levels, seeds, static_cast<std::uint64_t>(seed_base));
+
+  auto progress = [](std::int64_t done, std::int64_t total) {
+    dosekit::cli::progress("dem sweep: " + std::to_string(done) + "/" + std::to_string(total) + " cases");
+  };
+  std::unique_ptr<dem::MpiSession> mpi;
+  if (dem::launched_by_mpi()) mpi = std::make_unique<dem::MpiSession>();
+  const bool dispatcher = !mpi || mpi->rank() == 0;
+
+  std::unique_ptr<dem::SweepStore> store;
+  std::string store_error;
+  if (dispatcher) {
+    try {
+      store = std::make_unique<dem::SweepStore>(db_path);
+    } catch (const dem::StoreRefused& e) {
+      store_error = e.what();
+    }
+  }
+  if (mpi && mpi->broadcast(store_error.empty() ? 1 : 0) == 0) {
+    if (!dispatcher) return 2;  // rank 0 reports it
+  }
+  if (!store_error.empty()) throw UsageError("--db " + store_error);
+
+  dem::SweepCounts counts;
+  if (mpi) {
+    counts = dem::run_sweep_mpi(*mpi, cases, store.get(), runner, progress);
+    if (!dispatcher) return 0;
+  } else {
+    counts = dem::run_sweep(cases, *store, runner, progress);
+  }
+  dosekit::cli::progress_done();
+
+  const std::vector<dem::FinishedCase> done = dem::collect_finished(cases, *store);
+  const std::vector<dem::TableRow> rows = dem::aggregate_table(done);
+  std::vector<dem::RatePoint> points;
+  for (const auto& c : done) {
+    if (!c.outcome.jammed) points.push_back({c.spec.g_m_s2, c.outcome.mass_rate_kg_s});
+  }
+  const dem::BeverlooGeometry geo = runner_kind == "fake" ? fake.geometry : dem_geometry(base, done, k);
+  const dem::BeverlooFit fit = dem::fit_beverloo(points, geo);
+
+  Json table = Json::array();
+  for (const auto& r : rows) {
+    Json row = Json::object();
+    row.set("g_m_s2", r.g_m_s2);
+    row.set("mass_rate_kg_s", r.mass_rate_kg_s);
+    row.set("mass_rate_ci95_kg_s", r.mass_rate_ci95_kg_s);
+    row.set("t_empty_s", r.t_empty_s);
+    row.set("jam_fraction", r.jam_fraction);
+    row.set("runs", r.runs);
+    table.push(std::move(row));
+  }
+  Json run_flags = Json::object();
+  for (const auto& [name, value] : flags) run_flags.set(name, value);
+  Json g_json = Json::array();
+  for (double g : g_levels) g_json.push(g);
+
+  Json out = Json::object();
+  out.set("cases_total", counts.total);
+  out.set("cases_run", counts.run);
+  out.set("cases_skipped", counts.skipped);
+  out.set("ranks", mpi ? mpi->size() : 1);
+  out.set("runner", runner_kind);
+  out.set("scenario", scenario);
+  out.set("g_levels_m_s2", g_json);
+  out.set("seeds", seeds);
+  out.set("seed_base", seed_base);
+  out.set("run_flags", run_flags);
+  out.set("db", db_path);
+  out.set("code_version", dem::code_version());
+  out.set("table", table);
+  out.set("fit", fit_json(fit, geo));
+  if (export_csv) {
+    dem::write_table_csv(*export_csv, rows);
+    const std::string sidecar = sidecar_path(*export_csv);
+    Json side = out;
+    side.set("csv", *export_csv);
+    side.set("columns", dem::kTableCsvHeader);
+    write_text(sidecar, side.dump(2));
+    out.set("export", *export_csv);
+    out.set("sidecar", sidecar);
+  }
+  dosekit::cli::emit(out, as_json);
+  return 0;
+}
+
+}  // namespace
+
+DOSEKIT_COMMAND("dem sweep", "gravity sweep into a crash-safe store; reference table + Beverloo fit",
+                run_dem_sweep);

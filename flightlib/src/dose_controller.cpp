@@ -49,7 +49,7 @@ Result<DoseCommand> DoseController<T>::update(const Input& in) noexcept {
   }
 
   m_cmd.gate_open = true;
-  if (in.jammed) {
+  if (in.jammed && m_cfg.use_vibrator) {
     if (!m_in_pulse_cycle) {
       m_in_pulse_cycle = true;
       m_cycle_start_s = in.t_s;

@@ -1,6 +1,8 @@
 // HIL link payloads: big-endian field packing (see link_frames.hpp for the layouts).
 #include "dosekit/flight/link_frames.hpp"
 
+#include "dosekit/flight/assert.hpp"
+
 #include <bit>
 #include <cmath>
 
@@ -75,6 +77,7 @@ Result<std::size_t> encode(const SensorFrame& f, std::span<std::uint8_t> out) no
   w.f32(f.accel_m_s2);
   w.f32(f.load_kg);
   w.u8(f.flags);
+  DOSEKIT_ASSERT(w.size() == kSensorFrameSize);  // the layout and its size constant agree
   return w.size();
 }
 
@@ -84,6 +87,7 @@ Result<std::size_t> encode(const ClockTick& f, std::span<std::uint8_t> out) noex
   w.u32(f.tick);
   w.u32(f.t_ms);
   w.u8(static_cast<std::uint8_t>(f.action));
+  DOSEKIT_ASSERT(w.size() == kClockTickSize);  // the layout and its size constant agree
   return w.size();
 }
 
@@ -102,6 +106,7 @@ Result<std::size_t> encode(const Telemetry& f, std::span<std::uint8_t> out) noex
   w.u32(f.frames_accepted);
   w.u32(f.packets_rejected);
   w.u32(f.stale_steps);
+  DOSEKIT_ASSERT(w.size() == kTelemetrySize);  // the layout and its size constant agree
   return w.size();
 }
 
@@ -112,6 +117,7 @@ Result<std::size_t> encode(const ActuatorCommand& f, std::span<std::uint8_t> out
   w.u8(f.gate_open ? 1 : 0);
   w.u8(f.vibrator_on ? 1 : 0);
   w.u8(f.dose_done ? 1 : 0);
+  DOSEKIT_ASSERT(w.size() == kActuatorCommandSize);  // the layout and its size constant agree
   return w.size();
 }
 
@@ -119,6 +125,7 @@ Result<std::size_t> encode(const Hello& f, std::span<std::uint8_t> out) noexcept
   if (out.size() < kHelloSize) return fail(Status::buffer_too_small);
   Writer w(out);
   w.u16(f.protocol_version);
+  DOSEKIT_ASSERT(w.size() == kHelloSize);  // the layout and its size constant agree
   return w.size();
 }
 

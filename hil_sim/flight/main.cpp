@@ -7,7 +7,7 @@
 //
 // usage: dosekit-flight --bench-port P --table FILE.csv --dose-mass KG [--rate-hz 50]
 //        [--close-lead-s 0.02] [--mass-sigma KG] [--jam-window-s 1] [--mode lockstep|realtime]
-//        [--idle-exit-s 10]
+//        [--idle-exit-s 10] [--vibrator on|off]
 // Exit codes: 0 orderly shutdown, 2 bad arguments or table, 3 bench silent for idle-exit-s,
 // 4 socket failure.
 #include <arpa/inet.h>
@@ -48,6 +48,7 @@ struct Options {
   Real jam_window_s = Real(1.0);
   Real idle_exit_s = 10;
   bool lockstep = true;
+  bool vibrator = true;
 };
 
 int usage(const char* msg, const char* arg) {
@@ -75,6 +76,10 @@ int parse_options(int argc, char** argv, Options& o) {
       o.bench_port = static_cast<unsigned>(x);
     } else if (std::strcmp(k, "--table") == 0) {
       o.table = v;
+    } else if (std::strcmp(k, "--vibrator") == 0) {
+      if (std::strcmp(v, "on") == 0) o.vibrator = true;
+      else if (std::strcmp(v, "off") == 0) o.vibrator = false;
+      else return usage("bad --vibrator (on|off):", v);
     } else if (std::strcmp(k, "--mode") == 0) {
       if (std::strcmp(v, "lockstep") == 0) o.lockstep = true;
       else if (std::strcmp(v, "realtime") == 0) o.lockstep = false;
@@ -197,6 +202,7 @@ class FlightSide {
     fl::DoseController<Real>::Config cc;
     cc.dose_mass_kg = m_o.dose_mass_kg;
     cc.close_lead_s = m_o.close_lead_s;
+    cc.use_vibrator = m_o.vibrator;
     if (const auto s = m_ctl.configure(cc); s != fl::Status::ok) {
       std::fprintf(stderr, "dosekit-flight: controller configure: %s\n", fl::to_string(s));
       return 2;

@@ -221,7 +221,7 @@ ScenarioDefaults scenario_defaults(const GravityProfile& profile) {
   if (n == "parabolic-mars") return {65.0, "parabola, 32 s at 0.38 g; dose ends at Martian g"};
   if (n == "mars-surface") return {70.0, "Mars 3.721 m/s^2, tilt 8+-4 deg, 0.3 m/s^2 at 4 Hz"};
   if (n == "moon-surface") return {70.0, "Moon 1.625 m/s^2, tilt 5 deg"};
-  if (n == "fig11") return {45.0, "paper Fig. 11: 30 s at g0/6, then 2 g0; dose ends at 2 g0"};
+  if (n == "fig11") return {45.0, "paper Fig. 11: 30 s at g0/6, then 2 g0, no vibrator; dose ends at 2 g0", false};
   return {profile.start_s() + 0.6 * profile.duration_s(), "CSV profile"};
 }
 

@@ -141,24 +141,41 @@ void score(const ReplayConfig& cfg, double t0, double rate_hz, ReplayResult& r) 
     const double t_at = *r.t_dose_true_s - tol.lead_time_s;
     long k = static_cast<long>(std::floor((t_at - t0) * rate_hz + 1e-9));
     k = std::min<long>(k, static_cast<long>(r.trace.size()) - 1);
-    for (; k >= 0; --k) {
-      const TraceRow& row = r.trace[static_cast<std::size_t>(k)];
+    auto take = [&](const TraceRow& row) {
+      r.t_estimate_made_s = row.t_s;
+      r.t_dose_est_s = row.t_s + row.ttd_est_s;
+      r.dose_error_s = *r.t_dose_est_s - *r.t_dose_true_s;
+      const double rate = cfg.plant.flow_scale * cfg.table.mass_rate_kg_s(row.g_m_s2);
+      if (rate > 0.0) {
+        r.t_dose_oracle_s = row.t_s + std::max(0.0, r.dose_mass_kg - row.mass_true_kg) / rate;
+        r.dose_error_vs_oracle_s = *r.t_dose_est_s - *r.t_dose_oracle_s;
+      }
+    };
+    // The latest valid estimate within 1 s before the lead point; failing that (the plant was
+    // jammed or the data stale there) the first valid one after it.
+    for (long i = k; i >= 0; --i) {
+      const TraceRow& row = r.trace[static_cast<std::size_t>(i)];
+      if (row.t_s < t_at - 1.0) break;
       if (row.have_tm && row.ttd_valid) {
-        r.t_estimate_made_s = row.t_s;
-        r.t_dose_est_s = row.t_s + row.ttd_est_s;
-        r.dose_error_s = *r.t_dose_est_s - *r.t_dose_true_s;
+        take(row);
         break;
       }
-      if (row.t_s < t_at - 1.0) break;  // no valid estimate within 1 s before the lead point
+    }
+    for (std::size_t i = static_cast<std::size_t>(std::max(0L, k + 1)); !r.dose_error_s && i < r.trace.size(); ++i) {
+      const TraceRow& row = r.trace[i];
+      if (row.t_s >= *r.t_dose_true_s) break;
+      if (row.have_tm && row.ttd_valid) take(row);
     }
     if (!r.dose_error_s) {
-      fail("no valid time-to-dose estimate within 1 s before the lead time");
-    } else if (std::fabs(*r.dose_error_s) > tol.dose_time_s) {
-      fail("dose time error " + std::to_string(*r.dose_error_s) + " s exceeds " +
-           std::to_string(tol.dose_time_s) + " s");
+      fail("no valid time-to-dose estimate before the dose was delivered");
+    } else if (!r.dose_error_vs_oracle_s) {
+      fail("no oracle prediction at the estimate's instant (no flow at the true g)");
+    } else if (std::fabs(*r.dose_error_vs_oracle_s) > tol.dose_time_s) {
+      fail("dose time error against the oracle " + std::to_string(*r.dose_error_vs_oracle_s) +
+           " s exceeds " + std::to_string(tol.dose_time_s) + " s");
     }
   } else {
-    fail("the dose was never delivered");
+    fail("the dose was never delivered (gate not closed at dose, true mass short of it)");
   }
   if (r.t_gate_closed_s) {
     const double rel = (r.delivered_kg - r.dose_mass_kg) / r.dose_mass_kg;
@@ -209,7 +226,12 @@ void score(const ReplayConfig& cfg, double t0, double rate_hz, ReplayResult& r) 
       const bool explained = std::any_of(windows.begin(), windows.end(), [&](const auto& w) {
         return row.t_s >= w.first && row.t_s <= w.second;
       });
-      if (!explained) ++r.jam_false_alarms;
+      // Below 0.05 g0 nothing drives the grains and the prior flow at the measured g is under
+      // the load cell's resolution: "flow stopped while the gate is open" is then literally
+      // true and not a false alarm of the detector; counted apart.
+      const bool no_gravity = std::fabs(row.g_m_s2) < 0.05 * kG0 && row.flow_true_kg_s == 0.0;
+      if (!explained && no_gravity) ++r.jam_alarms_no_gravity;
+      else if (!explained) ++r.jam_false_alarms;
     }
     if (row.have_tm) in_episode = jam_reported;
   }
@@ -265,7 +287,8 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
   FlightProcess child(exe,
                       {"--bench-port", std::to_string(sock.port()), "--table", cfg.table_path, "--dose-mass",
                        dose_buf, "--rate-hz", rate_buf, "--close-lead-s", lead_buf, "--mode",
-                       cfg.mode == Mode::lockstep ? "lockstep" : "realtime"},
+                       cfg.mode == Mode::lockstep ? "lockstep" : "realtime", "--vibrator",
+                       cfg.vibrator.value_or(scenario_defaults(cfg.profile).vibrator) ? "on" : "off"},
                       cfg.flight_log);
   const int timeout_ms = static_cast<int>(std::lround(cfg.flight_timeout_s * 1000.0));
 
@@ -356,7 +379,7 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
       killed = true;
     }
     const GravityPoint gp = cfg.profile.at(t);
-    const SensorSample s = sensors.sample(gp.g_m_s2, plant.delivered_kg());
+    const SensorSample s = sensors.sample(gp.g_m_s2, plant.delivered_kg(), vib);
     TraceRow row;
     row.t_s = t;
     row.g_m_s2 = gp.g_m_s2;
@@ -427,6 +450,9 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
       if (in.cmd->dose_done && !r.t_gate_closed_s) {
         r.t_gate_closed_s = t;
         settle_until = t + cfg.settle_s;
+        // Closed a hair before the true mass reached the dose: the dose ends here (the
+        // delivered-mass tolerance judges the shortfall).
+        if (!r.t_dose_true_s) r.t_dose_true_s = t;
       }
     }
     TraceRow& cur = r.trace.back();

@@ -11,14 +11,14 @@ Sensors::Sensors(SensorConfig config, std::uint64_t seed) : m_cfg(config), m_rng
   if (!(m_cfg.rate_hz > 0.0) || !std::isfinite(m_cfg.rate_hz) || bad(m_cfg.accel_noise_m_s2) ||
       bad(m_cfg.accel_quant_m_s2) || bad(m_cfg.load_noise_kg) || bad(m_cfg.load_quant_kg) ||
       !std::isfinite(m_cfg.accel_bias_m_s2) || !std::isfinite(m_cfg.load_bias_kg) ||
-      !(m_cfg.dropout_p >= 0.0 && m_cfg.dropout_p <= 1.0)) {
+      !(m_cfg.dropout_p >= 0.0 && m_cfg.dropout_p <= 1.0) || !(m_cfg.load_noise_vib_factor >= 1.0)) {
     throw std::invalid_argument("sensors: rate must be > 0, noise and LSB >= 0, dropout in [0,1]");
   }
 }
 
 double Sensors::quantise(double v, double lsb) { return lsb > 0.0 ? lsb * std::round(v / lsb) : v; }
 
-SensorSample Sensors::sample(double g_axial_m_s2, double delivered_kg) {
+SensorSample Sensors::sample(double g_axial_m_s2, double delivered_kg, bool vibrating) {
   SensorSample s;
   // Every draw happens whatever the dropout outcome, so the noise sequence of a seed does not
   // depend on the dropout probability.
@@ -32,7 +32,8 @@ SensorSample Sensors::sample(double g_axial_m_s2, double delivered_kg) {
                         : quantise(g_axial_m_s2 + m_cfg.accel_bias_m_s2 + m_cfg.accel_noise_m_s2 * na,
                                    m_cfg.accel_quant_m_s2);
   s.load_kg = drop_l ? 0.0
-                     : quantise(delivered_kg + m_cfg.load_bias_kg + m_cfg.load_noise_kg * nl,
+                     : quantise(delivered_kg + m_cfg.load_bias_kg +
+                                    m_cfg.load_noise_kg * (vibrating ? m_cfg.load_noise_vib_factor : 1.0) * nl,
                                 m_cfg.load_quant_kg);
   return s;
 }

@@ -22,8 +22,9 @@ class DoseController {
     T dose_mass_kg = T(0);       ///< commanded dose (kg), > 0
     T close_lead_s = T(0);       ///< close when mass + flow * lead >= dose (s), >= 0: covers
                                  ///< the command latency and the grains still falling
-    T vibrator_pulse_s = T(0.5); ///< vibrator on-time of one pulse (s), > 0
-    T vibrator_pause_s = T(1);   ///< off-time between pulses (s), >= 0
+    T vibrator_pulse_s = T(1);   ///< vibrator on-time of one pulse (s), > 0
+    T vibrator_pause_s = T(0.5); ///< off-time between pulses (s), >= 0
+    bool use_vibrator = true;    ///< false: never pulse (a station without one)
   };
 
   struct Input {

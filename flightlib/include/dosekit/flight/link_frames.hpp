@@ -82,7 +82,7 @@ struct Telemetry {
   std::uint32_t packets_rejected = 0;   ///< datagrams rejected so far (CRC, header, APID, old seq)
   std::uint32_t stale_steps = 0;        ///< control steps that had no fresh frame
 };
-inline constexpr std::size_t kTelemetrySize = 38;
+inline constexpr std::size_t kTelemetrySize = 42;
 
 /// Actuator command of one control step (state, not edge: repeated every step).
 struct ActuatorCommand {

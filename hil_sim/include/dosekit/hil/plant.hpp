@@ -22,7 +22,7 @@ struct PlantConfig {
   double clear_g_threshold_g0 = 1.0;
   /// Clearing by the vibrator while on (1/s): clear_rate_vib * g/g0 (the grains still need
   /// a body force to leave once the arch is broken).
-  double clear_rate_vib_per_s = 0.5;
+  double clear_rate_vib_per_s = 2.0;
   double flow_scale = 1.0;  ///< multiplies the table rate (plant-vs-table mismatch studies)
 };
 

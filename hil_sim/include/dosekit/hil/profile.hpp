@@ -57,6 +57,7 @@ class GravityProfile {
 struct ScenarioDefaults {
   double dose_target_time_s = 0.0;  ///< the default dose is what the plant delivers by then
   std::string description;
+  bool vibrator = true;             ///< fig11 replays the paper's experiment: no vibrator
 };
 ScenarioDefaults scenario_defaults(const GravityProfile& profile);
 

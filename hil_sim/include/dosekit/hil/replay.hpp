@@ -22,7 +22,7 @@ enum class Mode { lockstep, realtime };
 /// Pass/fail tolerances of a replay (docs/hil.md states and justifies them).
 struct Tolerances {
   double lead_time_s = 5.0;            ///< t_dose_est_s is the estimate made this long before t_dose_true_s
-  double dose_time_s = 1.0;            ///< |dose_error_s| limit (s)
+  double dose_time_s = 1.0;            ///< |dose_error_vs_oracle_s| limit (s)
   double dose_mass_rel = 0.03;         ///< |delivered - dose| / dose limit at the end
   double jam_min_duration_s = 1.0;     ///< shorter jams need not be detected
   double jam_latency_s = 2.5;          ///< detection within this time of the jam's start
@@ -47,6 +47,7 @@ struct ReplayConfig {
   std::string flight_log;          ///< child stdout/stderr ("" = /dev/null)
   double flight_timeout_s = 2.0;   ///< no answer for this long = dead flight side
   std::optional<double> kill_flight_at_s;  ///< test hook: SIGKILL the flight side at this time
+  std::optional<bool> vibrator;    ///< default: the scenario's (fig11: off, others: on)
 };
 
 /// One control tick of the trace.
@@ -73,16 +74,22 @@ struct ReplayResult {
   std::string error;                  ///< a run that could not finish (dead flight side ...)
   double dose_mass_kg = 0.0;
   double delivered_kg = 0.0;
-  std::optional<double> t_dose_true_s;
+  std::optional<double> t_dose_true_s;   ///< true mass reached the dose, or the gate closed at dose first
   std::optional<double> t_dose_est_s;   ///< estimate made at t_dose_true_s - lead_time_s
-  std::optional<double> t_estimate_made_s;
-  std::optional<double> dose_error_s;
+  std::optional<double> t_estimate_made_s;  ///< when that estimate was made (later than the lead point
+                                            ///< if no valid estimate existed there: jam, stale data)
+  std::optional<double> dose_error_s;   ///< t_dose_est_s - t_dose_true_s
+  /// The perfect-knowledge prediction made at the same instant: true delivered mass, true flow
+  /// of the table at the true g of that instant, held constant. What the estimator can know.
+  std::optional<double> t_dose_oracle_s;
+  std::optional<double> dose_error_vs_oracle_s;  ///< t_dose_est_s - t_dose_oracle_s (scored)
   std::optional<double> t_gate_closed_s;
   int jam_events_true = 0;
   int jam_events_detectable = 0;        ///< lasted >= jam_min_duration_s
   int jam_events_detected = 0;
   std::optional<double> jam_detect_latency_s;  ///< worst over the detected jams
   int jam_false_alarms = 0;
+  int jam_alarms_no_gravity = 0;        ///< "jammed" raised while true g < 0.05 g0 and no flow: not scored
   std::vector<JamEvent> jams;
   std::uint64_t packets_sent = 0;         ///< datagrams the bench put on the wire (all APIDs)
   std::uint64_t packets_received = 0;     ///< datagrams the bench got back

@@ -17,6 +17,7 @@ struct SensorConfig {
   double load_noise_kg = 2e-4;        ///< 1-sigma white noise (kg)
   double load_bias_kg = 0.0;          ///< constant bias (kg)
   double load_quant_kg = 1e-4;        ///< LSB (kg); 0 = none
+  double load_noise_vib_factor = 3.0; ///< load-cell noise x this while the vibrator runs
   double dropout_p = 0.0;             ///< probability that a sample of a sensor is invalid
 };
 
@@ -31,7 +32,7 @@ class Sensors {
  public:
   /// Throws std::invalid_argument for a non-positive rate, negative noise/LSB or p outside [0,1].
   Sensors(SensorConfig config, std::uint64_t seed);
-  [[nodiscard]] SensorSample sample(double g_axial_m_s2, double delivered_kg);
+  [[nodiscard]] SensorSample sample(double g_axial_m_s2, double delivered_kg, bool vibrating);
   [[nodiscard]] const SensorConfig& config() const { return m_cfg; }
 
  private:

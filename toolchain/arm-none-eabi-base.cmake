@@ -1,6 +1,5 @@
 # Shared part of the bare-metal Arm (arm-none-eabi) toolchains: newlib, no OS, no exceptions.
 # A core file (arm-none-eabi.cmake: Cortex-M7) sets the CPU/FPU flags and includes this file.
-include_guard(GLOBAL)
 include(${CMAKE_CURRENT_LIST_DIR}/gnu-cross-base.cmake)
 
 # No OS to run test programs: try_compile() builds static libraries, not executables.

@@ -1,8 +1,9 @@
 # Shared part of every dosekit cross toolchain (GNU compilers named <triple>-gcc/-g++).
 # A family file sets DOSEKIT_CROSS_TRIPLE (and its CPU/FPU flags), then includes this file.
+# CMake reads a toolchain file more than once (and again in every try_compile project), so
+# everything here only sets variables and is safe to repeat.
 # CPU/FPU flags live only in the family files; warnings live in presets; flight rules
 # (-fno-exceptions -fno-rtti ...) live in flightlib/CMakeLists.txt.
-include_guard(GLOBAL)
 
 if(NOT DOSEKIT_CROSS_TRIPLE)
   message(FATAL_ERROR "gnu-cross-base.cmake: set DOSEKIT_CROSS_TRIPLE before including it")
@@ -28,6 +29,3 @@ set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE ONLY)
 if(NOT DEFINED Eigen3_DIR AND EXISTS /usr/share/eigen3/cmake/Eigen3Config.cmake)
   set(Eigen3_DIR /usr/share/eigen3/cmake CACHE PATH "Eigen3 (header-only) package directory")
 endif()
-
-# Keep the flags of the family file visible to try_compile() checks as well.
-list(APPEND CMAKE_TRY_COMPILE_PLATFORM_VARIABLES DOSEKIT_CROSS_TRIPLE Eigen3_DIR)

@@ -8,14 +8,22 @@
 // 2 double, 3 Fix64). The estimator object is a static, so its state shows up as .bss (RAM).
 #include <cstdint>
 
-#include "dosekit/flight/beverloo.hpp"
-#include "dosekit/flight/dla.hpp"
-#include "dosekit/flight/dose_estimator.hpp"
-#include "dosekit/flight/dose_time.hpp"
 #include "dosekit/flight/fixed_point.hpp"
-#include "dosekit/flight/gravity_profile.hpp"
-#include "dosekit/flight/kirya.hpp"
 #include "dosekit/flight/material.hpp"
+#include "dosekit/flight/scalar.hpp"
+// Only the probed model's header: 17 images are compiled, and the estimator pulls in Eigen.
+#if DOSEKIT_FOOTPRINT_MODEL == 1
+#include "dosekit/flight/kirya.hpp"
+#elif DOSEKIT_FOOTPRINT_MODEL == 2
+#include "dosekit/flight/beverloo.hpp"
+#elif DOSEKIT_FOOTPRINT_MODEL == 3
+#include "dosekit/flight/dla.hpp"
+#elif DOSEKIT_FOOTPRINT_MODEL == 4
+#include "dosekit/flight/dose_time.hpp"
+#include "dosekit/flight/gravity_profile.hpp"
+#elif DOSEKIT_FOOTPRINT_MODEL == 5
+#include "dosekit/flight/dose_estimator.hpp"
+#endif
 
 namespace fl = dosekit::flight;
 

@@ -121,8 +121,9 @@ dem::CaseRunner make_dem_runner(const dem::CaseConfig& base, std::int64_t thread
 }
 
 /// Beverloo geometry of a DEM sweep: the scenario's outlet, the mean settled bulk density.
+/// Falls back to Table 1's porosity 0.36 when no run measured its bed (bulk_density_measured).
 dem::BeverlooGeometry dem_geometry(const dem::CaseConfig& base, const std::vector<dem::FinishedCase>& done,
-                                   double k) {
+                                   double k, bool& bulk_density_measured) {
   dem::BeverlooGeometry geo;
   geo.orifice_m = base.orifice_m;
   geo.grain_diameter_m = base.diameter_m;
@@ -138,10 +139,14 @@ dem::BeverlooGeometry dem_geometry(const dem::CaseConfig& base, const std::vecto
   for (const auto& c : done) {
     const auto r = nlohmann::json::parse(c.outcome.result_json, nullptr, false);
     if (r.is_object() && r.contains("bulk_density_kg_m3") && r["bulk_density_kg_m3"].is_number()) {
-      sum += r["bulk_density_kg_m3"].get<double>();
-      ++n;
+      const double rho_b = r["bulk_density_kg_m3"].get<double>();
+      if (std::isfinite(rho_b) && rho_b > 0.0) {  // a bed too small to measure reports 0
+        sum += rho_b;
+        ++n;
+      }
     }
   }
+  bulk_density_measured = n > 0;
   geo.bulk_density_kg_m3 = n > 0 ? sum / static_cast<double>(n)
                                  : base.density_kg_m3 * (1.0 - 0.36);  // Table 1 porosity
   return geo;
@@ -304,8 +309,15 @@ int run_dem_sweep(const std::vector<std::string>& args) {
   for (const auto& c : done) {
     if (!c.outcome.jammed) points.push_back({c.spec.g_m_s2, c.outcome.mass_rate_kg_s});
   }
-  const dem::BeverlooGeometry geo = runner_kind == "fake" ? fake.geometry : dem_geometry(base, done, k);
-  const dem::BeverlooFit fit = dem::fit_beverloo(points, geo);
+  bool rho_b_measured = true;
+  const dem::BeverlooGeometry geo =
+      runner_kind == "fake" ? fake.geometry : dem_geometry(base, done, k, rho_b_measured);
+  dem::BeverlooFit fit;
+  try {
+    fit = dem::fit_beverloo(points, geo);
+  } catch (const std::invalid_argument& e) {
+    fit.status = e.what();  // e.g. D <= k d: the table stands, the correlation does not apply
+  }
 
   Json table = Json::array();
   for (const auto& r : rows) {
@@ -337,7 +349,10 @@ int run_dem_sweep(const std::vector<std::string>& args) {
   out.set("db", db_path);
   out.set("code_version", dem::code_version());
   out.set("table", table);
-  out.set("fit", fit_json(fit, geo));
+  Json fit_out = fit_json(fit, geo);
+  fit_out.set("bulk_density_source", rho_b_measured ? "mean settled bed of the runs"
+                                                    : "grain density x (1 - 0.36), Table 1 porosity");
+  out.set("fit", fit_out);
   if (export_csv) {
     dem::write_table_csv(*export_csv, rows);
     const std::string sidecar = sidecar_path(*export_csv);

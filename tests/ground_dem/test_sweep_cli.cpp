@@ -195,3 +195,52 @@ TEST(DemSweepCli, TwoMpiRanksGiveTheOneProcessTable) {
   EXPECT_EQ(j["table"], serial["table"]);
   EXPECT_EQ(j["fit"], serial["fit"]);
 }
+
+TEST(DemSweepCli, ExportedTableBecomesAFlightHeader) {
+  const fs::path dir = temp_dir("header");
+  const std::string csv = (dir / "moon_mars_earth.csv").string();
+  (void)run_json(kFake + "--db " + (dir / "r.sqlite").string() + " --export " + csv);
+  const auto r = run_dosekit("table-header " + csv + " --name sandstone_table --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json h = json::parse(r.out);
+  EXPECT_EQ(h["points"], 3);
+  EXPECT_EQ(h["g_min_m_s2"], 1.62);
+  EXPECT_NE(h["header"].get<std::string>().find("sandstone_table"), std::string::npos);
+}
+
+TEST(DemSweepCli, SmallRealDemSweepStoresRunCaseResults) {
+  // Two tiny coarse cases (40 grains, soft contacts) through the real engine: seconds, not
+  // physics; it checks that run_case's inputs and results reach the store and the table.
+  const fs::path dir = temp_dir("real");
+  const std::string db = (dir / "real.sqlite").string();
+  const std::string args = "dem sweep --scenario fig8 --g 3.71,9.81 --seeds 1 --particles 40 --stiffness 1000 "
+                           "--settle-t-max 0.1 --t-max 0.3 --db " + db;
+  const json j = run_json(args);
+  EXPECT_EQ(j["runner"], "dem");
+  EXPECT_EQ(j["cases_run"], 2);
+  ASSERT_EQ(j["table"].size(), 2u);
+  EXPECT_EQ(j["run_flags"]["particles"], "40");
+  EXPECT_EQ(j["run_flags"]["stiffness_n_m"], "1000");
+  dosekit::dem::SweepStore store(db);
+  ASSERT_EQ(store.size(), 2);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const double g = j["table"][i]["g_m_s2"].get<double>();
+    dosekit::dem::CaseSpec spec{"fig8", {{"particles", "40"}, {"settle_t_max_s", "0.10000000000000001"},
+                                         {"stiffness_n_m", "1000"}, {"t_max_s", "0.29999999999999999"}},
+                                g, 1};
+    const auto o = store.find(spec.key());
+    ASSERT_TRUE(o) << spec.key();
+    const json inputs = json::parse(o->inputs_json);
+    EXPECT_EQ(inputs["particles"], 40);
+    EXPECT_EQ(inputs["g_m_s2"], g);
+    const json result = json::parse(o->result_json);
+    EXPECT_EQ(result["mass_rate_kg_s"].get<double>(), o->mass_rate_kg_s);
+    EXPECT_EQ(j["table"][i]["runs"], 1);
+    if (!o->jammed) {
+      EXPECT_EQ(j["table"][i]["mass_rate_kg_s"].get<double>(), o->mass_rate_kg_s);
+    }
+  }
+  const json again = run_json(args + " --threads 2");  // threads are not part of a case
+  EXPECT_EQ(again["cases_skipped"], 2);
+  EXPECT_EQ(again["table"], j["table"]);
+}

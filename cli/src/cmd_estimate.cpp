@@ -1,0 +1,230 @@
+// `dosekit estimate --samples LOG.csv [--model kirya|beverloo|table --table T.csv] [material and
+// geometry options] --target-mass M [--out TRACE.csv] [--json]`: replays a recorded sensor log
+// through the flight DoseEstimator (double) and reports its final prediction, the jams it
+// flagged and, with --out, every tick's estimate (docs/estimator.md).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "dosekit/cli/command.hpp"
+#include "dosekit/cli/csv.hpp"
+#include "dosekit/cli/models_report.hpp"
+#include "dosekit/flight/beverloo.hpp"
+#include "dosekit/flight/dose_estimator.hpp"
+#include "dosekit/flight/flow_prior.hpp"
+#include "dosekit/flight/flow_table.hpp"
+#include "dosekit/flight/kirya.hpp"
+
+namespace dosekit::cli {
+namespace {
+
+namespace fl = dosekit::flight;
+constexpr double kG0 = 9.80665;  // reference gravity of the square-root prior (m/s^2)
+
+struct Prior {
+  fl::FlowPrior<double> prior;
+  Json info = Json::object();
+};
+
+// Both laws are exact in sqrt(g): evaluate them once at g0 and let the prior scale with
+// sqrt(g / g0). The options and their checks are those of `dosekit kirya` / `dosekit beverloo`.
+Prior kirya_prior(Args& a) {
+  const fl::KiryaParams<double> p = read_kirya(a, kG0);
+  const double length = a.get_positive("length", p.a_m);  // default: square orifice a x a
+  const fl::Material<double> m = read_material(a);
+  const auto r = fl::kirya_orifice_rate(p, length, m);
+  if (!r) model_error("kirya model rejected --mu --a --d --kappa --k2 --length --density --porosity", r.error());
+  Prior out;
+  out.prior = fl::FlowPrior<double>::sqrt_law(r->mass_rate_kg_s, kG0).value();
+  out.info.set("kind", "kirya");
+  out.info.set("rate_ref_kg_s", r->mass_rate_kg_s);
+  out.info.set("g_ref_m_s2", kG0);
+  return out;
+}
+
+Prior beverloo_prior(Args& a) {
+  const fl::BeverlooParams<double> p = read_beverloo(a, kG0);
+  const fl::Material<double> m = read_material(a);
+  const auto r = fl::beverloo_mass_rate(p, m);
+  if (!r) model_error("beverloo model rejected --D --d --C --k --shape --length --density --porosity", r.error());
+  Prior out;
+  out.prior = fl::FlowPrior<double>::sqrt_law(*r, kG0).value();
+  out.info.set("kind", "beverloo");
+  out.info.set("rate_ref_kg_s", *r);
+  out.info.set("g_ref_m_s2", kG0);
+  return out;
+}
+
+Prior table_prior(const std::string& path, fl::FlowTable<double>& storage) {
+  const CsvTable t = CsvTable::read(path);
+  const std::size_t cg = t.require("g_m_s2");
+  const std::size_t cr = t.require("mass_rate_kg_s");
+  std::vector<std::pair<double, double>> pts;
+  for (std::size_t r = 0; r < t.rows(); ++r) pts.emplace_back(t.number(r, cg), t.number(r, cr));
+  std::stable_sort(pts.begin(), pts.end(), [](auto& x, auto& y) { return x.first < y.first; });
+  std::vector<double> g, rate;
+  for (auto& [x, y] : pts) {
+    g.push_back(x);
+    rate.push_back(y);
+  }
+  if (const auto s = storage.configure(g, rate); s != fl::Status::ok) {
+    throw UsageError("--table " + path + ": not a valid flight table (2.." +
+                     std::to_string(fl::kMaxTablePoints) + " points, g > 0 and distinct, rate >= 0): " +
+                     fl::to_string(s) + " (dosekit table-header names the line)");
+  }
+  Prior out;
+  out.prior = fl::FlowPrior<double>::table(storage.view()).value();
+  out.info.set("kind", "table");
+  out.info.set("table", path);
+  out.info.set("points", g.size());
+  return out;
+}
+
+struct LogRow {
+  fl::DoseSample<double> s;
+};
+
+std::vector<LogRow> read_log(const std::string& path) {
+  const CsvTable t = CsvTable::read(path);
+  const std::size_t ct = t.require("t_s"), ca = t.require("accel_m_s2"), cm = t.require("mass_kg"),
+                    cg = t.require("gate");
+  const auto cv = t.find("vibrator");
+  const auto cav = t.find("accel_valid");
+  const auto cmv = t.find("mass_valid");
+  if (t.rows() == 0) throw UsageError(path + ": no samples (header only)");
+  std::vector<LogRow> rows;
+  rows.reserve(t.rows());
+  for (std::size_t r = 0; r < t.rows(); ++r) {
+    LogRow row;
+    row.s.t_s = t.number(r, ct);
+    row.s.accel_m_s2 = t.number(r, ca);
+    row.s.mass_kg = t.number(r, cm);
+    row.s.gate_open = t.boolean(r, cg);
+    row.s.vibrator_on = cv ? t.boolean(r, *cv) : false;
+    row.s.accel_valid = cav ? t.boolean(r, *cav) : true;
+    row.s.mass_valid = cmv ? t.boolean(r, *cmv) : true;
+    if (r > 0 && !(row.s.t_s > rows.back().s.t_s)) {
+      throw UsageError(t.where(r) + ": t_s " + t.field(r, ct) + " is not after the previous sample's " +
+                       t.field(r - 1, ct) + " (time must increase)");
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+int run_estimate(const std::vector<std::string>& args) {
+  Args a(args, {"json"});
+  const bool json = a.flag("json");
+  const std::string samples = a.req_string("samples");
+  const auto table_path = a.opt_string("table");
+  const std::string model = a.get_choice("model", table_path ? "table" : "kirya", {"kirya", "beverloo", "table"});
+  fl::FlowTable<double> table_storage;
+  Prior prior;
+  if (model == "table") {
+    if (!table_path) throw UsageError("--model table needs --table T.csv");
+    prior = table_prior(*table_path, table_storage);
+  } else if (table_path) {
+    throw UsageError("--table is only used with --model table");
+  } else if (model == "kirya") {
+    prior = kirya_prior(a);
+  } else {
+    prior = beverloo_prior(a);
+  }
+  fl::DoseConfig<double> cfg;
+  cfg.prior = prior.prior;
+  cfg.target_mass_kg = a.req_positive("target-mass");
+  cfg.mass_sigma_kg = a.get_positive("mass-sigma", cfg.mass_sigma_kg);
+  cfg.accel_sigma_m_s2 = a.get_positive("accel-sigma", cfg.accel_sigma_m_s2);
+  cfg.jam_window_s = a.get_positive("jam-window", cfg.jam_window_s);
+  cfg.stale_after_s = a.get_positive("stale-after", cfg.stale_after_s);
+  const auto out_path = a.opt_string("out");
+  a.finish();
+
+  const std::vector<LogRow> log = read_log(samples);
+  // Tick period: the median sample spacing of the log (robust to a few dropouts).
+  std::vector<double> dts;
+  for (std::size_t i = 1; i < log.size(); ++i) dts.push_back(log[i].s.t_s - log[i - 1].s.t_s);
+  if (!dts.empty()) {
+    std::nth_element(dts.begin(), dts.begin() + static_cast<std::ptrdiff_t>(dts.size() / 2), dts.end());
+    cfg.tick_s = dts[dts.size() / 2];
+  }
+  auto est = std::make_unique<fl::DoseEstimator<double>>();
+  if (const auto s = est->configure(cfg); s != fl::Status::ok) {
+    if (s == fl::Status::capacity_exceeded) {
+      throw UsageError("--jam-window " + num(cfg.jam_window_s) + " s spans more than 126 ticks of " +
+                       num(cfg.tick_s) + " s (the estimator's fixed window)");
+    }
+    throw UsageError(std::string("estimator rejected the configuration: ") + fl::to_string(s));
+  }
+
+  std::ofstream trace;
+  if (out_path) {
+    trace.open(*out_path);
+    if (!trace) throw std::runtime_error("--out " + *out_path + ": cannot write");
+    trace << "t_s,mass_kg,mass_sd_kg,flow_kg_s,flow_sd_kg_s,correction,prior_flow_kg_s,t_done_est_s,"
+             "t_done_sd_s,status\n";
+  }
+  Json jams = Json::array();
+  std::size_t stale = 0, implausible = 0;
+  for (std::size_t i = 0; i < log.size(); ++i) {
+    const fl::Status st = est->update(log[i].s);
+    if (st == fl::Status::stale_input) ++stale;
+    if (st == fl::Status::implausible_input) ++implausible;
+    const auto& e = est->estimate();
+    if (e.jam_detected_now) {
+      Json j = Json::object();
+      j.set("t_detect_s", e.t_s);
+      jams.push(j);
+    }
+    if (trace) {
+      trace << num(e.t_s) << ',' << num(e.mass_kg) << ',' << num(e.mass_sd_kg) << ',' << num(e.flow_kg_s) << ','
+            << num(e.flow_sd_kg_s) << ',' << num(e.correction) << ',' << num(e.prior_flow_kg_s) << ','
+            << (e.t_done_valid ? num(e.t_done_s) : "") << ',' << (e.t_done_valid ? num(e.t_done_sd_s) : "") << ','
+            << fl::to_string(e.health) << '\n';
+    }
+    if ((i & 1023U) == 0) progress("estimate: tick " + std::to_string(i) + "/" + std::to_string(log.size()));
+  }
+  progress_done();
+  if (trace) {
+    trace.close();
+    if (!trace) throw std::runtime_error("--out " + *out_path + ": write failed");
+  }
+  const auto& e = est->estimate();
+  Json r = Json::object();
+  r.set("ticks", log.size());
+  r.set("t_last_s", e.t_s);
+  r.set("target_mass_kg", cfg.target_mass_kg);
+  r.set("t_done_est_s", e.t_done_valid ? Json(e.t_done_s) : Json());
+  r.set("t_done_sd_s", e.t_done_valid ? Json(e.t_done_sd_s) : Json());
+  r.set("dose_complete", e.dose_complete);
+  r.set("mass_kg", e.mass_kg);
+  r.set("flow_kg_s", e.flow_kg_s);
+  r.set("flow_sd_kg_s", e.flow_sd_kg_s);
+  r.set("correction", e.correction);
+  r.set("health", fl::to_string(e.health));
+  r.set("jam_events", jams);
+  r.set("stale_samples", stale);
+  r.set("implausible_samples", implausible);
+  r.set("tick_s", cfg.tick_s);
+  r.set("model", prior.info);
+  if (out_path) r.set("trace", *out_path);
+  emit(r, json);
+  return 0;
+}
+
+}  // namespace
+
+DOSEKIT_COMMAND("estimate", "replay a sensor log through the flight dose estimator", run_estimate);
+
+}  // namespace dosekit::cli

@@ -1,0 +1,239 @@
+// Engine pieces against independent computations: neighbour list vs brute force, wall
+// geometry, gravity profiles, the steady-rate fit vs GSL, case files.
+#include <gtest/gtest.h>
+#include <gsl/gsl_fit.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <set>
+#include <utility>
+
+#include "dosekit/dem/gravity.hpp"
+#include "dosekit/dem/neighbor_list.hpp"
+#include "dosekit/dem/run.hpp"
+#include "dosekit/dem/steady_fit.hpp"
+#include "dosekit/dem/walls.hpp"
+
+namespace dem = dosekit::dem;
+
+namespace {
+
+std::string temp_file(const std::string& name, const std::string& text) {
+  const std::string path = std::string(DOSEKIT_BINARY_DIR) + "/dem_test_" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::set<std::pair<std::uint32_t, std::uint32_t>> list_pairs(const dem::Particles& p,
+                                                             const dem::NeighborList& nl) {
+  std::set<std::pair<std::uint32_t, std::uint32_t>> out;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::uint32_t k = nl.start[i]; k < nl.start[i + 1]; ++k) {
+      const std::uint32_t a = p.id[i], b = p.id[nl.partner[k]];
+      out.insert({std::min(a, b), std::max(a, b)});
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(NeighborList, HalfListEqualsBruteForcePairsWithinCutoffIncludingPeriodicImages) {
+  for (bool periodic : {false, true}) {
+    dem::Particles p;
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const double L = 0.01, skin = 2e-4;
+    for (int k = 0; k < 600; ++k) {
+      p.add(L * u(rng), L * u(rng), L * u(rng), 2e-4 + 3e-4 * u(rng), 2900.0);
+    }
+    dem::Periodic per{periodic, 0.0, L};
+    dem::NeighborList nl;
+    nl.build(p, {}, skin, per, dem::Bounds{{0, 0, 0}, {L, L, L}}, 2);
+    std::set<std::pair<std::uint32_t, std::uint32_t>> brute;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      for (std::size_t j = i + 1; j < p.size(); ++j) {
+        double dy = p.y[i] - p.y[j];
+        if (periodic) dy -= L * std::nearbyint(dy / L);
+        const double dx = p.x[i] - p.x[j], dz = p.z[i] - p.z[j];
+        const double rc = p.r[i] + p.r[j] + skin;
+        if (dx * dx + dy * dy + dz * dz < rc * rc) {
+          brute.insert({std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j])});
+        }
+      }
+    }
+    EXPECT_EQ(list_pairs(p, nl), brute) << "periodic = " << periodic;
+    EXPECT_GT(brute.size(), 100U);
+    // Reverse CSR lists exactly the pairs where a grain is second.
+    std::size_t reverse = 0;
+    for (std::size_t j = 0; j < p.size(); ++j) {
+      for (std::uint32_t k = nl.rstart[j]; k < nl.rstart[j + 1]; ++k) {
+        EXPECT_EQ(nl.partner[nl.rpair[k]], j);
+        ++reverse;
+      }
+    }
+    EXPECT_EQ(reverse, nl.pairs());
+  }
+}
+
+TEST(NeighborList, ContactHistorySurvivesARebuildThatReordersGrains) {
+  dem::Particles p;
+  p.add(0.0010, 0.001, 0.001, 5e-4, 2900.0);  // id 0, cell 0
+  p.add(0.0019, 0.001, 0.001, 5e-4, 2900.0);  // id 1, cell 1 (cut-off 1.1 mm)
+  p.add(0.0080, 0.001, 0.001, 5e-4, 2900.0);  // id 2, alone
+  dem::NeighborList nl;
+  const dem::Bounds b{{0, 0, 0}, {0.01, 0.01, 0.01}};
+  nl.build(p, {}, 1e-4, {}, b, 1);
+  ASSERT_EQ(nl.pairs(), 1U);
+  ASSERT_EQ(p.id[0], 0U);
+  nl.hist[0].xi = {1e-6, 2e-6, 3e-6};
+  std::swap(p.x[0], p.x[1]);  // the grains trade places: the sort puts id 1 first
+  nl.build(p, {}, 1e-4, {}, b, 1);
+  ASSERT_EQ(nl.pairs(), 1U);
+  EXPECT_EQ(p.id[0], 1U);
+  // The spring is antisymmetric in (i, j): seen from the new first grain it flips sign.
+  EXPECT_EQ(nl.hist[0].xi.x, -1e-6);
+  EXPECT_EQ(nl.hist[0].xi.y, -2e-6);
+  EXPECT_EQ(nl.hist[0].xi.z, -3e-6);
+}
+
+TEST(Walls, ClosestPointsOfPlanePolygonAndHoledFloor) {
+  const dem::Wall plane = dem::Wall::plane("p", {0, 0, 0}, {0, 0, 2});
+  dem::Vec3 c;
+  ASSERT_TRUE(plane.closest_point({1, 2, 3}, c));
+  EXPECT_DOUBLE_EQ(c.z, 0.0);
+  EXPECT_DOUBLE_EQ(c.x, 1.0);
+  EXPECT_FALSE(plane.closest_point({1, 2, -1}, c));  // behind a one-sided plane
+  const dem::Wall tri = dem::Wall::polygon("t", {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
+  ASSERT_TRUE(tri.closest_point({0.2, 0.2, 0.5}, c));  // over the face
+  EXPECT_DOUBLE_EQ(c.x, 0.2);
+  EXPECT_DOUBLE_EQ(c.z, 0.0);
+  ASSERT_TRUE(tri.closest_point({1, 1, 0}, c));  // beyond the hypotenuse: its midpoint
+  EXPECT_NEAR(c.x, 0.5, 1e-15);
+  EXPECT_NEAR(c.y, 0.5, 1e-15);
+  ASSERT_TRUE(tri.closest_point({-1, -1, 0}, c));  // beyond a vertex
+  EXPECT_DOUBLE_EQ(c.x, 0.0);
+  EXPECT_DOUBLE_EQ(c.y, 0.0);
+  dem::Wall floor = dem::Wall::floor_with_hole("f", 0.0, -1, 1, -1, 1);
+  ASSERT_TRUE(floor.closest_point({0.5, 0.0, 0.2}, c));  // over the hole: nearest rim edge
+  EXPECT_DOUBLE_EQ(c.x, 1.0);
+  EXPECT_DOUBLE_EQ(c.z, 0.0);
+  floor.hole_open = false;  // gate shut: a plain floor
+  ASSERT_TRUE(floor.closest_point({0.5, 0.0, 0.2}, c));
+  EXPECT_DOUBLE_EQ(c.x, 0.5);
+  floor.enabled = false;
+  EXPECT_FALSE(floor.closest_point({0.5, 0.0, 0.2}, c));
+}
+
+TEST(Gravity, ProfilesInterpolateLinearlyAndHoldOutsideTheTable) {
+  const auto p = dem::GravityProfile::from_csv(temp_file("g1.csv", "t_s,g\n0,1.62\n1,19.62\n"));
+  EXPECT_DOUBLE_EQ(p.at(0.5).z, -10.62);
+  EXPECT_DOUBLE_EQ(p.at(-1.0).z, -1.62);
+  EXPECT_DOUBLE_EQ(p.at(5.0).z, -19.62);
+  const auto v = dem::GravityProfile::from_csv(temp_file("g3.csv", "t_s,gx,gy,gz\n0,1,0,-9\n2,3,0,-5\n"));
+  EXPECT_DOUBLE_EQ(v.at(1.0).x, 2.0);
+  EXPECT_DOUBLE_EQ(v.at(1.0).z, -7.0);
+}
+
+TEST(Gravity, BadProfileNamesTheLine) {
+  try {
+    (void)dem::GravityProfile::from_csv(temp_file("gbad.csv", "t_s,g\n0,1\n0.5,x\n"));
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(":3:"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW((void)dem::GravityProfile::from_csv(temp_file("gbad2.csv", "t_s,g\n1,1\n0.5,2\n")),
+               std::runtime_error);
+}
+
+TEST(SteadyFit, ExactLineGivesItsSlopeAndAZeroInterval) {
+  std::vector<std::pair<double, double>> pts;
+  for (int k = 0; k < 20; ++k) pts.emplace_back(0.1 * k, 0.003 * (0.1 * k) + 0.5);
+  const auto f = dem::fit_line(pts);
+  ASSERT_TRUE(f);
+  EXPECT_NEAR(f->slope, 0.003, 1e-15);
+  EXPECT_NEAR(f->slope_ci95, 0.0, 1e-12);
+}
+
+TEST(SteadyFit, SlopeAndIntervalMatchGslLinearFit) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 1e-4);
+  std::vector<double> t, m;
+  std::vector<std::pair<double, double>> pts;
+  for (int k = 0; k < 50; ++k) {
+    t.push_back(0.01 * k);
+    m.push_back(0.004 * 0.01 * k + noise(rng));
+    pts.emplace_back(t.back(), m.back());
+  }
+  double c0, c1, cov00, cov01, cov11, sumsq;
+  gsl_fit_linear(t.data(), 1, m.data(), 1, t.size(), &c0, &c1, &cov00, &cov01, &cov11, &sumsq);
+  const auto f = dem::fit_line(pts);
+  ASSERT_TRUE(f);
+  EXPECT_NEAR(f->slope, c1, 1e-12);
+  // t(0.975, 48) = 2.0106347546964454 (tables)
+  EXPECT_NEAR(f->slope_ci95, 2.0106347546964454 * std::sqrt(cov11), 1e-7 * std::sqrt(cov11));
+}
+
+TEST(SteadyFit, UsesOnlyTheChosenFractionOfTheDischargedMass) {
+  // Fast start (excluded), steady part at 2 kg/s between 20 % and 80 %, slow tail (excluded).
+  std::vector<std::pair<double, double>> c;
+  for (int k = 0; k <= 10; ++k) c.emplace_back(0.01 * k, 0.1 * k);       // 0..1 kg, 10 kg/s
+  for (int k = 1; k <= 400; ++k) c.emplace_back(0.1 + 0.01 * k, 1.0 + 0.02 * k);  // ..9 kg
+  for (int k = 1; k <= 10; ++k) c.emplace_back(4.1 + 0.1 * k, 9.0 + 0.1 * k);     // ..10 kg
+  const auto f = dem::steady_rate_fit(c, 0.2, 0.8);
+  ASSERT_TRUE(f);
+  EXPECT_NEAR(f->slope, 2.0, 1e-9);
+  EXPECT_GE(c.back().second * 0.2, 1.0);
+}
+
+TEST(CaseConfig, TomlFileSetsFieldsAndScenarioDefaults) {
+  const auto cfg = dem::load_case_toml(
+      temp_file("case.toml", "scenario = \"silo\"\nparticles = 321\ng_m_s2 = 3.71\nseed = 9\n"));
+  EXPECT_EQ(cfg.scenario, "silo");
+  EXPECT_EQ(cfg.particles, 321);
+  EXPECT_DOUBLE_EQ(cfg.g_m_s2, 3.71);
+  EXPECT_EQ(cfg.seed, 9U);
+  EXPECT_DOUBLE_EQ(cfg.orifice_m, dem::default_case("silo").orifice_m);
+  // Round trip through the JSON list of every input.
+  const std::string j = dem::config_to_json(cfg);
+  EXPECT_NE(j.find("\"particles\":321"), std::string::npos);
+  EXPECT_NE(j.find("\"g_m_s2\":3.71"), std::string::npos);
+}
+
+TEST(CaseConfig, UnknownOrMistypedKeyIsNamed) {
+  try {
+    (void)dem::load_case_toml(temp_file("bad.toml", "partikles = 3\n"));
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("partikles"), std::string::npos) << e.what();
+  }
+  try {
+    (void)dem::load_case_toml(temp_file("bad2.toml", "particles = \"many\"\n"));
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("particles"), std::string::npos) << e.what();
+  }
+}
+
+TEST(CaseConfig, StepAboveTheLimitIsRefusedWithTheLimitInTheMessage) {
+  dem::CaseConfig c;
+  const dem::StepLimits lim = dem::step_limits(c);
+  // t_c = pi sqrt(m_min / k) with d_min = 2 d / 2.6.
+  const double d_min = 2e-3 / 2.6;
+  const double m_min = 2900.0 * M_PI / 6.0 * d_min * d_min * d_min;
+  EXPECT_NEAR(lim.t_contact_s, M_PI * std::sqrt(m_min / 1e4), 1e-18);
+  c.dt_s = 2.0 * lim.dt_max_s;
+  try {
+    dem::validate(c);
+    FAIL();
+  } catch (const dem::ConfigError& e) {
+    EXPECT_EQ(e.field(), "dt_s");
+    char limit[64];
+    std::snprintf(limit, sizeof limit, "%.17g", lim.dt_max_s);
+    EXPECT_NE(std::string(e.what()).find(limit), std::string::npos) << e.what();
+  }
+  c.dt_s = 0.9 * lim.dt_max_s;
+  EXPECT_NO_THROW(dem::validate(c));
+}

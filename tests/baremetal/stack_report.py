@@ -5,10 +5,14 @@ Reads the GCC call-graph files (-fcallgraph-info=su: one .ci per object, VCG for
 function with its frame size, an edge per call) of flightlib, and the library's global symbols
 (nm), and for each public entry point (a global function in dosekit::flight, not in ::detail)
 sums the frames along its deepest call path. Calls that leave flightlib (libm: sqrt, tan ...)
-are listed as external; their frames are not in the .ci files, so the bare-metal image also
-measures the real high-water mark at run time (flight_vectors_image.cpp).
+are external: their frames are not in the .ci files. With --elf, they are taken from the
+disassembly of a linked image instead (objdump next to nm): every SP decrement in the function
+(push, vpush, sub sp, pre-indexed store) is summed -- an upper bound when shrink-wrapping puts
+pushes on separate paths -- and its bl/b.w callees followed. Without --elf the externals count 0
+and are only listed. The bare-metal image also measures the real high-water mark at run time
+(flight_vectors_image.cpp).
 
-  stack_report.py --ci-dir DIR --nm NM --lib LIB [--budgets FILE] [--markdown]
+  stack_report.py --ci-dir DIR --nm NM --lib LIB [--elf IMAGE]... [--budgets FILE] [--markdown]
 
 Exit status 1 when an entry point exceeds its budget, has a dynamic frame, recursion or an
 indirect call; 0 otherwise. Budgets file: lines "<regex> <bytes> [indirect]" matched
@@ -64,13 +68,69 @@ def entry_points(nm, lib):
     return names
 
 
-def worst_case(name, frames, calls, problems, stack=()):
+FUNC = re.compile(r"^[0-9a-f]+ <([^>]+)>:$")
+PUSH = re.compile(r"\t(?:push|stmdb)(?:\.w)?\t(?:sp!, )?\{([^}]*)\}")
+VPUSH = re.compile(r"\t(?:vpush|vstmdb)(?:\.\d+)?\t(?:sp!, )?\{([^}]*)\}")
+SUBSP = re.compile(r"\tsub(?:s|w|\.w)?\tsp, (?:sp, )?#(\d+)")
+PREINDEX = re.compile(r"\tstr(?:d)?(?:\.w)?\t[^\[]*\[sp, #-(\d+)\]!")
+CALL = re.compile(r"\t(?:bl|blx|b\.w|b)\t[0-9a-f]+ <([^>+]+)>$")
+
+
+def count_regs(text, width):
+    n = 0
+    for part in text.split(","):
+        part = part.strip()
+        m = re.match(r"([a-z]+)(\d+)-[a-z]+(\d+)$", part)
+        n += int(m.group(3)) - int(m.group(2)) + 1 if m else 1
+    return n * width
+
+
+def image_frames(objdump, elf):
+    """{name: (frame bytes, callees)} for every function of a linked Arm image."""
+    out = subprocess.run([objdump, "-d", "--no-show-raw-insn", elf], check=True,
+                         capture_output=True, text=True).stdout
+    funcs, name = {}, None
+    for line in out.splitlines():
+        m = FUNC.match(line)
+        if m:
+            name = m.group(1)
+            funcs[name] = [0, set()]
+            continue
+        if name is None:
+            continue
+        f = funcs[name]
+        if m := PUSH.search(line):
+            f[0] += count_regs(m.group(1), 4)
+        elif m := VPUSH.search(line):
+            f[0] += count_regs(m.group(1), 8 if "d" in m.group(1) else 4)
+        elif m := SUBSP.search(line):
+            f[0] += int(m.group(1))
+        elif m := PREINDEX.search(line):
+            f[0] += int(m.group(1))
+        if (m := CALL.search(line)) and m.group(1) != name:
+            f[1].add(m.group(1))
+    return {k: (v[0], v[1]) for k, v in funcs.items()}
+
+
+def image_worst(name, image, problems, stack=()):
+    """Worst-case stack of an external function from the image's disassembly."""
+    if image is None or name not in image:
+        return 0
+    if name in stack:
+        problems.add("recursion through " + name)
+        return 0
+    frame, callees = image[name]
+    return frame + max((image_worst(c, image, problems, stack + (name,)) for c in callees),
+                       default=0)
+
+
+def worst_case(name, frames, calls, problems, image=None, stack=()):
     """(bytes, path, externals) of the deepest path from `name` (bounded: no recursion)."""
     if name in stack:
         problems.add("recursion through " + name)
         return 0, [], set()
     if name not in frames:
-        return 0, [], {name}
+        return image_worst(name, image, problems), [name], {name}
     size, qual, _ = frames[name]
     if qual != "static":
         problems.add(f"{qual} frame in {name}")
@@ -79,7 +139,7 @@ def worst_case(name, frames, calls, problems, stack=()):
         if callee == "__indirect_call":
             problems.add("indirect call in " + name)
             continue
-        b, p, e = worst_case(callee, frames, calls, problems, stack + (name,))
+        b, p, e = worst_case(callee, frames, calls, problems, image, stack + (name,))
         externals |= e
         if b > best:
             best, best_path = b, p
@@ -119,6 +179,8 @@ def main():
     ap.add_argument("--ci-dir", required=True)
     ap.add_argument("--nm", required=True)
     ap.add_argument("--lib", required=True)
+    ap.add_argument("--elf", action="append", default=[],
+                    help="linked image(s): take external callees' frames from them")
     ap.add_argument("--budgets")
     ap.add_argument("--markdown", action="store_true", help="print the table for the docs")
     args = ap.parse_args()
@@ -135,12 +197,15 @@ def main():
         print("no flightlib entry points found")
         return 1
     rules, default = load_budgets(args.budgets)
+    image = None
+    for elf in args.elf:
+        image = {**(image or {}), **image_frames(re.sub(r"nm$", "objdump", args.nm), elf)}
 
     failures = 0
     rows = []
     for name in entries:
         problems = set()
-        total, path, externals = worst_case(name, frames, calls, problems)
+        total, path, externals = worst_case(name, frames, calls, problems, image)
         demangled = names[name]
         budget, indirect_ok = next(((b, i) for r, b, i in rules if r.search(demangled)),
                                    (default, False))

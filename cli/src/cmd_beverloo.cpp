@@ -21,7 +21,9 @@ int run_beverloo(const std::vector<std::string>& args) {
                           ? "circle"
                           : (p.shape == flight::OrificeShape::square ? "square" : "slot");
   Json out = Json::object();
-  out.set("mass_rate_kg_s", *w).set("shape", shape).set("bulk_density_kg_m3", *flight::bulk_density(m));
+  out.set("mass_rate_kg_s", *w)
+      .set("shape", shape)
+      .set("bulk_density_kg_m3", *flight::bulk_density(m));
   emit(out, json);
   return 0;
 }

@@ -23,5 +23,7 @@ int run_demo(const std::vector<std::string>& args) {
 }
 
 }  // namespace
-DOSEKIT_COMMAND("demo", "Flow rates and emptying times of the sandstone simulant on Earth, Mars, Moon", run_demo);
+DOSEKIT_COMMAND("demo",
+                "Flow rates and emptying times of the sandstone simulant on Earth, Mars, Moon",
+                run_demo);
 }  // namespace dosekit::cli

@@ -28,8 +28,9 @@ int run_dla(const std::vector<std::string>& args) {
   if (!c) model_error("dla rejected --xi --Q --a --alpha --h", c.error());
   const auto te = flight::dla_empty_time(*c);
   if (!te) {
-    model_error("--h is too thick for --a at this --xi and --alpha: the layer cannot reach the slit",
-                te.error());
+    model_error(
+        "--h is too thick for --a at this --xi and --alpha: the layer cannot reach the slit",
+        te.error());
   }
   Json out = Json::object();
   out.set("T_empty_s", *te).set("tan_alpha1", c->tan_a1);
@@ -47,5 +48,6 @@ int run_dla(const std::vector<std::string>& args) {
 }
 
 }  // namespace
-DOSEKIT_COMMAND("dla", "Discrete layer approach: emptying time, layer position/velocity (eqs 3-7)", run_dla);
+DOSEKIT_COMMAND("dla", "Discrete layer approach: emptying time, layer position/velocity (eqs 3-7)",
+                run_dla);
 }  // namespace dosekit::cli

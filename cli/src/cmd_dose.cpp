@@ -16,7 +16,7 @@ namespace dosekit::cli {
 namespace {
 
 namespace fl = dosekit::flight;
-constexpr double kG0 = 9.80665;          // g_ref of a profile run (m/s^2)
+constexpr double kG0 = 9.80665;           // g_ref of a profile run (m/s^2)
 constexpr std::size_t kMaxPoints = 4096;  // profile capacity
 using Profile = fl::GravityProfile<double, kMaxPoints>;
 
@@ -26,15 +26,18 @@ void read_profile_csv(const std::string& path, Profile& profile) {
   const std::size_t cg = csv.require("g_m_s2");
   if (csv.rows() == 0) throw UsageError("--profile-csv " + path + ": no data rows");
   if (csv.rows() > kMaxPoints) {
-    throw UsageError("--profile-csv " + path + ": more than " + std::to_string(kMaxPoints) + " points");
+    throw UsageError("--profile-csv " + path + ": more than " + std::to_string(kMaxPoints) +
+                     " points");
   }
   for (std::size_t r = 0; r < csv.rows(); ++r) {
     const double t = csv.number(r, ct);
     const double g = csv.number(r, cg);
-    if (g < 0.0) throw UsageError("--profile-csv " + csv.where(r) + ": g_m_s2 must be >= 0, got " + Json::number(g));
+    if (g < 0.0)
+      throw UsageError("--profile-csv " + csv.where(r) + ": g_m_s2 must be >= 0, got " +
+                       Json::number(g));
     if (r > 0 && !(t > profile.view().t_s.back())) {
-      throw UsageError("--profile-csv " + csv.where(r) + ": t_s must increase, got " + Json::number(t) +
-                       " after " + Json::number(profile.view().t_s.back()));
+      throw UsageError("--profile-csv " + csv.where(r) + ": t_s must increase, got " +
+                       Json::number(t) + " after " + Json::number(profile.view().t_s.back()));
     }
     if (profile.push_back(t, g) != fl::Status::ok) {
       throw UsageError("--profile-csv " + csv.where(r) + ": invalid point");
@@ -50,7 +53,8 @@ int run_dose(const std::vector<std::string>& args) {
   if (g_const.has_value() == csv_path.has_value()) {
     throw UsageError("give exactly one of --g and --profile-csv");
   }
-  if (g_const && !(*g_const > 0.0)) throw UsageError("--g must be > 0, got " + Json::number(*g_const));
+  if (g_const && !(*g_const > 0.0))
+    throw UsageError("--g must be > 0, got " + Json::number(*g_const));
   const double g_ref = g_const ? *g_const : kG0;
   const std::string model = a.get_choice("model", "kirya", {"kirya", "beverloo"});
   const double t_start = a.get_double("t-start", 0.0);
@@ -97,5 +101,6 @@ int run_dose(const std::vector<std::string>& args) {
 }
 
 }  // namespace
-DOSEKIT_COMMAND("dose", "Time to deliver a mass under constant gravity or a g(t) profile", run_dose);
+DOSEKIT_COMMAND("dose", "Time to deliver a mass under constant gravity or a g(t) profile",
+                run_dose);
 }  // namespace dosekit::cli

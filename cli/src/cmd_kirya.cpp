@@ -13,7 +13,8 @@ int run_kirya(const std::vector<std::string>& args) {
   const double g = a.req_positive("g");
   const flight::KiryaParams<double> p = read_kirya(a, g);
   const auto length = a.opt_double("length");
-  if (length && !(*length > 0.0)) throw UsageError("--length must be > 0, got " + Json::number(*length));
+  if (length && !(*length > 0.0))
+    throw UsageError("--length must be > 0, got " + Json::number(*length));
   const flight::Material<double> m = read_material(a);
   const bool json = a.flag("json");
   a.finish();
@@ -21,7 +22,11 @@ int run_kirya(const std::vector<std::string>& args) {
   const auto f = flight::kirya_flow(p);
   if (!f) model_error("kirya rejected --g --mu --a --d --kappa --k2", f.error());
   Json out = Json::object();
-  out.set("Q_m2_s", f->Q_m2_s).set("K1", f->K1).set("chi", f->chi).set("zeta", f->zeta).set("h_c_m", f->h_c_m);
+  out.set("Q_m2_s", f->Q_m2_s)
+      .set("K1", f->K1)
+      .set("chi", f->chi)
+      .set("zeta", f->zeta)
+      .set("h_c_m", f->h_c_m);
   if (length) {
     const auto o = flight::kirya_orifice_rate(p, *length, m);
     if (!o) model_error("kirya rejected --length --density --porosity", o.error());
@@ -34,5 +39,6 @@ int run_kirya(const std::vector<std::string>& args) {
 }
 
 }  // namespace
-DOSEKIT_COMMAND("kirya", "Kirya flow rate per slit length (eq 18), coefficients, orifice rates", run_kirya);
+DOSEKIT_COMMAND("kirya", "Kirya flow rate per slit length (eq 18), coefficients, orifice rates",
+                run_kirya);
 }  // namespace dosekit::cli

@@ -42,8 +42,9 @@ fl::BeverlooParams<double> read_beverloo(Args& a, double g_m_s2) {
   p.k = a.get_double("k", p.k);
   if (p.k < 0.0) throw UsageError("--k must be >= 0, got " + Json::number(p.k));
   const std::string shape = a.get_choice("shape", "circle", {"circle", "square", "slot"});
-  p.shape = shape == "circle" ? fl::OrificeShape::circle
-                              : (shape == "square" ? fl::OrificeShape::square : fl::OrificeShape::slot);
+  p.shape = shape == "circle"
+                ? fl::OrificeShape::circle
+                : (shape == "square" ? fl::OrificeShape::square : fl::OrificeShape::slot);
   const auto length = a.opt_double("length");
   if (p.shape == fl::OrificeShape::slot) {
     if (!length) throw UsageError("--shape slot requires --length");
@@ -84,7 +85,8 @@ std::vector<BodyRow> models_table(const DemoSettings& s,
     b.shape = fl::OrificeShape::square;
     const auto bw = fl::beverloo_mass_rate(b, m);
     if (!bw) model_error("demo: Beverloo rejected the settings", bw.error());
-    const auto dc = fl::dla_configure(fl::DlaParams<double>{s.xi_m, kf->Q_m2_s, s.orifice_m, s.alpha_rad, s.h_m});
+    const auto dc = fl::dla_configure(
+        fl::DlaParams<double>{s.xi_m, kf->Q_m2_s, s.orifice_m, s.alpha_rad, s.h_m});
     if (!dc) model_error("demo: DLA rejected the settings", dc.error());
     const auto te = fl::dla_empty_time(*dc);
     if (!te) model_error("demo: DLA emptying time", te.error());
@@ -126,12 +128,14 @@ Json models_table_json(const DemoSettings& s, const std::vector<BodyRow>& rows) 
 std::string models_table_text(const DemoSettings& s, const std::vector<BodyRow>& rows) {
   char buf[256];
   std::string out;
-  std::snprintf(buf, sizeof buf,
-                "Sandstone simulant (rho %.0f kg/m^3, porosity %.2f, mu %.2f), %.0f mm square orifice, "
-                "d = %.1f mm\n",
-                s.density_kg_m3, s.porosity, s.mu, s.orifice_m * 1e3, s.grain_m * 1e3);
+  std::snprintf(
+      buf, sizeof buf,
+      "Sandstone simulant (rho %.0f kg/m^3, porosity %.2f, mu %.2f), %.0f mm square orifice, "
+      "d = %.1f mm\n",
+      s.density_kg_m3, s.porosity, s.mu, s.orifice_m * 1e3, s.grain_m * 1e3);
   out += buf;
-  std::snprintf(buf, sizeof buf, "DLA: layer at xi = %.0f mm, alpha = %.4g rad, h = %.1f mm, Q = Kirya Q\n\n",
+  std::snprintf(buf, sizeof buf,
+                "DLA: layer at xi = %.0f mm, alpha = %.4g rad, h = %.1f mm, Q = Kirya Q\n\n",
                 s.xi_m * 1e3, s.alpha_rad, s.h_m * 1e3);
   out += buf;
   out += "body     g (m/s^2)  Kirya Q (m^2/s)  Kirya (g/s)  Beverloo (g/s)  DLA T_empty (s)\n";

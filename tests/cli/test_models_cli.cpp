@@ -67,7 +67,8 @@ TEST(ModelsCli, KiryaPrintsFlightlibValuesExactly) {
 
 TEST(ModelsCli, DlaPrintsEmptyingTimeAndStateOrItsStatus) {
   const json j = run_json("dla --xi 0.3 --Q 0.003 --a 0.1 --alpha 1.0471975511965976 --t 10");
-  const auto c = *fl::dla_configure(fl::DlaParams<double>{0.3, 0.003, 0.1, 1.0471975511965976, 0.001});
+  const auto c =
+      *fl::dla_configure(fl::DlaParams<double>{0.3, 0.003, 0.1, 1.0471975511965976, 0.001});
   const auto s = *fl::dla_state(c, 10.0);
   EXPECT_EQ(j["T_empty_s"].get<double>(), *fl::dla_empty_time(c));
   EXPECT_NEAR(j["T_empty_s"].get<double>(), 27.3195974, 1e-6);  // docs/models.md: paper's case 2
@@ -87,17 +88,22 @@ TEST(ModelsCli, BeverlooShapesMatchFlightlib) {
     const json j = run_json("beverloo --g 1.62 --D 0.01 --d 0.001 --shape " + shape + extra);
     fl::BeverlooParams<double> p;
     p.g_m_s2 = 1.62, p.D_m = 0.01, p.d_m = 0.001;
-    p.shape = shape == "circle" ? fl::OrificeShape::circle
-                                : (shape == "square" ? fl::OrificeShape::square : fl::OrificeShape::slot);
+    p.shape = shape == "circle"
+                  ? fl::OrificeShape::circle
+                  : (shape == "square" ? fl::OrificeShape::square : fl::OrificeShape::slot);
     p.length_m = shape == "slot" ? 0.05 : 0.0;
-    EXPECT_EQ(j["mass_rate_kg_s"].get<double>(), *fl::beverloo_mass_rate(p, fl::Material<double>{})) << shape;
+    EXPECT_EQ(j["mass_rate_kg_s"].get<double>(), *fl::beverloo_mass_rate(p, fl::Material<double>{}))
+        << shape;
   }
   // docs/models.md worked example: 10 mm square orifice on the Moon.
-  EXPECT_NEAR(run_json("beverloo --g 1.62 --D 0.01 --d 0.001 --shape square")["mass_rate_kg_s"].get<double>(),
+  EXPECT_NEAR(run_json("beverloo --g 1.62 --D 0.01 --d 0.001 --shape square")["mass_rate_kg_s"]
+                  .get<double>(),
               0.0116203954, 1e-10);
   // C, k, density and porosity are honoured: W is linear in C and in rho (1 - porosity).
   const double w = run_json("beverloo --g 9.81 --D 0.02 --d 0.001")["mass_rate_kg_s"];
-  const double w2 = run_json("beverloo --g 9.81 --D 0.02 --d 0.001 --C 1.16 --density 1450 --porosity 0.36")["mass_rate_kg_s"];
+  const double w2 =
+      run_json("beverloo --g 9.81 --D 0.02 --d 0.001 --C 1.16 --density 1450 --porosity 0.36")
+          ["mass_rate_kg_s"];
   EXPECT_NEAR(w2 / w, 1.0, 1e-15);
 }
 
@@ -106,13 +112,15 @@ TEST(ModelsCli, DoseUnderConstantGravityIsMassOverRate) {
   EXPECT_EQ(j["status"], "ok");
   EXPECT_NEAR(j["t_done_s"].get<double>(), 0.05 / j["mass_rate_ref_kg_s"].get<double>(), 1e-14);
   EXPECT_NEAR(j["t_done_s"].get<double>(), 1.68705219, 1e-8);  // docs/models.md
-  const json b = run_json("dose --mass 0.05 --g 9.81 --model beverloo --D 0.01 --d 0.001 --shape square --t-start 2");
+  const json b = run_json(
+      "dose --mass 0.05 --g 9.81 --model beverloo --D 0.01 --d 0.001 --shape square --t-start 2");
   EXPECT_NEAR(b["t_done_s"].get<double>(), 2 + 0.05 / b["mass_rate_ref_kg_s"].get<double>(), 1e-13);
 }
 
 TEST(ModelsCli, DoseFollowsAGravityProfileCsv) {
-  const std::string path = write_temp("dose_profile_models_cli.csv",
-                                      "# a parabola: 1 g, 1.8 g, 0.16 g\nt_s,g_m_s2\n0,9.81\n20,17.7\n40,1.57\n");
+  const std::string path =
+      write_temp("dose_profile_models_cli.csv",
+                 "# a parabola: 1 g, 1.8 g, 0.16 g\nt_s,g_m_s2\n0,9.81\n20,17.7\n40,1.57\n");
   const json j = run_json("dose --mass 0.5 --profile-csv " + path + " --mu 0.6 --a 0.01 --d 0.001");
   fl::GravityProfile<double, 4> p;
   ASSERT_EQ(p.push_back(0, 9.81), fl::Status::ok);
@@ -124,21 +132,27 @@ TEST(ModelsCli, DoseFollowsAGravityProfileCsv) {
   EXPECT_EQ(j["t_done_s"].get<double>(), *fl::time_to_deliver(p.view(), rate, 0.5, 0.0));
   EXPECT_EQ(j["g_ref_m_s2"].get<double>(), 9.80665);
   // Ends at 0 g before the mass is delivered: a named status, not inf.
-  const std::string zero = write_temp("dose_profile_zero_models_cli.csv", "t_s,g_m_s2\n0,9.81\n1,0\n");
+  const std::string zero =
+      write_temp("dose_profile_zero_models_cli.csv", "t_s,g_m_s2\n0,9.81\n1,0\n");
   const json n = run_json("dose --mass 0.5 --profile-csv " + zero + " --mu 0.6 --a 0.01 --d 0.001");
   EXPECT_EQ(n["status"], "out_of_domain");
   EXPECT_TRUE(n["t_done_s"].is_null());
 }
 
 TEST(ModelsCli, BadProfileCsvNamesTheLine) {
-  const std::string unsorted = write_temp("dose_bad1_models_cli.csv", "t_s,g_m_s2\n0,9.81\n5,3\n4,3\n");
-  expect_usage_error("dose --mass 0.1 --profile-csv " + unsorted + " --mu 0.6 --a 0.01 --d 0.001", ":4: t_s must increase");
+  const std::string unsorted =
+      write_temp("dose_bad1_models_cli.csv", "t_s,g_m_s2\n0,9.81\n5,3\n4,3\n");
+  expect_usage_error("dose --mass 0.1 --profile-csv " + unsorted + " --mu 0.6 --a 0.01 --d 0.001",
+                     ":4: t_s must increase");
   const std::string negative = write_temp("dose_bad2_models_cli.csv", "t_s,g_m_s2\n0,9.81\n5,-1\n");
-  expect_usage_error("dose --mass 0.1 --profile-csv " + negative + " --mu 0.6 --a 0.01 --d 0.001", ":3: g_m_s2 must be >= 0");
+  expect_usage_error("dose --mass 0.1 --profile-csv " + negative + " --mu 0.6 --a 0.01 --d 0.001",
+                     ":3: g_m_s2 must be >= 0");
   const std::string text = write_temp("dose_bad3_models_cli.csv", "t_s,g_m_s2\n0,abc\n");
-  expect_usage_error("dose --mass 0.1 --profile-csv " + text + " --mu 0.6 --a 0.01 --d 0.001", ":2:");
+  expect_usage_error("dose --mass 0.1 --profile-csv " + text + " --mu 0.6 --a 0.01 --d 0.001",
+                     ":2:");
   const std::string columns = write_temp("dose_bad4_models_cli.csv", "time,g\n0,1\n");
-  expect_usage_error("dose --mass 0.1 --profile-csv " + columns + " --mu 0.6 --a 0.01 --d 0.001", "t_s");
+  expect_usage_error("dose --mass 0.1 --profile-csv " + columns + " --mu 0.6 --a 0.01 --d 0.001",
+                     "t_s");
 }
 
 TEST(ModelsCli, DemoTabulatesEarthMarsMoon) {
@@ -150,9 +164,13 @@ TEST(ModelsCli, DemoTabulatesEarthMarsMoon) {
   // Rates fall and emptying times rise with gravity, all as sqrt(g).
   const auto& e = j["bodies"][0];
   const auto& m = j["bodies"][2];
-  EXPECT_NEAR(m["kirya_mass_rate_kg_s"].get<double>() / e["kirya_mass_rate_kg_s"].get<double>(), std::sqrt(1.62 / 9.81), 1e-14);
-  EXPECT_NEAR(m["beverloo_mass_rate_kg_s"].get<double>() / e["beverloo_mass_rate_kg_s"].get<double>(), std::sqrt(1.62 / 9.81), 1e-14);
-  EXPECT_NEAR(e["dla_T_empty_s"].get<double>() / m["dla_T_empty_s"].get<double>(), std::sqrt(1.62 / 9.81), 1e-14);
+  EXPECT_NEAR(m["kirya_mass_rate_kg_s"].get<double>() / e["kirya_mass_rate_kg_s"].get<double>(),
+              std::sqrt(1.62 / 9.81), 1e-14);
+  EXPECT_NEAR(
+      m["beverloo_mass_rate_kg_s"].get<double>() / e["beverloo_mass_rate_kg_s"].get<double>(),
+      std::sqrt(1.62 / 9.81), 1e-14);
+  EXPECT_NEAR(e["dla_T_empty_s"].get<double>() / m["dla_T_empty_s"].get<double>(),
+              std::sqrt(1.62 / 9.81), 1e-14);
   EXPECT_EQ(j["settings"]["density_kg_m3"].get<double>(), 2900);
   const auto text = run_dosekit("demo");
   EXPECT_EQ(text.exit_code, 0);
@@ -169,9 +187,11 @@ TEST(ModelsCli, BadInputExitsTwoNamingTheOption) {
   expect_usage_error("kirya --g 0 --mu 0.6 --a 0.01 --d 0.001 --json", "--g");
   expect_usage_error("kirya --g 3.71 --mu 0.6 --a 0.01 --d 0.01 --json",
                      "--d must be smaller than --a (out_of_domain)");
-  expect_usage_error("kirya --g 3.71 --mu 0.6 --a 0.01 --d 0.001 --porosity 1 --json", "--porosity");
+  expect_usage_error("kirya --g 3.71 --mu 0.6 --a 0.01 --d 0.001 --porosity 1 --json",
+                     "--porosity");
   expect_usage_error("kirya --g 3.71 --mu 0.6 --a 0.01 --d 0.001 --bogus 1 --json", "--bogus");
-  expect_usage_error("beverloo --g 9.81 --D 0.001 --d 0.001 --json", "--D must be larger than --k times --d");
+  expect_usage_error("beverloo --g 9.81 --D 0.001 --d 0.001 --json",
+                     "--D must be larger than --k times --d");
   expect_usage_error("beverloo --g 9.81 --D 0.01 --d 0.001 --shape slot --json", "--length");
   expect_usage_error("beverloo --g 9.81 --D 0.01 --d 0.001 --shape hexagon --json", "--shape");
   expect_usage_error("beverloo --g 9.81 --D 0.01 --d 0.001 --k -1 --json", "--k");
@@ -182,7 +202,8 @@ TEST(ModelsCli, BadInputExitsTwoNamingTheOption) {
   expect_usage_error("dose --mass 0.1 --mu 0.6 --a 0.01 --d 0.001 --json", "--g and --profile-csv");
   expect_usage_error("dose --mass 0 --g 1 --mu 0.6 --a 0.01 --d 0.001 --json", "--mass");
   expect_usage_error("dose --mass 0.1 --g 1 --model table --json", "--model");
-  expect_usage_error("dose --mass 0.1 --profile-csv /nonexistent/p.csv --mu 0.6 --a 0.01 --d 0.001 --json",
-                     "/nonexistent/p.csv");
+  expect_usage_error(
+      "dose --mass 0.1 --profile-csv /nonexistent/p.csv --mu 0.6 --a 0.01 --d 0.001 --json",
+      "/nonexistent/p.csv");
   expect_usage_error("demo --fast", "--fast");
 }

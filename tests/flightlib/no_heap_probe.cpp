@@ -3,6 +3,12 @@
 #include <cstdlib>
 #include <stdexcept>
 
-void* dosekit_probe_malloc(unsigned long n) { return std::malloc(n); }
-int* dosekit_probe_new() { return new int(42); }
-void dosekit_probe_throw() { throw std::runtime_error("probe"); }
+void* dosekit_probe_malloc(unsigned long n) {
+  return std::malloc(n);
+}
+int* dosekit_probe_new() {
+  return new int(42);
+}
+void dosekit_probe_throw() {
+  throw std::runtime_error("probe");
+}

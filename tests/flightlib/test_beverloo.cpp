@@ -39,7 +39,8 @@ TEST(Beverloo, SquareIsFourOverPiTimesCircle) {
 
 TEST(Beverloo, SlotUsesLengthAndThreeHalvesPower) {
   const double want = 0.58 * 1856 * std::sqrt(1.62) * 0.05 * std::pow(0.0085, 1.5);
-  const auto w = beverloo_mass_rate(params(1.62, 0.01, 0.001, OrificeShape::slot, 0.05), kSandstone);
+  const auto w =
+      beverloo_mass_rate(params(1.62, 0.01, 0.001, OrificeShape::slot, 0.05), kSandstone);
   ASSERT_TRUE(w);
   EXPECT_NEAR(*w / want, 1.0, 1e-14);
   EXPECT_EQ(beverloo_mass_rate(params(1.62, 0.01, 0.001, OrificeShape::slot), kSandstone).error(),
@@ -55,14 +56,17 @@ TEST(Beverloo, RateScalesWithSqrtGravity) {
 }
 
 TEST(Beverloo, OrificeAtOrBelowTheEmptyAnnulusIsOutOfDomain) {
-  EXPECT_EQ(beverloo_mass_rate(params(9.81, 0.0015, 0.001, OrificeShape::circle), kSandstone).error(),
-            Status::out_of_domain);  // D = k d
-  EXPECT_EQ(beverloo_mass_rate(params(9.81, 0.001, 0.001, OrificeShape::circle), kSandstone).error(),
-            Status::out_of_domain);
+  EXPECT_EQ(
+      beverloo_mass_rate(params(9.81, 0.0015, 0.001, OrificeShape::circle), kSandstone).error(),
+      Status::out_of_domain);  // D = k d
+  EXPECT_EQ(
+      beverloo_mass_rate(params(9.81, 0.001, 0.001, OrificeShape::circle), kSandstone).error(),
+      Status::out_of_domain);
   auto p = params(9.81, 0.01, 0.001, OrificeShape::circle);
   p.k = 0.0;  // allowed: no empty annulus
-  EXPECT_NEAR(*beverloo_mass_rate(p, kSandstone) / (0.58 * 1856 * std::sqrt(9.81) * std::pow(0.01, 2.5)),
-              1.0, 1e-14);
+  EXPECT_NEAR(
+      *beverloo_mass_rate(p, kSandstone) / (0.58 * 1856 * std::sqrt(9.81) * std::pow(0.01, 2.5)),
+      1.0, 1e-14);
 }
 
 template <class T>
@@ -87,8 +91,12 @@ TYPED_TEST(BeverlooBadInput, GivesNamedErrorsNeverNaN) {
   BeverlooParams<T> p;
   p.k = from_double<T>(-0.5);
   EXPECT_EQ(beverloo_mass_rate(p, m).error(), Status::invalid_parameter);
-  EXPECT_EQ(beverloo_mass_rate(BeverlooParams<T>{}, Material<T>{from_double<T>(2900.0), from_double<T>(1.0)}).error(),
+  EXPECT_EQ(beverloo_mass_rate(BeverlooParams<T>{},
+                               Material<T>{from_double<T>(2900.0), from_double<T>(1.0)})
+                .error(),
             Status::invalid_parameter);
-  EXPECT_EQ(beverloo_mass_rate(BeverlooParams<T>{}, Material<T>{from_double<T>(-1.0), from_double<T>(0.3)}).error(),
+  EXPECT_EQ(beverloo_mass_rate(BeverlooParams<T>{},
+                               Material<T>{from_double<T>(-1.0), from_double<T>(0.3)})
+                .error(),
             Status::invalid_parameter);
 }

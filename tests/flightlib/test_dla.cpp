@@ -1,9 +1,9 @@
 // Discrete layer approach (eqs 1-7): the start condition, the closed-form emptying time against
 // a GSL Brent root of the literal eq 3, the paper's trends (Figs. 3-5), eq 7 against the time
 // derivative of eq 3, the stable forms against the literal equations, and the domain statuses.
-#include <gtest/gtest.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_roots.h>
+#include <gtest/gtest.h>
 
 #include <cmath>
 
@@ -46,8 +46,8 @@ double brent_root_of_literal_eq3(const Case& c) {
   for (int i = 0; i < 200; ++i) {
     gsl_root_fsolver_iterate(s);
     root = gsl_root_fsolver_root(s);
-    if (gsl_root_test_interval(gsl_root_fsolver_x_lower(s), gsl_root_fsolver_x_upper(s), 0, 1e-13) ==
-        GSL_SUCCESS) {
+    if (gsl_root_test_interval(gsl_root_fsolver_x_lower(s), gsl_root_fsolver_x_upper(s), 0,
+                               1e-13) == GSL_SUCCESS) {
       break;
     }
   }
@@ -78,8 +78,10 @@ TEST(Dla, PaperCaseEmptiesIn27Seconds) {
 }
 
 TEST(Dla, ClosedFormEmptyingTimeIsTheBrentRootOfEq3) {
-  const Case cases[] = {{0.3, 0.003, 0.1, kPi / 3, 0.001},  {0.2, 0.001, 0.1, kPi / 2, 0.001},
-                        {0.1, 0.0005, 0.02, kPi / 6, 0.001}, {0.05, 0.01, 0.05, 2 * kPi / 3, 0.002},
+  const Case cases[] = {{0.3, 0.003, 0.1, kPi / 3, 0.001},
+                        {0.2, 0.001, 0.1, kPi / 2, 0.001},
+                        {0.1, 0.0005, 0.02, kPi / 6, 0.001},
+                        {0.05, 0.01, 0.05, 2 * kPi / 3, 0.002},
                         {0.25, 0.0002, 0.08, kPi / 4, 0.0005}};
   for (const Case& k : cases) {
     const double closed = *dla_empty_time(config(k.xi, k.Q, k.a, k.alpha, k.h));
@@ -137,7 +139,8 @@ TEST(Dla, Eq7IsTheTimeDerivativeOfEq3) {
 }
 
 TEST(Dla, StableFormsEqualTheLiteralEquationsInLongDouble) {
-  const Case cases[] = {{0.3, 0.003, 0.1, kPi / 3, 0.001}, {0.1, 0.0005, 0.02, kPi / 6, 0.001},
+  const Case cases[] = {{0.3, 0.003, 0.1, kPi / 3, 0.001},
+                        {0.1, 0.0005, 0.02, kPi / 6, 0.001},
                         {0.05, 0.01, 0.05, 2 * kPi / 3, 0.002}};
   for (const Case& k : cases) {
     const auto c = config(k.xi, k.Q, k.a, k.alpha, k.h);
@@ -159,10 +162,14 @@ TEST(Dla, ReportsNamedStatusesOutsideTheDomain) {
   EXPECT_EQ(dla_state(c, 1e6).error(), Status::layer_exited);  // roots of eqs 5-6 not real
   EXPECT_EQ(dla_state(c, -1.0).error(), Status::invalid_parameter);
   EXPECT_EQ(dla_state(c, std::nan("")).error(), Status::invalid_parameter);
-  EXPECT_EQ(dla_configure(DlaParams<double>{0.3, 0.003, 0.1, kPi, 0.001}).error(), Status::out_of_domain);
-  EXPECT_EQ(dla_configure(DlaParams<double>{0.3, 0.0, 0.1, 1.0, 0.001}).error(), Status::invalid_parameter);
-  EXPECT_EQ(dla_configure(DlaParams<double>{-0.3, 0.003, 0.1, 1.0, 0.001}).error(), Status::invalid_parameter);
-  EXPECT_EQ(dla_configure(DlaParams<double>{0.3, 0.003, INFINITY, 1.0, 0.001}).error(), Status::invalid_parameter);
+  EXPECT_EQ(dla_configure(DlaParams<double>{0.3, 0.003, 0.1, kPi, 0.001}).error(),
+            Status::out_of_domain);
+  EXPECT_EQ(dla_configure(DlaParams<double>{0.3, 0.0, 0.1, 1.0, 0.001}).error(),
+            Status::invalid_parameter);
+  EXPECT_EQ(dla_configure(DlaParams<double>{-0.3, 0.003, 0.1, 1.0, 0.001}).error(),
+            Status::invalid_parameter);
+  EXPECT_EQ(dla_configure(DlaParams<double>{0.3, 0.003, INFINITY, 1.0, 0.001}).error(),
+            Status::invalid_parameter);
   // A thick layer high in a narrow slit cannot reach y = 0 with real roots (4AB >= a^2).
   const auto narrow = config(0.3, 0.003, 0.002, kPi / 3);
   EXPECT_EQ(dla_empty_time(narrow).error(), Status::out_of_domain);

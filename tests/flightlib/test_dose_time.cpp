@@ -1,9 +1,9 @@
 // Dosing time under a gravity profile: hand-solvable constant and ramp profiles, a GSL
 // quadrature + Brent cross-check over multi-segment profiles, zero-g stretches, validation.
-#include <gtest/gtest.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_integration.h>
 #include <gsl/gsl_roots.h>
+#include <gtest/gtest.h>
 
 #include <cmath>
 
@@ -62,8 +62,8 @@ double gsl_dose_time(const GslCase& c, double t_hi) {
   for (int i = 0; i < 200; ++i) {
     gsl_root_fsolver_iterate(s);
     root = gsl_root_fsolver_root(s);
-    if (gsl_root_test_interval(gsl_root_fsolver_x_lower(s), gsl_root_fsolver_x_upper(s), 1e-12, 0) ==
-        GSL_SUCCESS) {
+    if (gsl_root_test_interval(gsl_root_fsolver_x_lower(s), gsl_root_fsolver_x_upper(s), 1e-12,
+                               0) == GSL_SUCCESS) {
       break;
     }
   }
@@ -81,7 +81,8 @@ TEST(DoseTime, ConstantGravityIsMassOverRate) {
 }
 
 TEST(DoseTime, LinearRampFromZeroHasTheThreeHalvesLaw) {
-  // g = s t: M(t) = c (2/3) sqrt(s) t^{3/2}, c = r_ref / sqrt(g_ref) -> t = (3 M / (2 c sqrt s))^{2/3}.
+  // g = s t: M(t) = c (2/3) sqrt(s) t^{3/2}, c = r_ref / sqrt(g_ref) -> t = (3 M / (2 c sqrt
+  // s))^{2/3}.
   const double s = 2.0;
   const auto p = profile<2>({{0.0, 0.0}, {100.0, 200.0}});
   const SqrtGravityRate<double> rate{0.004, 4.0};
@@ -92,7 +93,8 @@ TEST(DoseTime, LinearRampFromZeroHasTheThreeHalvesLaw) {
 
 TEST(DoseTime, AgreesWithGslQuadratureAndBrentOnMultiSegmentProfiles) {
   // A parabolic-flight-like profile: 1 g, 1.8 g pull-up, 0.16 g, 1.8 g, 1 g.
-  const auto p = profile<8>({{0, 9.81}, {20, 17.7}, {40, 1.57}, {62, 1.57}, {80, 17.7}, {100, 9.81}});
+  const auto p =
+      profile<8>({{0, 9.81}, {20, 17.7}, {40, 1.57}, {62, 1.57}, {80, 17.7}, {100, 9.81}});
   const SqrtGravityRate<double> rate{0.002, 9.81};
   for (const double t0 : {-5.0, 0.0, 13.0, 41.0}) {
     for (const double M : {0.001, 0.05, 0.1, 0.25}) {
@@ -167,12 +169,17 @@ TEST(DoseTime, Fix64AndFloatAgreeWithDouble) {
   GravityProfile<Fix64, 4> px;
   GravityProfile<float, 4> pf;
   for (std::size_t i = 0; i < pd.size(); ++i) {
-    ASSERT_EQ(px.push_back(Fix64::from_double(pd.view().t_s[i]), Fix64::from_double(pd.view().g_m_s2[i])), Status::ok);
-    ASSERT_EQ(pf.push_back(static_cast<float>(pd.view().t_s[i]), static_cast<float>(pd.view().g_m_s2[i])), Status::ok);
+    ASSERT_EQ(
+        px.push_back(Fix64::from_double(pd.view().t_s[i]), Fix64::from_double(pd.view().g_m_s2[i])),
+        Status::ok);
+    ASSERT_EQ(
+        pf.push_back(static_cast<float>(pd.view().t_s[i]), static_cast<float>(pd.view().g_m_s2[i])),
+        Status::ok);
   }
   const double want = *time_to_deliver(pd.view(), SqrtGravityRate<double>{0.002, 9.81}, 0.1, 1.0);
-  const auto gx = time_to_deliver(px.view(), SqrtGravityRate<Fix64>{Fix64::from_double(0.002), Fix64::from_double(9.81)},
-                                  Fix64::from_double(0.1), Fix64(1));
+  const auto gx = time_to_deliver(
+      px.view(), SqrtGravityRate<Fix64>{Fix64::from_double(0.002), Fix64::from_double(9.81)},
+      Fix64::from_double(0.1), Fix64(1));
   const auto gf = time_to_deliver(pf.view(), SqrtGravityRate<float>{0.002f, 9.81f}, 0.1f, 1.0f);
   ASSERT_TRUE(gx);
   ASSERT_TRUE(gf);

@@ -87,7 +87,8 @@ void kirya_sweep() {
           record<T>("kirya_flow Q", to_double(f->Q_m2_s), dosekit::ref::kirya_Q(g, mu, a, d, 10, 1),
                     dosekit::ref::kirya_Q(g, mu, a, d, 10, 1));
           const ld K1 = dosekit::ref::kirya_K1(mu), chi = dosekit::ref::kirya_chi(mu);
-          const ld zeta = dosekit::ref::kirya_zeta(mu, a, d, 10, 1), hc = dosekit::ref::kirya_h_c(mu, a);
+          const ld zeta = dosekit::ref::kirya_zeta(mu, a, d, 10, 1),
+                   hc = dosekit::ref::kirya_h_c(mu, a);
           record<T>("kirya_flow K1, chi', h_c", to_double(f->K1), K1, K1);
           record<T>("kirya_flow K1, chi', h_c", to_double(f->chi), chi, chi);
           record<T>("kirya_flow K1, chi', h_c", to_double(f->h_c_m), hc, hc);
@@ -150,7 +151,8 @@ void dla_sweep() {
         for (const double alpha : {kPi / 6, kPi / 4, kPi / 3, kPi / 2, 2 * kPi / 3}) {
           ld T_ref = 0;
           if (!dosekit::ref::dla_empty_time_by_bisection(xi, Q, a, alpha, 0.001, T_ref)) continue;
-          const auto c = dla_configure(DlaParams<T>{in<T>(xi), in<T>(Q), in<T>(a), in<T>(alpha), in<T>(0.001)});
+          const auto c = dla_configure(
+              DlaParams<T>{in<T>(xi), in<T>(Q), in<T>(a), in<T>(alpha), in<T>(0.001)});
           if (!c) {
             record_failure<T>("dla_empty_time");
             continue;
@@ -189,23 +191,27 @@ void dose_sweep() {
       {1, {0}, {3.71}},
       {2, {0, 100}, {0.05 * kG0, 3 * kG0}},
       {6, {0, 20, 40, 62, 80, 100}, {9.81, 17.7, 1.57, 1.57, 17.7, 9.81}},  // parabola
-      {4, {0, 10, 30, 31}, {1.62, 1.62, 19.6, 19.6}},                    // Fig. 11: Moon, then 2 g
-      {3, {0, 10, 12}, {9.81, 0.0, 3.71}},                                // a zero-g instant
+      {4, {0, 10, 30, 31}, {1.62, 1.62, 19.6, 19.6}},  // Fig. 11: Moon, then 2 g
+      {3, {0, 10, 12}, {9.81, 0.0, 3.71}},             // a zero-g instant
   };
   for (const Profile& pr : profiles) {
     GravityProfile<T, 6> p;
-    for (int i = 0; i < pr.n; ++i) ASSERT_EQ(p.push_back(in<T>(pr.t[i]), in<T>(pr.g[i])), Status::ok);
+    for (int i = 0; i < pr.n; ++i)
+      ASSERT_EQ(p.push_back(in<T>(pr.t[i]), in<T>(pr.g[i])), Status::ok);
     for (const double rate : {1e-4, 1e-3, 1e-2}) {
       for (const double t0 : {-3.0, 0.0, 15.0, 50.0}) {
         for (const double flow_s : {0.5, 5.0, 30.0, 120.0}) {
           const double mass = rate * flow_s;
           ld want = 0;
-          if (!dosekit::ref::dose_time_by_bisection(pr.t, pr.g, pr.n, rate, 9.81, mass, t0, want)) continue;
-          const auto got = time_to_deliver(p.view(), SqrtGravityRate<T>{in<T>(rate), in<T>(9.81)}, in<T>(mass), in<T>(t0));
+          if (!dosekit::ref::dose_time_by_bisection(pr.t, pr.g, pr.n, rate, 9.81, mass, t0, want))
+            continue;
+          const auto got = time_to_deliver(p.view(), SqrtGravityRate<T>{in<T>(rate), in<T>(9.81)},
+                                           in<T>(mass), in<T>(t0));
           if (!got) {
             record_failure<T>("time_to_deliver (rel. to t_done - t_start)");
           } else {
-            record<T>("time_to_deliver (rel. to t_done - t_start)", to_double(*got), want, want - t0);
+            record<T>("time_to_deliver (rel. to t_done - t_start)", to_double(*got), want,
+                      want - t0);
           }
         }
       }

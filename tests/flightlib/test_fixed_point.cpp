@@ -83,7 +83,8 @@ TEST(FixedPoint, MultiplyDivideAndSqrtMatchAnExact128BitReference) {
   }
   // The extreme magnitudes.
   for (const std::int64_t a : {INT64_MAX, -INT64_MAX, std::int64_t{1}, std::int64_t{-1}}) {
-    for (const std::int64_t b : {INT64_MAX, std::int64_t{1} << 32, std::int64_t{3}, std::int64_t{-1}}) {
+    for (const std::int64_t b :
+         {INT64_MAX, std::int64_t{1} << 32, std::int64_t{3}, std::int64_t{-1}}) {
       EXPECT_EQ((Fix64::from_raw(a) * Fix64::from_raw(b)).raw(), ref_mul(a, b));
       EXPECT_EQ((Fix64::from_raw(a) / Fix64::from_raw(b)).raw(), ref_div(a, b));
     }
@@ -125,7 +126,8 @@ TEST(FixedPoint, TanAtConfigurationTimeMatchesLibm) {
   using dosekit::flight::tan;
   for (double x = -1.5; x <= 1.5; x += 0.01) {
     const double want = std::tan(x);
-    EXPECT_NEAR(tan(Fix64::from_double(x)).to_double(), want, 2e-8 * std::fmax(1.0, want * want)) << x;
+    EXPECT_NEAR(tan(Fix64::from_double(x)).to_double(), want, 2e-8 * std::fmax(1.0, want * want))
+        << x;
   }
   EXPECT_NEAR(tan(Fix64::from_double(M_PI / 6)).to_double(), 1.0 / std::sqrt(3.0), 1e-9);
   EXPECT_TRUE(tan(Fix64::from_double(1.6)).is_nar());

@@ -1,9 +1,9 @@
 // Kirya's model (eqs 8-22): hand-solvable values, eq 17 integrated by GSL against eq 18 (incl.
 // the removable singularity K1 = chi'), the physics trends, the orifice rates, bad input.
-#include <gtest/gtest.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_integration.h>
 #include <gsl/gsl_roots.h>
+#include <gtest/gtest.h>
 
 #include <cmath>
 
@@ -23,7 +23,9 @@ KiryaParams<double> params(double g, double mu, double a, double d) {
   return p;
 }
 
-double q_of(const KiryaParams<double>& p) { return kirya_flow(p)->Q_m2_s; }
+double q_of(const KiryaParams<double>& p) {
+  return kirya_flow(p)->Q_m2_s;
+}
 
 /// Eq 17: integral of v_e over [-a/2, a/2] by GSL QAG (21-point Gauss-Kronrod) from flightlib's
 /// own exit-velocity profile.
@@ -57,8 +59,8 @@ double singular_mu() {
   for (int i = 0; i < 100; ++i) {
     gsl_root_fsolver_iterate(s);
     root = gsl_root_fsolver_root(s);
-    if (gsl_root_test_interval(gsl_root_fsolver_x_lower(s), gsl_root_fsolver_x_upper(s), 0, 1e-15) ==
-        GSL_SUCCESS) {
+    if (gsl_root_test_interval(gsl_root_fsolver_x_lower(s), gsl_root_fsolver_x_upper(s), 0,
+                               1e-15) == GSL_SUCCESS) {
       break;
     }
   }
@@ -107,7 +109,8 @@ TEST(Kirya, StableFormHasNoZeroOverZeroAtTheSingularFriction) {
     // (3/2) sqrt(K1) replaces the bracket.
     const long double K1 = dosekit::ref::kirya_K1(mu);
     const long double zeta = dosekit::ref::kirya_zeta(mu, 0.01L, 1e-4L, 10, 1);
-    const long double limit = 2.0L / 3.0L * powl(0.01L, 1.5L) * sqrtl(9.81L) / sqrtl(1 + zeta) * 1.5L * sqrtl(K1);
+    const long double limit =
+        2.0L / 3.0L * powl(0.01L, 1.5L) * sqrtl(9.81L) / sqrtl(1 + zeta) * 1.5L * sqrtl(K1);
     EXPECT_NEAR(f->Q_m2_s / static_cast<double>(limit), 1.0, 1e-8) << dmu;
   }
 }
@@ -169,7 +172,8 @@ TEST(Kirya, OrificeRatesAreQTimesLengthAndBulkDensity) {
   EXPECT_DOUBLE_EQ(r->volume_rate_m3_s, q * 0.01);
   EXPECT_NEAR(r->mass_rate_kg_s / (2900 * 0.64 * q * 0.01), 1.0, 1e-15);
   EXPECT_EQ(kirya_orifice_rate(p, 0.0, m).error(), Status::invalid_parameter);
-  EXPECT_EQ(kirya_orifice_rate(p, 0.01, Material<double>{2900.0, 1.0}).error(), Status::invalid_parameter);
+  EXPECT_EQ(kirya_orifice_rate(p, 0.01, Material<double>{2900.0, 1.0}).error(),
+            Status::invalid_parameter);
 }
 
 TEST(Kirya, Fig7NormalisationByOneReferenceFrictionFansOut) {
@@ -182,7 +186,8 @@ TEST(Kirya, Fig7NormalisationByOneReferenceFrictionFansOut) {
     EXPECT_LT(r3, std::sqrt(g / g0));
     EXPECT_LT(r5, r3);
   }
-  EXPECT_EQ(kirya_ratio_ref_mu(params(9.81, 0.3, 0.01, 1e-4), 9.81, -1.0).error(), Status::invalid_parameter);
+  EXPECT_EQ(kirya_ratio_ref_mu(params(9.81, 0.3, 0.01, 1e-4), 9.81, -1.0).error(),
+            Status::invalid_parameter);
 }
 
 template <class T>

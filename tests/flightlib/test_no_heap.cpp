@@ -29,9 +29,10 @@ std::vector<std::string> undefined_symbols(const std::string& path, bool& ok) {
 
 /// The forbidden symbols among `syms` (mangled names of new/delete, C allocation, throwing).
 std::vector<std::string> forbidden(const std::vector<std::string>& syms) {
-  const char* const exact[] = {"malloc", "calloc", "realloc", "free", "aligned_alloc",
-                               "posix_memalign", "__cxa_throw", "__cxa_allocate_exception",
-                               "__cxa_rethrow", "__cxa_begin_catch"};
+  const char* const exact[] = {
+      "malloc",        "calloc",           "realloc",     "free",
+      "aligned_alloc", "posix_memalign",   "__cxa_throw", "__cxa_allocate_exception",
+      "__cxa_rethrow", "__cxa_begin_catch"};
   // operator new / new[] / delete / delete[] in every overload: _Znwm _Znam _ZdlPv _ZdaPv ...
   const char* const prefixes[] = {"_Znw", "_Zna", "_Zdl", "_Zda"};
   std::vector<std::string> bad;
@@ -72,5 +73,7 @@ TEST(NoHeap, FlightLibraryReferencesNoHeapAndNoExceptions) {
   EXPECT_TRUE(forbidden(syms).empty()) << "forbidden symbols: " << join(forbidden(syms));
 }
 #else
-TEST(NoHeap, NeedsTheHostNm) { GTEST_SKIP() << "cross build: run the host test_no_heap"; }
+TEST(NoHeap, NeedsTheHostNm) {
+  GTEST_SKIP() << "cross build: run the host test_no_heap";
+}
 #endif

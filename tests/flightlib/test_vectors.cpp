@@ -27,9 +27,15 @@ void expect_all_pass(const char* type) {
 }
 }  // namespace
 
-TEST(Vectors, AllPassForDouble) { expect_all_pass<double>("double"); }
-TEST(Vectors, AllPassForFloat) { expect_all_pass<float>("float"); }
-TEST(Vectors, AllPassForFix64) { expect_all_pass<Fix64>("Fix64"); }
+TEST(Vectors, AllPassForDouble) {
+  expect_all_pass<double>("double");
+}
+TEST(Vectors, AllPassForFloat) {
+  expect_all_pass<float>("float");
+}
+TEST(Vectors, AllPassForFix64) {
+  expect_all_pass<Fix64>("Fix64");
+}
 
 TEST(Vectors, CheckerFlagsAWrongExpectation) {
   // The checker is not vacuous: a tolerance of zero for double makes the Kirya vectors fail

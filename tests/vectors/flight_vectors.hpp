@@ -2,6 +2,7 @@
 // Inputs spanning the operating envelope (docs/models.md) and the expected outputs of the
 // long double reference of the paper's equations (tests/vectors/reference.hpp), rounded
 // to double. Plain constexpr data: usable on bare metal (no heap, no library calls).
+// clang-format off
 #pragma once
 
 namespace dosekit::vectors {

@@ -43,7 +43,9 @@ double round6(double x) {
 double log_uniform(Lcg& r, double lo, double hi) {
   return round6(std::exp(std::log(lo) + r.next() * (std::log(hi) - std::log(lo))));
 }
-double uniform(Lcg& r, double lo, double hi) { return round6(lo + r.next() * (hi - lo)); }
+double uniform(Lcg& r, double lo, double hi) {
+  return round6(lo + r.next() * (hi - lo));
+}
 
 std::string num(ld x) {
   char buf[64];
@@ -63,8 +65,8 @@ void kirya(std::string& out) {
   std::vector<std::string> rows;
   // Corners and the removable singularity of eq 18 (K1 = chi' at mu ~ 0.6780), then random.
   std::vector<std::vector<double>> in = {
-      {0.05 * kG0, 0.05, 0.002, 1e-5},  {3 * kG0, 1.2, 0.1, 0.003},  {9.81, 0.6, 0.01, 0.001},
-      {1.62, 0.678, 0.01, 1e-4},        {3.71, 0.6771, 0.01, 1e-4},  {3.71, 0.6791, 0.01, 1e-4},
+      {0.05 * kG0, 0.05, 0.002, 1e-5},  {3 * kG0, 1.2, 0.1, 0.003}, {9.81, 0.6, 0.01, 0.001},
+      {1.62, 0.678, 0.01, 1e-4},        {3.71, 0.6771, 0.01, 1e-4}, {3.71, 0.6791, 0.01, 1e-4},
       {0.05 * kG0, 1.2, 0.002, 0.0019}, {3 * kG0, 0.05, 0.1, 1e-5},
   };
   while (in.size() < 32) {
@@ -80,8 +82,8 @@ void kirya(std::string& out) {
     const double x = frac[i % 8] * a;  // exact for +-a/2: the edges stay in the domain
     rows.push_back("    {" + num(g) + ", " + num(mu) + ", " + num(a) + ", " + num(d) + ", " +
                    num(kappa) + ", " + num(k2) + ", " + num(x) + ", " +
-                   num(dosekit::ref::kirya_K1(mu)) + ", " + num(dosekit::ref::kirya_chi(mu)) + ", " +
-                   num(dosekit::ref::kirya_zeta(mu, a, d, kappa, k2)) + ", " +
+                   num(dosekit::ref::kirya_K1(mu)) + ", " + num(dosekit::ref::kirya_chi(mu)) +
+                   ", " + num(dosekit::ref::kirya_zeta(mu, a, d, kappa, k2)) + ", " +
                    num(dosekit::ref::kirya_h_c(mu, a)) + ", " +
                    num(dosekit::ref::kirya_Q(g, mu, a, d, kappa, k2)) + ", " +
                    num(dosekit::ref::kirya_v_e(g, mu, a, d, kappa, k2, x)) + "},\n");
@@ -177,7 +179,8 @@ void dose(std::string& out) {
     // Mass: up to ~1.5 profile lengths of flow at g_ref.
     const double mass = round6(rate * uniform(r, 0.05, 1.5) * (ts[n - 1] - ts[0] + 5));
     ld t_done = 0;
-    const bool ok = dosekit::ref::dose_time_by_bisection(ts, gs, n, rate, g_ref, mass, t_start, t_done);
+    const bool ok =
+        dosekit::ref::dose_time_by_bisection(ts, gs, n, rate, g_ref, mass, t_start, t_done);
     out += "    {" + num(g_ref) + ", " + num(rate) + ", " + std::to_string(n) + ", {";
     for (int j = 0; j < 4; ++j) out += num(ts[j]) + (j < 3 ? ", " : "}, {");
     for (int j = 0; j < 4; ++j) out += num(gs[j]) + (j < 3 ? ", " : "}, ");
@@ -197,11 +200,13 @@ int main(int argc, char** argv) {
       "// Inputs spanning the operating envelope (docs/models.md) and the expected outputs of the\n"
       "// long double reference of the paper's equations (tests/vectors/reference.hpp), rounded\n"
       "// to double. Plain constexpr data: usable on bare metal (no heap, no library calls).\n"
+      "// clang-format off\n"
       "#pragma once\n\n"
       "namespace dosekit::vectors {\n\n"
       "/// Relative tolerance of each scalar type for one model.\n"
       "struct Tolerance {\n  double float_rel;\n  double double_rel;\n  double fix64_rel;\n};\n\n"
-      "/// Status codes are dosekit::flight::Status values: 0 ok, 2 out_of_domain, 3 layer_exited.\n"
+      "/// Status codes are dosekit::flight::Status values: 0 ok, 2 out_of_domain, 3 "
+      "layer_exited.\n"
       "struct KiryaVector {\n"
       "  double g_m_s2, mu, a_m, d_m, kappa, k2, x_m;       // inputs\n"
       "  double K1, chi, zeta, h_c_m, Q_m2_s, v_e_m_s;      // expected (v_e at x_m)\n};\n"

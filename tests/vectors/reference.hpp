@@ -11,10 +11,16 @@ using ld = long double;
 
 enum class RefStatus { ok, out_of_domain, layer_exited };
 
-inline ld kirya_K1(ld mu) { return (mu + sqrtl(1.0L + mu * mu)) / 2.0L; }               // eq 19
-inline ld kirya_chi(ld mu) { return mu + 1.0L / mu - sqrtl(1.0L + mu * mu); }           // eq 20
-inline ld kirya_h_c(ld mu, ld a) { return a / 4.0L * (mu + sqrtl(1.0L + mu * mu)); }    // eq 9
-inline ld kirya_zeta(ld mu, ld a, ld d, ld kappa, ld k2) {                             // eq 21
+inline ld kirya_K1(ld mu) {
+  return (mu + sqrtl(1.0L + mu * mu)) / 2.0L;
+}  // eq 19
+inline ld kirya_chi(ld mu) {
+  return mu + 1.0L / mu - sqrtl(1.0L + mu * mu);
+}  // eq 20
+inline ld kirya_h_c(ld mu, ld a) {
+  return a / 4.0L * (mu + sqrtl(1.0L + mu * mu));
+}  // eq 9
+inline ld kirya_zeta(ld mu, ld a, ld d, ld kappa, ld k2) {  // eq 21
   return k2 * kappa * kappa * d * d * kirya_h_c(mu, a) / (a * a * a);
 }
 /// eq 18 as printed.
@@ -51,10 +57,10 @@ inline DlaRef dla_literal(ld xi, ld Q, ld a, ld alpha, ld h, ld t) {
   const ld r11 = powl(xi * ta + a / 2.0L + h / 2.0L * ta, 2.0L) - t * Q * ta;
   const ld r12 = powl(xi * ta + a / 2.0L - h / 2.0L * ta, 2.0L) - t * Q * ta;
   if (!(r12 > 0.0L)) return {RefStatus::layer_exited, 0, 0, 0};
-  const ld h11 = sqrtl(r11);  // eq 5
-  const ld h12 = sqrtl(r12);  // eq 6
-  const ld h1 = (h11 - h12) / ta;                                      // eq 4
-  const ld y = h / h1 * (xi + a / (2.0L * ta)) - a / (2.0L * ta);      // eq 3
+  const ld h11 = sqrtl(r11);                                             // eq 5
+  const ld h12 = sqrtl(r12);                                             // eq 6
+  const ld h1 = (h11 - h12) / ta;                                        // eq 4
+  const ld y = h / h1 * (xi + a / (2.0L * ta)) - a / (2.0L * ta);        // eq 3
   const ld v = -0.5L * h * Q / (h1 * h11 * h12) * (xi * ta + a / 2.0L);  // eq 7
   if (y < 0.0L) return {RefStatus::layer_exited, 0, 0, 0};
   return {RefStatus::ok, y, v, h1};
@@ -96,7 +102,8 @@ inline ld profile_g(const double* ts, const double* gs, int n, ld t) {
   while (t >= ts[i]) ++i;
   return gs[i - 1] + (gs[i] - gs[i - 1]) * (t - ts[i - 1]) / (static_cast<ld>(ts[i]) - ts[i - 1]);
 }
-inline ld profile_mass(const double* ts, const double* gs, int n, ld r_ref, ld g_ref, ld t0, ld t1) {
+inline ld profile_mass(const double* ts, const double* gs, int n, ld r_ref, ld g_ref, ld t0,
+                       ld t1) {
   // Breakpoints inside (t0, t1), then integrate each linear piece literally.
   ld total = 0.0L;
   ld a = t0;
@@ -107,8 +114,8 @@ inline ld profile_mass(const double* ts, const double* gs, int n, ld r_ref, ld g
       const ld g1 = profile_g(ts, gs, n, b);
       const ld tau = b - a;
       const ld s = (g1 - g0) / tau;
-      const ld piece = s == 0.0L ? tau * sqrtl(g0)
-                                 : 2.0L / (3.0L * s) * (powl(g1, 1.5L) - powl(g0, 1.5L));
+      const ld piece =
+          s == 0.0L ? tau * sqrtl(g0) : 2.0L / (3.0L * s) * (powl(g1, 1.5L) - powl(g0, 1.5L));
       total += piece;
       a = b;
     }

@@ -25,7 +25,9 @@ struct VectorTally {
 };
 
 namespace detail {
-constexpr double abs_d(double x) noexcept { return x < 0.0 ? -x : x; }
+constexpr double abs_d(double x) noexcept {
+  return x < 0.0 ? -x : x;
+}
 
 template <class T>
 constexpr double tolerance_for(const Tolerance& t) noexcept {
@@ -83,8 +85,10 @@ VectorTally check_kirya_vectors() noexcept {
     if (ok) {
       // zeta enters only as 1 + zeta, so its error is judged against 1 + zeta.
       ok = near(out(f->K1), v.K1, v.K1, tol) && near(out(f->chi), v.chi, v.chi, tol) &&
-           near(out(f->zeta), v.zeta, 1.0 + v.zeta, tol) && near(out(f->h_c_m), v.h_c_m, v.h_c_m, tol) &&
-           near(out(f->Q_m2_s), v.Q_m2_s, v.Q_m2_s, tol) && near(out(*ve), v.v_e_m_s, v.v_e_m_s, tol);
+           near(out(f->zeta), v.zeta, 1.0 + v.zeta, tol) &&
+           near(out(f->h_c_m), v.h_c_m, v.h_c_m, tol) &&
+           near(out(f->Q_m2_s), v.Q_m2_s, v.Q_m2_s, tol) &&
+           near(out(*ve), v.v_e_m_s, v.v_e_m_s, tol);
     }
     detail::count(tally, ok);
   }
@@ -111,8 +115,8 @@ VectorTally check_beverloo_vectors() noexcept {
     m.density_kg_m3 = in<T>(v.density_kg_m3);
     m.porosity = in<T>(v.porosity);
     const Result<T> w = beverloo_mass_rate(p, m);
-    detail::count(tally, w.has_value() &&
-                             detail::near(detail::out(*w), v.mass_rate_kg_s, v.mass_rate_kg_s, tol));
+    detail::count(tally, w.has_value() && detail::near(detail::out(*w), v.mass_rate_kg_s,
+                                                       v.mass_rate_kg_s, tol));
   }
   return tally;
 }

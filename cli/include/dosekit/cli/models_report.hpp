@@ -30,14 +30,14 @@ flight::BeverlooParams<double> read_beverloo(Args& a, double g_m_s2);
 struct DemoSettings {
   double density_kg_m3 = 2900.0;
   double porosity = 0.36;
-  double mu = 0.6;           ///< inter-particle friction, Table 1
-  double orifice_m = 0.01;   ///< 10 mm square orifice (Kirya a = L, Beverloo square side D)
-  double grain_m = 0.001;    ///< d = 1 mm (the DEM's coarse-grained default)
+  double mu = 0.6;          ///< inter-particle friction, Table 1
+  double orifice_m = 0.01;  ///< 10 mm square orifice (Kirya a = L, Beverloo square side D)
+  double grain_m = 0.001;   ///< d = 1 mm (the DEM's coarse-grained default)
   double C = 0.58;
   double k = 1.5;
-  double xi_m = 0.03;        ///< DLA: layer start height above the slit (m)
+  double xi_m = 0.03;                     ///< DLA: layer start height above the slit (m)
   double alpha_rad = 1.0471975511965976;  ///< DLA: throat angle pi/3
-  double h_m = 0.001;        ///< DLA: layer thickness
+  double h_m = 0.001;                     ///< DLA: layer thickness
 };
 
 struct BodyRow {

@@ -32,13 +32,15 @@ struct BeverlooParams {
 /// so no small length is raised to a power. invalid_parameter: NaN/inf/<= 0 inputs (k < 0,
 /// slot without length); out_of_domain: D <= k d; overflow: Fix64 range.
 template <Scalar T>
-[[nodiscard]] Result<T> beverloo_mass_rate(const BeverlooParams<T>& p, const Material<T>& m) noexcept {
+[[nodiscard]] Result<T> beverloo_mass_rate(const BeverlooParams<T>& p,
+                                           const Material<T>& m) noexcept {
   const T zero = from_double<T>(0.0);
   if (!is_positive(p.g_m_s2) || !is_positive(p.D_m) || !is_positive(p.d_m) || !is_positive(p.C) ||
       !is_finite(p.k) || p.k < zero) {
     return fail(Status::invalid_parameter);
   }
-  if (p.shape == OrificeShape::slot && !is_positive(p.length_m)) return fail(Status::invalid_parameter);
+  if (p.shape == OrificeShape::slot && !is_positive(p.length_m))
+    return fail(Status::invalid_parameter);
   const Result<T> rho_b = bulk_density(m);
   if (!rho_b) return fail(rho_b.error());
   const T x = p.D_m - p.k * p.d_m;
@@ -46,12 +48,17 @@ template <Scalar T>
   const T root = sqrt(p.g_m_s2 * x);  // sqrt(g) sqrt(x)
   T w{};
   switch (p.shape) {
-    case OrificeShape::circle: w = p.C * (((*rho_b * x) * x) * root); break;
+    case OrificeShape::circle:
+      w = p.C * (((*rho_b * x) * x) * root);
+      break;
     case OrificeShape::square:
       w = (from_double<T>(4.0 / 3.14159265358979323846) * p.C) * (((*rho_b * x) * x) * root);
       break;
-    case OrificeShape::slot: w = p.C * (((*rho_b * p.length_m) * x) * root); break;
-    default: return fail(Status::invalid_parameter);
+    case OrificeShape::slot:
+      w = p.C * (((*rho_b * p.length_m) * x) * root);
+      break;
+    default:
+      return fail(Status::invalid_parameter);
   }
   if (!is_finite(w)) return fail(Status::overflow);
   return w;

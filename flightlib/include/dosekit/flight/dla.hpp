@@ -13,11 +13,11 @@ namespace dosekit::flight {
 
 template <Scalar T>
 struct DlaParams {
-  T xi_m = from_double<T>(0.3);             ///< initial height of the layer centre above the slit (m)
-  T Q_m2_s = from_double<T>(0.003);         ///< steady flow rate per metre of slit (m^2/s)
-  T a_m = from_double<T>(0.1);              ///< slit width (m)
+  T xi_m = from_double<T>(0.3);      ///< initial height of the layer centre above the slit (m)
+  T Q_m2_s = from_double<T>(0.003);  ///< steady flow rate per metre of slit (m^2/s)
+  T a_m = from_double<T>(0.1);       ///< slit width (m)
   T alpha_rad = from_double<T>(1.0471975511965976);  ///< throat angle alpha in (0, pi) (rad)
-  T h_m = from_double<T>(0.001);            ///< layer thickness h (m)
+  T h_m = from_double<T>(0.001);                     ///< layer thickness h (m)
 };
 
 /// Configuration-time constants, lengths normalised by the slit width a so that the near-exit
@@ -58,7 +58,8 @@ template <Scalar T>
   c.A_n = p.xi_m * c.tan_a1 / p.a_m + half;
   c.B_n = p.h_m * half * c.tan_a1 / p.a_m;
   c.q_n_1_s = (p.Q_m2_s / p.a_m) * (c.tan_a1 / p.a_m);
-  if (!is_finite(c.A_n) || !is_finite(c.B_n) || !is_finite(c.q_n_1_s)) return fail(Status::overflow);
+  if (!is_finite(c.A_n) || !is_finite(c.B_n) || !is_finite(c.q_n_1_s))
+    return fail(Status::overflow);
   if (!(c.A_n > c.B_n)) return fail(Status::out_of_domain);
   return c;
 }
@@ -110,9 +111,9 @@ template <Scalar T>
   return t;
 }
 
-#define DOSEKIT_DLA_EXTERN(T)                                                              \
-  extern template Result<DlaConfig<T>> dla_configure<T>(const DlaParams<T>&) noexcept;      \
-  extern template Result<DlaState<T>> dla_state<T>(const DlaConfig<T>&, T) noexcept;        \
+#define DOSEKIT_DLA_EXTERN(T)                                                          \
+  extern template Result<DlaConfig<T>> dla_configure<T>(const DlaParams<T>&) noexcept; \
+  extern template Result<DlaState<T>> dla_state<T>(const DlaConfig<T>&, T) noexcept;   \
   extern template Result<T> dla_empty_time<T>(const DlaConfig<T>&) noexcept;
 DOSEKIT_DLA_EXTERN(float)
 DOSEKIT_DLA_EXTERN(double)

@@ -136,12 +136,12 @@ template <Scalar T>
   return t;
 }
 
-#define DOSEKIT_DOSE_EXTERN(T)                                                                 \
-  extern template Result<SqrtGravityRate<T>> kirya_rate_model<T>(const KiryaParams<T>&, T,      \
-                                                                 const Material<T>&) noexcept; \
-  extern template Result<SqrtGravityRate<T>> beverloo_rate_model<T>(                            \
-      const BeverlooParams<T>&, const Material<T>&) noexcept;                                   \
-  extern template Result<T> time_to_deliver<T>(const GravityProfileView<T>&,                    \
+#define DOSEKIT_DOSE_EXTERN(T)                                                                    \
+  extern template Result<SqrtGravityRate<T>> kirya_rate_model<T>(const KiryaParams<T>&, T,        \
+                                                                 const Material<T>&) noexcept;    \
+  extern template Result<SqrtGravityRate<T>> beverloo_rate_model<T>(const BeverlooParams<T>&,     \
+                                                                    const Material<T>&) noexcept; \
+  extern template Result<T> time_to_deliver<T>(const GravityProfileView<T>&,                      \
                                                const SqrtGravityRate<T>&, T, T) noexcept;
 DOSEKIT_DOSE_EXTERN(float)
 DOSEKIT_DOSE_EXTERN(double)

@@ -180,7 +180,11 @@ class Fix64 {
   std::int64_t m_raw = 0;
 };
 
-[[nodiscard]] constexpr bool is_finite(Fix64 x) noexcept { return !x.is_nar(); }
-[[nodiscard]] constexpr Fix64 abs(Fix64 x) noexcept { return x < Fix64(0) ? -x : x; }
+[[nodiscard]] constexpr bool is_finite(Fix64 x) noexcept {
+  return !x.is_nar();
+}
+[[nodiscard]] constexpr Fix64 abs(Fix64 x) noexcept {
+  return x < Fix64(0) ? -x : x;
+}
 
 }  // namespace dosekit::flight

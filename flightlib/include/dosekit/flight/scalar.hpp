@@ -26,18 +26,36 @@ template <Scalar T>
   }
 }
 
-[[nodiscard]] constexpr double to_double(double x) noexcept { return x; }
-[[nodiscard]] constexpr double to_double(float x) noexcept { return static_cast<double>(x); }
-[[nodiscard]] constexpr double to_double(Fix64 x) noexcept { return x.to_double(); }
+[[nodiscard]] constexpr double to_double(double x) noexcept {
+  return x;
+}
+[[nodiscard]] constexpr double to_double(float x) noexcept {
+  return static_cast<double>(x);
+}
+[[nodiscard]] constexpr double to_double(Fix64 x) noexcept {
+  return x.to_double();
+}
 
-[[nodiscard]] inline bool is_finite(double x) noexcept { return std::isfinite(x); }
-[[nodiscard]] inline bool is_finite(float x) noexcept { return std::isfinite(x); }
+[[nodiscard]] inline bool is_finite(double x) noexcept {
+  return std::isfinite(x);
+}
+[[nodiscard]] inline bool is_finite(float x) noexcept {
+  return std::isfinite(x);
+}
 
-[[nodiscard]] inline double sqrt(double x) noexcept { return std::sqrt(x); }
-[[nodiscard]] inline float sqrt(float x) noexcept { return std::sqrt(x); }
+[[nodiscard]] inline double sqrt(double x) noexcept {
+  return std::sqrt(x);
+}
+[[nodiscard]] inline float sqrt(float x) noexcept {
+  return std::sqrt(x);
+}
 
-[[nodiscard]] inline double abs(double x) noexcept { return std::fabs(x); }
-[[nodiscard]] inline float abs(float x) noexcept { return std::fabs(x); }
+[[nodiscard]] inline double abs(double x) noexcept {
+  return std::fabs(x);
+}
+[[nodiscard]] inline float abs(float x) noexcept {
+  return std::fabs(x);
+}
 
 template <Scalar T>
 [[nodiscard]] constexpr T min(T a, T b) noexcept {

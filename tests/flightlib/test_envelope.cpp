@@ -103,6 +103,22 @@ void kirya_sweep() {
               record<T>("kirya_exit_velocity", to_double(*v), want, want);
             }
           }
+          // Fig. 7 normalisations: by the same mu (sqrt(g/g0)) and by one reference mu0 = 0.3.
+          const auto rs = kirya_ratio_same_mu(in<T>(g), in<T>(kG0));
+          const ld want_rs = sqrtl(static_cast<ld>(g) / static_cast<ld>(kG0));
+          if (!rs) {
+            record_failure<T>("kirya_ratio_same_mu");
+          } else {
+            record<T>("kirya_ratio_same_mu", to_double(*rs), want_rs, want_rs);
+          }
+          const auto rr = kirya_ratio_ref_mu(p, in<T>(kG0), in<T>(0.3));
+          const ld want_rr = dosekit::ref::kirya_Q(g, mu, a, d, 10, 1) /
+                             dosekit::ref::kirya_Q(kG0, 0.3, a, d, 10, 1);
+          if (!rr) {
+            record_failure<T>("kirya_ratio_ref_mu (mu0 = 0.3)");
+          } else {
+            record<T>("kirya_ratio_ref_mu (mu0 = 0.3)", to_double(*rr), want_rr, want_rr);
+          }
           const auto o = kirya_orifice_rate(p, in<T>(a), Material<T>{});
           const ld mass = 2900.0L * (1 - 0.36L) * dosekit::ref::kirya_Q(g, mu, a, d, 10, 1) * a;
           if (!o) {
@@ -238,6 +254,8 @@ const std::map<std::string, Bound>& bounds() {
       {"kirya_flow zeta (rel. to 1+zeta)", {1e-12, 1e-5, 1e-3}},
       {"kirya_exit_velocity", {1e-12, 1e-5, 1e-3}},
       {"kirya_orifice_rate (L = a)", {1e-12, 1e-5, 1e-3}},
+      {"kirya_ratio_same_mu", {1e-12, 1e-5, 1e-3}},
+      {"kirya_ratio_ref_mu (mu0 = 0.3)", {1e-12, 1e-5, 1e-3}},
       {"beverloo_mass_rate circle", {1e-12, 1e-5, 1e-3}},
       {"beverloo_mass_rate square", {1e-12, 1e-5, 1e-3}},
       {"beverloo_mass_rate slot (L 5-100 mm)", {1e-12, 1e-5, 1e-3}},

@@ -309,13 +309,14 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
   // Hello: the flight side tells us its port.
   std::uint16_t flight_port = 0;
   {
-    const auto deadline = Clock::now() + std::chrono::milliseconds(std::max(timeout_ms, 5000));
+    const int hello_ms = std::max(timeout_ms, 2000);  // process start-up on a loaded machine
+    const auto deadline = Clock::now() + std::chrono::milliseconds(hello_ms);
     while (flight_port == 0) {
       const int left = static_cast<int>(
           std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count());
       if (left <= 0) {
         finish_child(true);
-        r.error = "flight side did not say hello within " + std::to_string(std::max(timeout_ms, 5000)) +
+        r.error = "flight side did not say hello within " + std::to_string(hello_ms) +
                   " ms (" + r.flight_exit + ")";
         break;
       }

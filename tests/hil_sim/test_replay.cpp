@@ -1,0 +1,190 @@
+// End-to-end replays through `dosekit hil replay` (the bench, dosekit-flight and the link):
+// every built-in profile passes in lockstep, Fig. 11's lunar jam clears at 2 g and is detected,
+// packet loss and corruption are tolerated, a killed or silent flight side ends the run with a
+// clear error, bad input is refused with exit code 2.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "dosekit/hil/profile.hpp"
+#include "support/run_process.hpp"
+
+using dosekit::test::run_dosekit;
+using nlohmann::json;
+
+namespace {
+json replay(const std::string& args, int expect_exit = 0) {
+  const auto r = run_dosekit("hil replay " + args + " --json");
+  EXPECT_EQ(r.exit_code, expect_exit) << args << "\n" << r.out << "\n" << r.err;
+  try {
+    return json::parse(r.out);
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "not JSON: " << r.out;
+    return json::object();
+  }
+}
+std::string tmp_dir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / ("dosekit_hil_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(d);
+  return d.string();
+}
+}  // namespace
+
+TEST(Replay, EveryBuiltinProfilePassesInLockstep) {
+  for (const auto& name : dosekit::hil::GravityProfile::builtin_names()) {
+    SCOPED_TRACE(name);
+    const json j = replay("--profile " + name);
+    ASSERT_TRUE(j.contains("pass"));
+    EXPECT_TRUE(j["pass"].get<bool>()) << j["failures"].dump();
+    for (const char* key : {"t_dose_true_s", "t_dose_est_s", "dose_error_s", "jam_events_true",
+                            "jam_events_detected", "jam_detect_latency_s", "packets_sent",
+                            "packets_rejected", "flight_exit_code"}) {
+      EXPECT_TRUE(j.contains(key)) << key;
+    }
+    EXPECT_EQ(j["flight_exit_code"], 0);
+    EXPECT_EQ(j["packets_rejected"], 0);  // a clean link rejects nothing
+    EXPECT_LE(std::fabs(j["dose_error_vs_oracle_s"].get<double>()), j["tolerances"]["dose_time_s"].get<double>());
+    EXPECT_LE(std::fabs(j["delivered_kg"].get<double>() - j["dose_mass_kg"].get<double>()),
+              0.03 * j["dose_mass_kg"].get<double>());
+    EXPECT_GT(j["packets_sent"].get<int>(), 1000);
+  }
+}
+
+TEST(Replay, Fig11JamsAtLunarGravityClearsAtTwoGAndIsDetected) {
+  const json j = replay("--profile fig11");
+  ASSERT_GE(j["jams"].size(), 1u);
+  const json& jam = j["jams"][0];
+  const double g0 = dosekit::hil::kG0;
+  EXPECT_NEAR(jam["g_m_s2"].get<double>(), g0 / 6.0, 1e-9);  // formed at lunar g
+  EXPECT_LT(jam["t_start_s"].get<double>(), 30.0);
+  EXPECT_EQ(jam["cleared_by"], "gravity");
+  EXPECT_GE(jam["t_end_s"].get<double>(), 30.0);  // not before the rise to 2 g (30 -> 31 s)
+  EXPECT_LE(jam["t_end_s"].get<double>(), 33.0);
+  EXPECT_GE(j["jam_events_detected"].get<int>(), 1);
+  EXPECT_LE(j["jam_detect_latency_s"].get<double>(), 2.5);
+  EXPECT_EQ(j["vibrator"], false);  // the paper's experiment had none
+  EXPECT_TRUE(j["pass"].get<bool>());
+  // The dose completes in the 2 g phase.
+  EXPECT_GT(j["t_dose_true_s"].get<double>(), 31.0);
+}
+
+TEST(Replay, TenPercentLossAndOnePercentCorruptionStayWithinTolerance) {
+  for (const char* profile : {"parabolic-moon", "mars-surface"}) {
+    SCOPED_TRACE(profile);
+    const json j = replay(std::string("--profile ") + profile + " --drop 0.1 --corrupt 0.01");
+    EXPECT_TRUE(j["pass"].get<bool>()) << j["failures"].dump();
+    EXPECT_GT(j["faults"]["bench_to_flight"]["dropped"].get<int>(), 100);
+    EXPECT_GT(j["faults"]["bench_to_flight"]["corrupted"].get<int>(), 5);
+    // Every corrupted frame that reached the flight side was rejected there.
+    EXPECT_GE(j["packets_rejected"].get<int>(), j["faults"]["bench_to_flight"]["corrupted"].get<int>() - 1);
+    EXPECT_GT(j["flight_stale_steps"].get<int>(), 100);  // the lost frames
+  }
+}
+
+TEST(Replay, DuplicatesReorderingAndSensorDropoutsAreSurvived) {
+  const json j = replay("--profile parabolic-mars --duplicate 0.05 --reorder 0.05 --sensor-dropout 0.05");
+  EXPECT_TRUE(j["pass"].get<bool>()) << j["failures"].dump();
+  EXPECT_GT(j["packets_rejected"].get<int>(), 100);  // duplicates and overtaken frames
+}
+
+TEST(Replay, SameSeedGivesTheSameReplay) {
+  const json a = replay("--profile moon-surface --seed 5 --drop 0.05");
+  const json b = replay("--profile moon-surface --seed 5 --drop 0.05");
+  for (const char* key : {"t_dose_true_s", "t_dose_est_s", "jams", "packets_sent", "packets_rejected",
+                          "delivered_kg", "jam_detect_latency_s"}) {
+    EXPECT_EQ(a[key], b[key]) << key;
+  }
+}
+
+TEST(Replay, KillingTheFlightSideMidRunFailsClearlyAndFast) {
+  const auto r = run_dosekit("hil replay --profile fig11 --kill-flight-at 10 --json");
+  EXPECT_EQ(r.exit_code, 1);
+  const json j = json::parse(r.out);
+  EXPECT_FALSE(j["pass"].get<bool>());
+  EXPECT_EQ(j["flight_exit_code"], 137);  // 128 + SIGKILL
+  EXPECT_NE(j["error"].get<std::string>().find("killed by signal 9"), std::string::npos);
+  EXPECT_NE(r.err.find("replay stopped"), std::string::npos);
+  EXPECT_LT(j["sim_time_s"].get<double>(), 11.0);  // stopped at the kill, did not run on
+}
+
+TEST(Replay, ASilentFlightSideIsDetectedByTimeout) {
+  // A "flight side" that never says hello.
+  const std::string dir = tmp_dir("silent");
+  std::filesystem::create_directories(dir);
+  const std::string exe = dir + "/silent-flight";
+  {
+    std::ofstream f(exe);
+    f << "#!/bin/sh\nexec sleep 30\n";
+  }
+  std::filesystem::permissions(exe, std::filesystem::perms::owner_all);
+  const auto r = run_dosekit("hil replay --profile fig11 --flight-timeout 0.5 --flight-exe " + exe + " --json");
+  EXPECT_EQ(r.exit_code, 1);
+  const json j = json::parse(r.out);
+  EXPECT_NE(j["error"].get<std::string>().find("did not say hello"), std::string::npos);
+  EXPECT_EQ(j["flight_exit_code"], 137);  // the bench killed it
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Replay, OutWritesTheTraceAndPlots) {
+  const std::string dir = tmp_dir("out");
+  const json j = replay("--profile parabolic-mars --out " + dir);
+  std::ifstream csv(dir + "/trace.csv");
+  std::string header;
+  std::getline(csv, header);
+  for (const char* col : {"t_s", "g_m_s2", "mass_true_kg", "mass_est_kg", "flow_true_kg_s", "flow_est_kg_s",
+                          "ttd_true_s", "ttd_est_s", "health"}) {
+    EXPECT_NE(header.find(col), std::string::npos) << col;
+  }
+  int rows = 0;
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_EQ(rows, j["ticks"].get<int>());
+  EXPECT_TRUE(std::filesystem::exists(dir + "/summary.json"));
+  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) {
+    for (const char* png : {"gravity.png", "mass.png", "flow.png", "time_to_dose.png", "status.png"}) {
+      EXPECT_GT(std::filesystem::file_size(dir + "/" + png), 1000u) << png;
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Replay, RealtimeModeRunsPacedAndFinishesCleanly) {
+  const std::string dir = tmp_dir("rt");
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream f(dir + "/p.csv");
+    f << "t_s,g_m_s2\n0,9.81\n1.5,9.81\n";
+  }
+  const auto r = run_dosekit("hil replay --profile-csv " + dir + "/p.csv --mode realtime --dose-mass 0.002 --json");
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["mode"], "realtime");
+  EXPECT_EQ(j["flight_exit_code"], 0);
+  EXPECT_GT(j["flight_frames_accepted"].get<int>(), 50);  // of 76 frames
+  EXPECT_TRUE(j["error"].is_null());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Replay, BadInputIsRefusedWithExitTwoNamingTheOption) {
+  auto bad = [](const std::string& args, const std::string& needle) {
+    const auto r = run_dosekit("hil replay " + args + " --json");
+    EXPECT_EQ(r.exit_code, 2) << args;
+    EXPECT_TRUE(r.out.empty()) << args;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << args << ": " << r.err;
+  };
+  bad("", "--profile");
+  bad("--profile fig11 --profile-csv x.csv", "exactly one");
+  bad("--profile venus", "venus");
+  bad("--profile fig11 --drop 1.5", "--drop");
+  bad("--profile fig11 --mode fast", "--mode");
+  bad("--profile fig11 --dose-mass -1", "--dose-mass");
+  bad("--profile fig11 --bogus 1", "--bogus");
+  const std::string dir = tmp_dir("bad");
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream f(dir + "/p.csv");
+    f << "t_s,g_m_s2\n0,1\n2,1\n1,1\n";
+  }
+  bad("--profile-csv " + dir + "/p.csv", "p.csv:4");
+  std::filesystem::remove_all(dir);
+}

@@ -482,8 +482,13 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
   if (r.error.empty()) {
     // Orderly end: a last look for late telemetry, then the shutdown clock.
     if (cfg.mode == Mode::realtime) {
-      for (int i = 0; i < 1000; ++i) {  // bounded; ends at the first 100 ms of silence
-        if (wait_any(sock, child, 100) != WaitOutcome::datagram) break;
+      // The answer to the last frame: wait one more tick (bounded by the deadline, since a
+      // realtime flight side keeps sending stale telemetry while no frames come).
+      const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                               std::chrono::duration<double>(2.0 * dt_c + 0.05));
+      while (true) {
+        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+        if (left <= 0 || wait_any(sock, child, static_cast<int>(left)) != WaitOutcome::datagram) break;
         if (auto d = sock.receive(0); d && d->from_port == flight_port) in.handle(d->bytes);
       }
     }

@@ -238,6 +238,10 @@ TYPED_TEST(DoseEstimatorT, JamIsFlaggedWithinOneSecondAndClearedWithinOneSecondO
     if (k.t > 3.9 && k.t < 5.0) {
       ASSERT_EQ(e.health, DoseHealth::jammed) << k.t;
       ASSERT_FALSE(e.t_done_valid);  // no promise of a time while blocked
+      // While blocked, c is the pre-jam value (restored at detection): without the restore
+      // the filter learns "the model is wrong" during the detection latency and this fails
+      // (checked by deleting the restore in dose_estimator.cpp).
+      ASSERT_NEAR(static_cast<double>(e.correction), c_before, 0.02) << k.t;
     }
   }
   ASSERT_GT(t_flag, 3.0);
@@ -271,6 +275,11 @@ TYPED_TEST(DoseEstimatorT, GravityStepFromLunarToTwoGIsTrackedWithinOneSecond) {
     if (k.t > 3.0 && k.t < 4.0) {
       ASSERT_EQ(e.health, DoseHealth::slow) << k.t;
       ASSERT_NEAR(static_cast<double>(e.flow_kg_s), k.flow_true, 0.05 * k.flow_true) << k.t << " c " << e.correction;
+    }
+    if (k.t >= 4.1 && k.t < 5.0) {
+      // The issue asks for 1 s; scaling r by p(g)/p(g_prev) at the step gives it in a tick, and
+      // 0.1 s after the step the flow is already within 5 % (relaxation alone would be 13 % off).
+      ASSERT_NEAR(static_cast<double>(e.flow_kg_s), k.flow_true, 0.05 * k.flow_true) << k.t;
     }
     if (k.t >= 5.0) {
       ASSERT_EQ(e.health, DoseHealth::nominal) << k.t;

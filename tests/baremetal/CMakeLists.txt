@@ -164,3 +164,8 @@ add_test(NAME baremetal.images_have_no_heap_or_exception_symbols
   COMMAND ${CMAKE_COMMAND} -DNM=${DOSEKIT_CROSS_NM} "-DFILES=$<JOIN:${clean_files},|>"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_symbols.cmake)
 set_tests_properties(baremetal.images_have_no_heap_or_exception_symbols PROPERTIES LABELS "flight;baremetal")
+
+# Benchmark image (not a test): Cortex-M7 instructions per call under QEMU -icount, run by
+# bench/callgrind/run-cortex-m7.
+dosekit_add_baremetal_image(baremetal_m7_instructions SOURCES m7_instructions_image.cpp LIBS dosekit::flight)
+list(APPEND DOSEKIT_BAREMETAL_CLEAN_IMAGES baremetal_m7_instructions)

@@ -252,7 +252,7 @@ TEST(SpacePacket, CorpusReplayNeverCrashesAndGivesTheExpectedVerdicts) {
     std::ifstream f(entry.path(), std::ios::binary);
     const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
     // Exactly-sized copy on the heap: ASan redzones sit right after the last octet.
-    auto heap = std::make_unique<std::uint8_t[]>(bytes.size() + 1);  // +1: make_unique of 0
+    auto heap = std::make_unique<std::uint8_t[]>(bytes.size());  // new T[0] is valid, too
     std::copy(bytes.begin(), bytes.end(), heap.get());
     const std::span<const std::uint8_t> in(heap.get(), bytes.size());
     const std::array<std::uint16_t, 1> only{0x123};

@@ -38,6 +38,7 @@ if(NOT CMAKE_CROSSCOMPILING)
             -DREF=${PROJECT_SOURCE_DIR}/tests/vectors/flight_vectors.hpp
             -P ${PROJECT_SOURCE_DIR}/tests/vectors/check_generated.cmake)
   set_tests_properties(flight_vectors_up_to_date PROPERTIES LABELS flight)
+  add_dependencies(dosekit_asan_tests gen_flight_vectors)  # the asan tree runs this test too
 endif()
 # Host and cross (aarch64: the test runs under qemu and calls the cross nm on the cross library).
 if(TARGET flight_test_no_heap)

@@ -120,7 +120,8 @@ void fill(Engine& e) {
   e.sc.bounds.hi.z = z_top + 4.0 * e.d_max;
   e.sys.prm.bounds = e.sc.bounds;
   const double g0 = norm(e.sys.gravity.at(0.0));
-  e.st.settle_min_t = g0 > 0.0 ? std::sqrt(2.0 * std::max(z_top, e.d_max) / g0) : 0.0;
+  // An inserted lattice must at least have had time to fall; a given bed is already down.
+  e.st.settle_min_t = c.init_bed_csv.empty() && g0 > 0.0 ? std::sqrt(2.0 * std::max(z_top, e.d_max) / g0) : 0.0;
   e.st.n_active = e.sys.p.size();
   set_gate(e, false);
   e.sys.setup();

@@ -161,6 +161,8 @@ TEST(DemSweepCli, BadOptionsAreNamed) {
   expect_usage_error(run_dosekit("dem sweep --runner fake --g 1 --seeds 2"), "--db");
   expect_usage_error(run_dosekit("dem sweep --runner fake --g 1 --seeds 2 --bogus 3" + db), "--bogus");
   expect_usage_error(run_dosekit("dem sweep --runner magic --g 1 --seeds 2" + db), "--runner");
+  expect_usage_error(run_dosekit("dem sweep --g 1 --seeds 2 --fake-kill-at 1" + db), "--fake-kill-at");
+  expect_usage_error(run_dosekit("dem sweep --g 1 --seeds 1 --friction -1" + db), "--friction");
   EXPECT_FALSE(fs::exists(dir / "r.sqlite"));
 }
 

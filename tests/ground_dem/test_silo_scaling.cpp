@@ -1,0 +1,68 @@
+// Discharge of the flat-bottomed silo at 1 g, 0.38 g and 0.16 g: the mass flow rate scales as
+// g^(1/2) (Beverloo; Ozaki et al. 2023 measured sqrt(g) from 0.063 g to 2 g on the ISS) and
+// the Beverloo constant with k = 1.5 lies in 0.5-0.7.
+//
+// Case (docs/ground_dem.md): 16 mm square box, 6 mm square orifice (D/d = 6), 2000 grains of
+// 1 mm (sd 10 %, max/min 1.6), mu = 0.6, e = 0.5, kn = 200 N/m (soft, to keep the test to
+// seconds; worst overlap stays < 3 % of d). The bed is settled once at 1 g and the same bed is
+// discharged at each g; the rate is the slope of the discharged mass between 20 % and 80 % of
+// what left in a window of 0.25 s / sqrt(g/g0).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <vector>
+
+#include "dosekit/dem/run.hpp"
+
+namespace dem = dosekit::dem;
+
+TEST(SiloScaling, MassRateScalesAsSqrtGAndBeverlooConstantIsInRange) {
+  constexpr double kG0 = 9.80665;
+  dem::CaseConfig base = dem::default_case("silo");
+  base.width_m = 16e-3;
+  base.orifice_m = 6e-3;
+  base.particles = 2000;
+  base.stiffness_n_m = 200.0;
+  base.settle_t_max_s = 0.3;
+  base.threads = 1;
+  base.seed = 11;
+  base.out_dir = std::string(DOSEKIT_BINARY_DIR) + "/dem_silo_bed";
+  std::filesystem::remove_all(base.out_dir);
+  base.t_max_s = 1e-4;  // settle only
+  (void)dem::run_case(base);
+  const std::string bed = base.out_dir + "/bed.csv";
+  ASSERT_TRUE(std::filesystem::exists(bed));
+
+  std::vector<double> lg, lw;
+  for (double rel : {1.0, 0.38, 0.16}) {
+    dem::CaseConfig c = base;
+    c.out_dir.clear();
+    c.init_bed_csv = bed;
+    c.g_m_s2 = rel * kG0;
+    c.t_max_s = 0.25 / std::sqrt(rel);
+    c.jam_window_s = 0.1 / std::sqrt(rel);
+    const dem::CaseResult r = dem::run_case(c);
+    ASSERT_FALSE(r.jammed) << "g = " << rel << " g0";
+    ASSERT_GT(r.fit_points, 20U);
+    const double d = c.diameter_m, a = c.orifice_m;
+    // Beverloo, hydraulic diameter of the square orifice D_h = 4A/P = a.
+    const double beverloo_c = r.mass_rate_kg_s / (r.bulk_density_kg_m3 * std::sqrt(c.g_m_s2) *
+                                                  std::pow(a - 1.5 * d, 2.5));
+    std::printf("g = %.2f g0: W = %.5g +- %.2g kg/s, porosity %.3f, C = %.3f, worst overlap %.3g d\n",
+                rel, r.mass_rate_kg_s, r.mass_rate_ci95_kg_s, r.porosity, beverloo_c, r.worst_overlap_rel);
+    EXPECT_GT(beverloo_c, 0.5);
+    EXPECT_LT(beverloo_c, 0.7);
+    lg.push_back(std::log(rel));
+    lw.push_back(std::log(r.mass_rate_kg_s));
+  }
+  // Least-squares exponent of W = A g^n.
+  double mg = 0, mw = 0;
+  for (std::size_t k = 0; k < lg.size(); ++k) mg += lg[k] / 3.0, mw += lw[k] / 3.0;
+  double sgg = 0, sgw = 0;
+  for (std::size_t k = 0; k < lg.size(); ++k) sgg += (lg[k] - mg) * (lg[k] - mg), sgw += (lg[k] - mg) * (lw[k] - mw);
+  const double n = sgw / sgg;
+  std::printf("fitted exponent of g: %.4f\n", n);
+  EXPECT_NEAR(n, 0.50, 0.05);
+}

@@ -42,7 +42,9 @@ namespace {
 volatile double g_in[8] = {0.001, 0.002, 0.003, 0.004, 0.005, 0.006, 0.007, 0.008};
 volatile std::int32_t g_sink;
 
-[[gnu::noinline]] T in(int i) { return fl::from_double<T>(g_in[i]); }
+[[gnu::noinline]] T in(int i) {
+  return fl::from_double<T>(g_in[i]);
+}
 
 template <class R>
 void sink(const R& r) {
@@ -61,7 +63,8 @@ int main() {
   fl::BeverlooParams<T> p{in(0), in(1), in(2), in(3), in(4), fl::OrificeShape::circle, in(5)};
   sink(fl::beverloo_mass_rate(p, fl::Material<T>{in(6), in(7)}));
 #elif DOSEKIT_FOOTPRINT_MODEL == 3
-  const fl::Result<fl::DlaConfig<T>> c = fl::dla_configure(fl::DlaParams<T>{in(0), in(1), in(2), in(3), in(4)});
+  const fl::Result<fl::DlaConfig<T> > c =
+      fl::dla_configure(fl::DlaParams<T>{in(0), in(1), in(2), in(3), in(4)});
   sink(c);
   if (c) {
     sink(fl::dla_state(*c, in(5)));
@@ -75,7 +78,7 @@ int main() {
 #elif DOSEKIT_FOOTPRINT_MODEL == 5
   static fl::DoseEstimator<T> estimator;
   fl::DoseConfig<T> cfg;
-  const fl::Result<fl::FlowPrior<T>> prior = fl::FlowPrior<T>::sqrt_law(in(0), in(1));
+  const fl::Result<fl::FlowPrior<T> > prior = fl::FlowPrior<T>::sqrt_law(in(0), in(1));
   sink(prior);
   if (prior) {
     cfg.prior = *prior;

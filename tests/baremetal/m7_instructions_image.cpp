@@ -44,7 +44,9 @@ std::uint32_t elapsed(std::uint32_t before, std::uint32_t after) {
   return (before - after) & 0xFFFFFFU;
 }
 
-[[gnu::noinline]] int empty_call(int x) { return x; }
+[[gnu::noinline]] int empty_call(int x) {
+  return x;
+}
 
 std::uint64_t g_overhead_ticks = 0;  // of one bracketed empty call
 
@@ -57,7 +59,8 @@ void measure(const char* name, const char* type, Call&& call) {
     const std::uint32_t after = *kSystCvr;
     ticks += elapsed(before, after);
   }
-  const std::uint64_t net = ticks > g_overhead_ticks * kPoints ? ticks - g_overhead_ticks * kPoints : 0;
+  const std::uint64_t net =
+      ticks > g_overhead_ticks * kPoints ? ticks - g_overhead_ticks * kPoints : 0;
   // instructions = ticks * 40 ns / 64 ns (shift 6) = ticks * 5 / 8; per call, rounded.
   const std::uint64_t per_call = (net * 5U + 4U * kPoints) / (8U * kPoints);
   sh::write("| ");

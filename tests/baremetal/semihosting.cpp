@@ -21,9 +21,13 @@ std::uint32_t semihost(std::uint32_t op, const void* arg) noexcept {
 
 }  // namespace
 
-void write(const char* text) noexcept { semihost(kSysWrite0, text); }
+void write(const char* text) noexcept {
+  semihost(kSysWrite0, text);
+}
 
-void write_char(char c) noexcept { semihost(kSysWriteC, &c); }
+void write_char(char c) noexcept {
+  semihost(kSysWriteC, &c);
+}
 
 unsigned format_unsigned(std::uint64_t value, char* buffer) noexcept {
   char reversed[20];  // 2^64 - 1 has 20 digits
@@ -70,8 +74,8 @@ void exit(int code) noexcept {
   const std::uint32_t block[2] = {kAdpStoppedApplicationExit, static_cast<std::uint32_t>(code)};
   semihost(kSysExitExtended, block);
   // Only reached on a host without the extension: AArch32 SYS_EXIT takes the reason itself.
-  semihost(kSysExit, reinterpret_cast<const void*>(
-                         code == 0 ? kAdpStoppedApplicationExit : kAdpStoppedRunTimeErrorUnknown));
+  semihost(kSysExit, reinterpret_cast<const void*>(code == 0 ? kAdpStoppedApplicationExit
+                                                             : kAdpStoppedRunTimeErrorUnknown));
   for (;;) {
   }
 }

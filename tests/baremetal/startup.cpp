@@ -72,12 +72,24 @@ void run_constructors() {
   sh::exit(3);
 }
 
-extern "C" [[noreturn]] void NMI_Handler() { report_fault("NMI"); }
-extern "C" [[noreturn]] void HardFault_Handler() { report_fault("HardFault"); }
-extern "C" [[noreturn]] void MemManage_Handler() { report_fault("MemManage"); }
-extern "C" [[noreturn]] void BusFault_Handler() { report_fault("BusFault"); }
-extern "C" [[noreturn]] void UsageFault_Handler() { report_fault("UsageFault"); }
-extern "C" [[noreturn]] void Unexpected_Handler() { report_fault("unexpected interrupt"); }
+extern "C" [[noreturn]] void NMI_Handler() {
+  report_fault("NMI");
+}
+extern "C" [[noreturn]] void HardFault_Handler() {
+  report_fault("HardFault");
+}
+extern "C" [[noreturn]] void MemManage_Handler() {
+  report_fault("MemManage");
+}
+extern "C" [[noreturn]] void BusFault_Handler() {
+  report_fault("BusFault");
+}
+extern "C" [[noreturn]] void UsageFault_Handler() {
+  report_fault("UsageFault");
+}
+extern "C" [[noreturn]] void Unexpected_Handler() {
+  report_fault("unexpected interrupt");
+}
 
 using Vector = void (*)();
 

@@ -2,4 +2,6 @@
 // library linked exactly like flightlib (see baremetal_violation_* in CMakeLists.txt).
 int violation_entry(int argc);
 
-int main() { return violation_entry(1); }
+int main() {
+  return violation_entry(1);
+}

@@ -136,6 +136,10 @@ int run_hil_replay(const std::vector<std::string>& args) {
   cfg.faults.reorder_p = probability(a, "reorder");
   cfg.faults.corrupt_p = probability(a, "corrupt");
   cfg.sensor_dropout_p = probability(a, "sensor-dropout");
+  cfg.sensor_spike_p = probability(a, "sensor-spike");
+  cfg.plant.flow_scale = a.get_positive("flow-scale", 1.0);
+  const std::string plant_flow = a.get_choice("plant-flow", "table", {"table", "beverloo"});
+  if (plant_flow == "beverloo") cfg.plant.flow_law = hil::beverloo_station_rate_kg_s;
   cfg.plant.hopper_mass_kg = a.get_positive("hopper-mass", cfg.plant.hopper_mass_kg);
   cfg.tol.lead_time_s = a.get_positive("lead-time", cfg.tol.lead_time_s);
   cfg.flight_timeout_s = a.get_positive("flight-timeout", cfg.flight_timeout_s);
@@ -177,7 +181,8 @@ int run_hil_replay(const std::vector<std::string>& args) {
   Json j = Json::object();
   j.set("pass", r.pass);
   j.set("profile", cfg.profile.name()).set("mode", cfg.mode == hil::Mode::lockstep ? "lockstep" : "realtime");
-  j.set("seed", seed).set("table", cfg.table_path);
+  j.set("seed", seed).set("table", cfg.table_path).set("plant_flow", plant_flow);
+  j.set("flow_scale", cfg.plant.flow_scale);
   j.set("vibrator", cfg.vibrator.value_or(hil::scenario_defaults(cfg.profile).vibrator));
   j.set("dose_mass_kg", r.dose_mass_kg).set("delivered_kg", r.delivered_kg);
   j.set("t_dose_true_s", opt(r.t_dose_true_s)).set("t_dose_est_s", opt(r.t_dose_est_s));

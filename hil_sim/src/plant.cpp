@@ -5,9 +5,24 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "dosekit/flight/beverloo.hpp"
 #include "dosekit/hil/profile.hpp"
 
 namespace dosekit::hil {
+
+double plant_rate_kg_s(const PlantConfig& config, const GroundTable& table, double g) {
+  return config.flow_scale * (config.flow_law ? config.flow_law(g) : table.mass_rate_kg_s(g));
+}
+
+double beverloo_station_rate_kg_s(double g) {
+  if (!(g > 0.0)) return 0.0;
+  dosekit::flight::BeverlooParams<double> p;
+  p.g_m_s2 = g;
+  p.D_m = 0.004;
+  p.d_m = 0.0003;
+  const auto w = dosekit::flight::beverloo_mass_rate(p, dosekit::flight::Material<double>{});
+  return w ? *w : 0.0;
+}
 
 Plant::Plant(GroundTable table, PlantConfig config, std::uint64_t seed)
     : m_table(std::move(table)), m_cfg(config), m_rng(seed, 1), m_hopper_kg(config.hopper_mass_kg) {
@@ -48,7 +63,7 @@ void Plant::step(double t_s, double dt_s, double g, bool gate_open, bool vibrato
     }
   }
   if (!gate_open || m_hopper_kg <= 0.0) return;
-  const double rate = m_cfg.flow_scale * m_table.mass_rate_kg_s(g);
+  const double rate = plant_rate_kg_s(m_cfg, m_table, g);
   if (rate <= 0.0) return;
   if (m_rng.bernoulli(1.0 - std::exp(-jam_rate_per_s(g) * dt_s))) {
     m_jammed = true;

@@ -145,7 +145,7 @@ void score(const ReplayConfig& cfg, double t0, double rate_hz, ReplayResult& r) 
       r.t_estimate_made_s = row.t_s;
       r.t_dose_est_s = row.t_s + row.ttd_est_s;
       r.dose_error_s = *r.t_dose_est_s - *r.t_dose_true_s;
-      const double rate = cfg.plant.flow_scale * cfg.table.mass_rate_kg_s(row.g_m_s2);
+      const double rate = plant_rate_kg_s(cfg.plant, cfg.table, row.g_m_s2);
       if (rate > 0.0) {
         r.t_dose_oracle_s = row.t_s + std::max(0.0, r.dose_mass_kg - row.mass_true_kg) / rate;
         r.dose_error_vs_oracle_s = *r.t_dose_est_s - *r.t_dose_oracle_s;
@@ -247,7 +247,7 @@ double default_dose_mass_kg(const GravityProfile& profile, const GroundTable& ta
   const double dt = 1e-3;
   double m = 0.0;
   for (double t = profile.start_s(); t < t_target; t += dt) {
-    m += plant.flow_scale * table.mass_rate_kg_s(profile.at(t).g_m_s2) * dt;
+    m += plant_rate_kg_s(plant, table, profile.at(t).g_m_s2) * dt;
   }
   m = std::min(m, plant.hopper_mass_kg);
   return std::round(m * 1e4) / 1e4;  // 0.1 g resolution, as a user would type it
@@ -269,6 +269,7 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
   Plant plant(cfg.table, cfg.plant, cfg.seed);
   SensorConfig scfg = cfg.sensors;
   scfg.dropout_p = cfg.sensor_dropout_p;
+  scfg.spike_p = cfg.sensor_spike_p;
   Sensors sensors(scfg, cfg.seed);
   FaultInjector up(cfg.faults, cfg.seed, 0);
   Inbound in(FaultInjector(cfg.faults, cfg.seed, 1));

@@ -150,3 +150,18 @@ TEST(Plant, SameSeedSameJams) {
   for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].t_start_s, b[i].t_start_s);
   EXPECT_FALSE(a.size() == c.size() && !a.empty() && a[0].t_start_s == c[0].t_start_s);
 }
+
+TEST(Plant, ModelFlowLawReplacesTheTableAndMatchesItAtTheRows) {
+  const auto table = GroundTable::shipped();
+  for (const auto& row : table.rows()) {
+    EXPECT_NEAR(beverloo_station_rate_kg_s(row.g_m_s2), row.mass_rate_kg_s, 1e-9 * row.mass_rate_kg_s);
+  }
+  EXPECT_EQ(beverloo_station_rate_kg_s(0.0), 0.0);
+  PlantConfig c = no_jams();
+  c.flow_law = [](double g) { return 1e-3 * g; };
+  c.flow_scale = 0.5;
+  EXPECT_DOUBLE_EQ(plant_rate_kg_s(c, table, 2.0), 1e-3);
+  Plant p(table, c, 1);
+  for (int i = 0; i < 1000; ++i) p.step(i * 1e-3, 1e-3, 2.0, true, false);
+  EXPECT_NEAR(p.delivered_kg(), 1e-3, 1e-12);
+}

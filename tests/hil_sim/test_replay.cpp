@@ -89,6 +89,16 @@ TEST(Replay, DuplicatesReorderingAndSensorDropoutsAreSurvived) {
   EXPECT_GT(j["packets_rejected"].get<int>(), 100);  // duplicates and overtaken frames
 }
 
+TEST(Replay, EstimatorLearnsAPlantSlowerOrFasterThanItsTable) {
+  // The flight prior is the shipped table; the plant runs 20 % slow, 25 % fast, or on the
+  // exact Beverloo law instead of the interpolated table.
+  for (const char* extra : {"--flow-scale 0.8", "--flow-scale 1.25", "--plant-flow beverloo"}) {
+    SCOPED_TRACE(extra);
+    const json j = replay(std::string("--profile parabolic-mars ") + extra);
+    EXPECT_TRUE(j["pass"].get<bool>()) << j["failures"].dump();
+  }
+}
+
 TEST(Replay, SameSeedGivesTheSameReplay) {
   const json a = replay("--profile moon-surface --seed 5 --drop 0.05");
   const json b = replay("--profile moon-surface --seed 5 --drop 0.05");
@@ -179,6 +189,9 @@ TEST(Replay, BadInputIsRefusedWithExitTwoNamingTheOption) {
   bad("--profile fig11 --mode fast", "--mode");
   bad("--profile fig11 --dose-mass -1", "--dose-mass");
   bad("--profile fig11 --bogus 1", "--bogus");
+  bad("--profile fig11 --plant-flow kirya", "--plant-flow");
+  bad("--profile fig11 --flow-scale 0", "--flow-scale");
+  bad("--profile fig11 --sensor-spike -0.1", "--sensor-spike");
   const std::string dir = tmp_dir("bad");
   std::filesystem::create_directories(dir);
   {

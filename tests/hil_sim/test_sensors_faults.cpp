@@ -130,3 +130,23 @@ TEST(Faults, RatesMatchTheProbabilities) {
   EXPECT_GT(f.counts().duplicated, 0u);
   EXPECT_THROW(FaultInjector({1.5, 0, 0, 0}, 1, 0), std::invalid_argument);
 }
+
+TEST(Sensors, SpikesHaveTheConfiguredSizeAndRandomSign) {
+  SensorConfig c;
+  c.accel_noise_m_s2 = 0.0;
+  c.load_noise_kg = 0.0;
+  c.accel_bias_m_s2 = 0.0;
+  c.accel_quant_m_s2 = 0.0;
+  c.load_quant_kg = 0.0;
+  c.spike_p = 1.0;
+  Sensors s(c, 4);
+  int up = 0;
+  for (int i = 0; i < 200; ++i) {
+    const auto v = s.sample(1.0, 0.05, false);
+    EXPECT_DOUBLE_EQ(std::fabs(v.accel_m_s2 - 1.0), c.accel_spike_m_s2);
+    EXPECT_NEAR(std::fabs(v.load_kg - 0.05), c.load_spike_kg, 1e-15);
+    up += v.load_kg > 0.05 ? 1 : 0;
+  }
+  EXPECT_GT(up, 60);
+  EXPECT_LT(up, 140);
+}

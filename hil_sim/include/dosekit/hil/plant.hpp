@@ -4,6 +4,7 @@
 // paper's Fig. 11 and ESA's 2011 dosing-station parabolic flight saw.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -23,8 +24,17 @@ struct PlantConfig {
   /// Clearing by the vibrator while on (1/s): clear_rate_vib * g/g0 (the grains still need
   /// a body force to leave once the arch is broken).
   double clear_rate_vib_per_s = 2.0;
-  double flow_scale = 1.0;  ///< multiplies the table rate (plant-vs-table mismatch studies)
+  double flow_scale = 1.0;  ///< multiplies the rate (plant-vs-flight-prior mismatch studies)
+  /// A model flow law rate(g) (kg/s) used instead of the table when set (--plant-flow).
+  std::function<double(double)> flow_law;
 };
+
+/// The plant's true rate at g (kg/s): flow_scale x (flow_law or table).
+double plant_rate_kg_s(const PlantConfig& config, const GroundTable& table, double g_m_s2);
+
+/// Beverloo (flightlib beverloo_mass_rate, 3D circular) for the station of the shipped table:
+/// D = 4 mm, d = 0.3 mm, C = 0.58, k = 1.5, sandstone; 0 for g <= 0.
+double beverloo_station_rate_kg_s(double g_m_s2);
 
 /// One jam of the plant: when it formed, when and how it cleared.
 struct JamEvent {

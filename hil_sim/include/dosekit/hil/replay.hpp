@@ -36,6 +36,7 @@ struct ReplayConfig {
   SensorConfig sensors{};
   FaultConfig faults{};            ///< applied to both directions (independent streams)
   double sensor_dropout_p = 0.0;   ///< copied into sensors.dropout_p
+  double sensor_spike_p = 0.0;     ///< copied into sensors.spike_p
   std::optional<double> dose_mass_kg;  ///< default: what the table delivers by the scenario target
   std::uint64_t seed = 1;
   Mode mode = Mode::lockstep;

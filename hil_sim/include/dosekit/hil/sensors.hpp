@@ -1,6 +1,6 @@
 // Bench sensors: an accelerometer along the hopper axis and a load cell under the receiving
 // cup (reporting delivered mass; assumed g-compensated by the station electronics). Noise,
-// bias, quantisation, sample rate and dropouts are configurable and seeded.
+// bias, quantisation, sample rate, dropouts and spikes are configurable and seeded.
 #pragma once
 
 #include <cstdint>
@@ -19,6 +19,9 @@ struct SensorConfig {
   double load_quant_kg = 1e-4;        ///< LSB (kg); 0 = none
   double load_noise_vib_factor = 3.0; ///< load-cell noise x this while the vibrator runs
   double dropout_p = 0.0;             ///< probability that a sample of a sensor is invalid
+  double spike_p = 0.0;               ///< probability that a valid sample carries a spike
+  double accel_spike_m_s2 = 5.0;      ///< spike size (random sign) (m/s^2)
+  double load_spike_kg = 0.01;        ///< spike size (random sign) (kg)
 };
 
 struct SensorSample {
@@ -39,6 +42,7 @@ class Sensors {
   static double quantise(double v, double lsb);
   SensorConfig m_cfg;
   Rng m_rng;
+  Rng m_spike_rng;
 };
 
 }  // namespace dosekit::hil

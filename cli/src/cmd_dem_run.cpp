@@ -95,7 +95,10 @@ int run_dem(const std::vector<std::string>& args) {
     }
   } else {
     const auto config = a.opt_string("config");
-    std::string scenario = a.get_choice("scenario", "", {"fig8", "slot", "silo"});
+    const std::string scenario = a.opt_string("scenario").value_or("");
+    if (!scenario.empty() && scenario != "fig8" && scenario != "slot" && scenario != "silo") {
+      throw UsageError("--scenario: expected one of fig8|slot|silo, got '" + scenario + "'");
+    }
     if (config) {
       try {
         cfg = dem::load_case_toml(*config);

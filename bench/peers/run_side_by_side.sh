@@ -6,11 +6,13 @@
 set -eu
 build=${1:?build dir}
 steps=${2:-20000}
-work=${TMPDIR:-/tmp}/dosekit_side_by_side
+work=${WORK:-${TMPDIR:-/tmp}/dosekit_side_by_side}
 mkdir -p "$work"
 here=$(cd "$(dirname "$0")" && pwd)
 if [ ! -f "$work/bed/bed.csv" ]; then
-  "$build/cli/dosekit" dem run --scenario fig8 --particles 12000 --t-max 1e-4 --out "$work/bed" --json >"$work/settle.json"
+  # SETTLE_T_MAX caps the settling (s); default: settle until the kinetic energy is small.
+  "$build/cli/dosekit" dem run --scenario fig8 --particles 12000 --t-max 1e-4 \
+    --settle-t-max "${SETTLE_T_MAX:-2}" --out "$work/bed" --json >"$work/settle.json"
 fi
 python3 "$here/make_liggghts_inputs.py" "$work/bed/bed.csv" "$work/lig"
 cp "$here/in.hopper" "$work/lig/"

@@ -183,6 +183,8 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
   }
   pair_f.assign(partner.size(), Vec3{});
   pair_tj.assign(partner.size(), Vec3{});
+  touching.assign(partner.size(), 0);
+  for (std::size_t k = 0; k < hist.size(); ++k) touching[k] = nonzero(hist[k]) ? 1 : 0;
 
   // 7. Walls within reach of each grain; free the wall slots of walls out of reach.
   wstart.assign(n + 1, 0);

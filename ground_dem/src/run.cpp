@@ -196,6 +196,7 @@ void list_io(IO& io, NeighborList& nl) {
   io.vec(nl.x0);
   io.vec(nl.y0);
   io.vec(nl.z0);
+  io.vec(nl.touching);
 }
 template <class IO>
 void scalars_io(IO& io, Engine& e) {
@@ -389,7 +390,8 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
   }
 
   CaseResult r;
-  r.particles = static_cast<std::size_t>(st.particles_settled);
+  // Grains in the settled bed (or, if stopped while settling, those present now).
+  r.particles = static_cast<std::size_t>(st.phase == 1 ? st.particles_settled : st.n_active);
   r.porosity = st.porosity;
   r.bulk_density_kg_m3 = c.density_kg_m3 * (1.0 - st.porosity);
   if (const auto fit = steady_rate_fit(st.discharge, c.fit_lo, c.fit_hi)) {

@@ -102,11 +102,13 @@ void System::compute_forces() {
       const double r_sum = r_i + q.r[j];
       const double d2 = dot(d, d);
       if (d2 >= r_sum * r_sum || !act_i || !q.active[j]) {
-        list.hist[k] = ContactHistory{};
-        list.pair_f[k] = Vec3{};
-        list.pair_tj[k] = Vec3{};
+        if (list.touching[k]) {  // contact just ended: forget its history
+          list.hist[k] = ContactHistory{};
+          list.touching[k] = 0;
+        }
         continue;
       }
+      list.touching[k] = 1;
       const double dist = std::sqrt(d2);
       const Vec3 nrm = (1.0 / dist) * d;
       const double overlap = r_sum - dist;
@@ -141,6 +143,7 @@ void System::compute_forces() {
     Vec3 t{q.tx[i], q.ty[i], q.tz[i]};
     for (std::uint32_t k = list.rstart[i]; k < list.rstart[i + 1]; ++k) {
       const std::uint32_t pk = list.rpair[k];
+      if (!list.touching[pk]) continue;
       f = f - list.pair_f[pk];
       t = t + list.pair_tj[pk];
     }

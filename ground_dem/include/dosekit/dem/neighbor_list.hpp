@@ -36,6 +36,7 @@ struct NeighborList {
   std::vector<double> x0, y0, z0;      ///< positions at the last build
   // Scratch for the pair pass: force on i and torque on j of each pair.
   std::vector<Vec3> pair_f, pair_tj;
+  std::vector<std::uint8_t> touching;  ///< per pair: in contact at the last force pass
 
   /// Drops inactive grains, sorts the rest into cell order, wraps periodic coordinates and
   /// rebuilds the lists; history of surviving contacts is kept. `threads` >= 1.

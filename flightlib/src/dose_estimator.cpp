@@ -2,6 +2,8 @@
 // (see dose_estimator.hpp for the model). Instantiated for float and double.
 #include "dosekit/flight/dose_estimator.hpp"
 
+#include <limits>
+
 namespace dosekit::flight {
 namespace {
 
@@ -55,7 +57,8 @@ void DoseEstimator<T, W>::reset_state() noexcept {
   m_started = false;
   m_x = Vec3(T{}, T{}, static_cast<T>(1));
   m_P = Mat3::Zero();
-  m_t_last = m_t_mass = m_t_accel = m_g_last = T{};
+  m_t_mass = m_t_accel = m_g_last = T{};
+  m_t_last = -std::numeric_limits<T>::max();  // any finite first time is "after" it
   m_have_g = false;
   m_gate_was_open = false;
   m_t_gate_open = T{};
@@ -178,9 +181,11 @@ void DoseEstimator<T, W>::detect_flow_events(T t_now, T p, bool gate_open) noexc
   if (m_resumed_recent && t_now - m_t_resumed > m_cfg.jam_window_s) m_resumed_recent = false;
   if (!gate_open || !s.ok || t_now - m_t_gate_open < m_cfg.jam_window_s) return;
   // Expected flow over the same window the slope covers (a gravity step inside the window
-  // must not look like a jam); while jammed, c is the value from before the jam.
+  // must not look like a jam), with c from the window's oldest sample: the filter may have
+  // spent the window learning "no flow" (a hopper that never starts), which must not hide
+  // the jam. While jammed, c is frozen at its pre-jam value anyway.
   (void)p;
-  const T expected = m_x(2) * s.mean_prior;
+  const T expected = m_win[m_win_head].correction * s.mean_prior;
   if (!m_jammed) {
     if (s.slope < m_cfg.jam_fraction * expected && expected - s.slope > four * s.sd) {
       m_jammed = true;
@@ -289,7 +294,7 @@ void DoseEstimator<T, W>::apply_input_changes(T p, T g, bool flowing) noexcept {
 template <class T, std::size_t W>
 Status DoseEstimator<T, W>::update(const Sample& s) noexcept {
   if (!m_configured) return Status::not_configured;
-  if (!finite(s.t_s) || ((m_started || m_have_g) && !(s.t_s > m_t_last))) {
+  if (!finite(s.t_s) || !(s.t_s > m_t_last)) {
     return Status::stale_input;  // out of order, duplicated or no time: the state is untouched
   }
   Status ret = Status::ok;

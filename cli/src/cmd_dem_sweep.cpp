@@ -1,6 +1,7 @@
 // `dosekit dem sweep`: runs every (g, seed) case of a DEM sweep into a crash-safe SQLite store,
 // skipping finished cases, and writes the reference table (CSV + JSON sidecar) with a Beverloo
 // fit. Under `mpirun -np N` the cases are spread over the ranks (rank 0 dispatches and writes).
+// `--export-only` runs nothing: it writes the table of what the store holds for the plan.
 //
 // Test hooks (documented in docs/tables.md, not for users): `--runner fake` replaces the DEM
 // engine by a deterministic Beverloo law with seeded noise (`--fake-noise`, `--fake-jam-g`),
@@ -193,8 +194,9 @@ void write_text(const std::string& path, const std::string& text) {
 }
 
 int run_dem_sweep(const std::vector<std::string>& args) {
-  dosekit::cli::Args a(args, {"json"});
+  dosekit::cli::Args a(args, {"json", "export-only"});
   const bool as_json = a.flag("json");
+  const bool export_only = a.flag("export-only");
 
   const std::set<std::string> run_names = run_field_names();
   dem::SweepConfig file;
@@ -253,6 +255,11 @@ int run_dem_sweep(const std::vector<std::string>& args) {
   }
 
   const std::string runner_kind = a.get_choice("runner", "dem", {"dem", "fake"});
+  for (const char* hook : {"fake-noise", "fake-jam-g", "fake-kill-at"}) {
+    if (a.has(hook) && runner_kind != "fake") {
+      throw UsageError("--" + std::string(hook) + " is a test hook of --runner fake");
+    }
+  }
   dem::FakeRunnerParams fake;
   fake.noise_rel = a.get_double("fake-noise", fake.noise_rel);
   fake.jam_g_m_s2 = a.get_double("fake-jam-g", fake.jam_g_m_s2);
@@ -295,7 +302,11 @@ int run_dem_sweep(const std::vector<std::string>& args) {
   if (!store_error.empty()) throw UsageError("--db " + store_error);
 
   dem::SweepCounts counts;
-  if (mpi) {
+  if (export_only) {
+    if (!dispatcher) return 0;
+    counts.total = static_cast<std::int64_t>(cases.size());
+    for (const auto& c : cases) counts.skipped += store->contains(c.key()) ? 1 : 0;
+  } else if (mpi) {
     counts = dem::run_sweep_mpi(*mpi, cases, store.get(), runner, progress);
     if (!dispatcher) return 0;
   } else {
@@ -339,6 +350,7 @@ int run_dem_sweep(const std::vector<std::string>& args) {
   out.set("cases_total", counts.total);
   out.set("cases_run", counts.run);
   out.set("cases_skipped", counts.skipped);
+  out.set("cases_missing", counts.total - static_cast<std::int64_t>(done.size()));
   out.set("ranks", mpi ? mpi->size() : 1);
   out.set("runner", runner_kind);
   out.set("scenario", scenario);

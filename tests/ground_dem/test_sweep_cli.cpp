@@ -103,7 +103,15 @@ TEST(DemSweepCli, ResumeAfterSigkillGivesTheUninterruptedTable) {
     EXPECT_EQ(store.size(), 4);
     EXPECT_EQ(store.integrity_check(), "ok");
   }
+  // --export-only reports what the store holds and runs nothing.
+  const json partial = run_json(kFake + "--db " + db + " --export-only");
+  EXPECT_EQ(partial["cases_run"], 0);
+  EXPECT_EQ(partial["cases_skipped"], 4);
+  EXPECT_EQ(partial["cases_missing"], 5);
+  EXPECT_EQ(partial["table"][0]["runs"], 3);
+  EXPECT_EQ(partial["table"][1]["runs"], 1);
   const json resumed = run_json(kFake + "--db " + db + " --export " + (dir / "resumed.csv").string());
+  EXPECT_EQ(resumed["cases_missing"], 0);
   EXPECT_EQ(resumed["cases_skipped"], 4);
   EXPECT_EQ(resumed["cases_run"], 5);
   EXPECT_EQ(resumed["table"], whole["table"]);

@@ -48,6 +48,7 @@ Scenario build_scenario(const CaseConfig& cfg, double d_max) {
     sc.walls.push_back(Wall::polygon("gate", {{-ha, -ha, 0}, {ha, -ha, 0}, {ha, ha, 0}, {-ha, ha, 0}}));
     sc.straight_z0 = 2.0 * hs;
     sc.straight_area_m2 = w * w;
+    sc.converging = {{0.0, a, a}, {hs, b, b}, {2.0 * hs, w, w}};
     sc.fill_x0 = sc.fill_y0 = -hw;
     sc.fill_x1 = sc.fill_y1 = hw;
     sc.fill_z0 = 2.0 * hs;
@@ -80,6 +81,7 @@ Scenario build_scenario(const CaseConfig& cfg, double d_max) {
     sc.walls.push_back(Wall::polygon("gate", {{-ha, y0, 0}, {ha, y0, 0}, {ha, y1, 0}, {-ha, y1, 0}}));
     sc.straight_z0 = zw;
     sc.straight_area_m2 = w * L;
+    sc.converging = {{0.0, a, L}, {zw, w, L}};
     sc.fill_x0 = -hw;
     sc.fill_x1 = hw;
     sc.fill_y0 = -0.5 * L;
@@ -169,10 +171,67 @@ double sphere_slab_volume(double zc, double r, double a, double b) {
 }
 }  // namespace
 
+double hopper_volume(const Scenario& sc, double a, double b) {
+  double v = 0.0;
+  const double top = sc.converging.empty() ? sc.straight_z0 : sc.converging.back().z;
+  for (std::size_t k = 0; k + 1 < sc.converging.size(); ++k) {
+    const auto& p = sc.converging[k];
+    const auto& q = sc.converging[k + 1];
+    const double lo = std::max(a, p.z), hi = std::min(b, q.z);
+    if (hi <= lo) continue;
+    auto area = [&](double z) {
+      const double t = (z - p.z) / (q.z - p.z);
+      return (p.side_x + t * (q.side_x - p.side_x)) * (p.side_y + t * (q.side_y - p.side_y));
+    };
+    // Simpson's rule is exact for the quadratic area of a piece.
+    v += (hi - lo) / 6.0 * (area(lo) + 4.0 * area(0.5 * (lo + hi)) + area(hi));
+  }
+  const double lo = std::max(a, top);
+  if (b > lo) v += sc.straight_area_m2 * (b - lo);
+  return v;
+}
+
+namespace {
+// A bed that stays in the converging part (small fills of fig8 and slot) lies on sloped walls:
+// its surface is far from level, so a slab up to the top grain would count the empty space
+// above the flanks. Instead: solid fraction in slices d/2 thick from the outlet up; the bed's
+// porosity is that of the contiguous run of slices, from the first one above the gate's wall
+// layer, whose solid fraction is at least 90 % of the densest slice's (the filled core below
+// the sloping surface). Fewer than two such slices: not measured (1).
+double converging_bed_porosity(const Scenario& sc, const std::vector<Grain>& bed, double d_mean,
+                               double z_top) {
+  const double dz = 0.5 * d_mean;
+  const auto n = static_cast<std::size_t>(std::ceil((z_top + d_mean) / dz));
+  std::vector<double> solid(n, 0.0), volume(n, 0.0);
+  for (std::size_t k = 0; k < n; ++k) volume[k] = hopper_volume(sc, k * dz, (k + 1) * dz);
+  for (const auto& g : bed) {
+    const double r = 0.5 * g.d;
+    const auto k0 = static_cast<std::size_t>(std::max(0.0, std::floor((g.z - r) / dz)));
+    for (std::size_t k = k0; k < n && k * dz < g.z + r; ++k) {
+      solid[k] += sphere_slab_volume(g.z, r, k * dz, (k + 1) * dz);
+    }
+  }
+  double densest = 0.0;
+  for (std::size_t k = 1; k < n; ++k) densest = std::max(densest, solid[k] / volume[k]);
+  std::size_t k = 1;
+  while (k < n && solid[k] / volume[k] < 0.9 * densest) ++k;
+  double vs = 0.0, vh = 0.0;
+  std::size_t slices = 0;
+  for (; k < n && solid[k] / volume[k] >= 0.9 * densest; ++k, ++slices) {
+    vs += solid[k];
+    vh += volume[k];
+  }
+  return slices >= 2 ? 1.0 - vs / vh : 1.0;
+}
+}  // namespace
+
 double bed_porosity(const Scenario& sc, const std::vector<Grain>& bed, double d_mean) {
   if (bed.empty()) return 1.0;
-  double z_top = sc.straight_z0;
+  double z_top = -std::numeric_limits<double>::infinity();
   for (const auto& g : bed) z_top = std::max(z_top, g.z);
+  if (!sc.converging.empty() && z_top - sc.straight_z0 < d_mean) {
+    return converging_bed_porosity(sc, bed, d_mean, z_top);
+  }
   double lo = sc.straight_z0 + (sc.straight_has_floor ? 2.0 * d_mean : 0.0);
   double hi = z_top - 2.0 * d_mean;
   if (hi - lo < d_mean) {  // shallow bed: whole straight section up to the top grain
@@ -182,7 +241,7 @@ double bed_porosity(const Scenario& sc, const std::vector<Grain>& bed, double d_
   if (hi <= lo) return 1.0;
   double v = 0.0;
   for (const auto& g : bed) v += sphere_slab_volume(g.z, 0.5 * g.d, lo, hi);
-  return 1.0 - v / (sc.straight_area_m2 * (hi - lo));
+  return 1.0 - v / hopper_volume(sc, lo, hi);
 }
 
 }  // namespace dosekit::dem

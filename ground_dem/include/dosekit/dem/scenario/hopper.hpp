@@ -28,7 +28,18 @@ struct Scenario {
   double straight_z0 = 0;      ///< bottom of the straight (prismatic) section
   double straight_area_m2 = 0; ///< its cross-section
   bool straight_has_floor = false;  ///< silo: a wall at straight_z0 (wall layer excluded)
+  /// Inner cross-section below the straight section: (z, side along x, side along y) points
+  /// from the outlet plane up to straight_z0, each side linear in z between points (fig8:
+  /// two square frustums, slot: the wedge). Empty when the straight section starts at z = 0.
+  struct SectionPoint {
+    double z, side_x, side_y;
+  };
+  std::vector<SectionPoint> converging;
 };
+
+/// Inner volume of the hopper between heights a < b (m^3): the converging part from
+/// `converging` (exact: each piece's area is quadratic in z), the straight part above.
+double hopper_volume(const Scenario& sc, double a, double b);
 
 /// Builds the geometry of `cfg.scenario` for grains up to `d_max_m`.
 Scenario build_scenario(const CaseConfig& cfg, double d_max_m);
@@ -56,8 +67,12 @@ struct Grain {
 /// from fill_z0 upwards (spacing 1.1 d_max; jitter keeps every pair and wall clear).
 std::vector<Grain> insert_grains(const Scenario& sc, std::size_t count, SizeSampler& sizes);
 
-/// Solid fraction complement in the straight section: slab from the floor (+2 d if a wall)
-/// to 2 d below the highest grain centre, exact sphere-slab volumes. Returns porosity.
+/// Solid fraction complement of the settled bed, exact sphere-slab volumes. Measured in the
+/// straight section (slab from its bottom, +2 d if a floor, to 2 d below the highest grain
+/// centre) when the bed reaches at least one diameter into it; a bed that stays in the
+/// converging part (small fills of fig8 and slot) is measured over its filled core below the
+/// sloping surface instead (slices d/2 thick at >= 90 % of the densest slice's solid
+/// fraction, see hopper.cpp). Returns porosity; 1 when the bed is too thin to measure.
 double bed_porosity(const Scenario& sc, const std::vector<Grain>& bed, double d_mean_m);
 
 }  // namespace dosekit::dem

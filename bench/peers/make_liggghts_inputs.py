@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""Writes the LIGGGHTS twin of a dosekit fig8 case: bed.data (from dosekit's bed.csv) and
-hopper.stl (the same walls: two square frustum stages and the box sides; the gate is open).
+"""Writes the LIGGGHTS twin of a dosekit fig8 case: bed.data (from dosekit's bed.csv),
+hopper.stl (the same walls: two square frustum stages and the box sides) and gate.stl (the
+a x a square that shuts the outlet at z = 0, as dosekit's gate polygon).
 usage: make_liggghts_inputs.py BED.csv OUTDIR [width=0.035 stage1_out=0.022 orifice=0.010 stage_h=0.004]"""
 import csv, math, os, sys
 
@@ -28,12 +29,15 @@ def frustum(s0, z0, s1, z1):
     return [t for q in faces for t in quad(q)]
 
 tris = frustum(a, 0.0, b, hs) + frustum(b, hs, w, 2 * hs) + frustum(w, 2 * hs, w, zmax)
-with open(os.path.join(out, "hopper.stl"), "w") as f:
-    f.write("solid hopper\n")
-    for t in tris:
-        f.write(" facet normal 0 0 0\n  outer loop\n")
-        for v in t:
-            f.write("   vertex %.9g %.9g %.9g\n" % v)
-        f.write("  endloop\n endfacet\n")
-    f.write("endsolid hopper\n")
-print("wrote %d grains, %d triangles to %s" % (len(rows), len(tris), out))
+ha = a / 2
+gate = quad([(-ha, -ha, 0.0), (ha, -ha, 0.0), (ha, ha, 0.0), (-ha, ha, 0.0)])
+for name, tt in (("hopper", tris), ("gate", gate)):
+    with open(os.path.join(out, name + ".stl"), "w") as f:
+        f.write("solid %s\n" % name)
+        for t in tt:
+            f.write(" facet normal 0 0 0\n  outer loop\n")
+            for v in t:
+                f.write("   vertex %.9g %.9g %.9g\n" % v)
+            f.write("  endloop\n endfacet\n")
+        f.write("endsolid %s\n" % name)
+print("wrote %d grains, %d + %d triangles to %s" % (len(rows), len(tris), len(gate), out))

@@ -8,7 +8,7 @@
 #include <fstream>
 
 #include "dosekit/cli/command.hpp"
-#include "dosekit/cli/gnuplot.hpp"
+#include "dosekit/cli/hil_report.hpp"
 #include "dosekit/flight/link_frames.hpp"
 #include "dosekit/hil/replay.hpp"
 #include "dosekit/hil/udp.hpp"
@@ -24,82 +24,6 @@ double probability(Args& a, const std::string& name) {
     throw UsageError("--" + name + " must be a probability in [0, 1], got " + Json::number(p));
   }
   return p;
-}
-
-Json opt(const std::optional<double>& v) { return v ? Json(*v) : Json(); }
-
-Json fault_json(const hil::FaultCounts& c) {
-  Json j = Json::object();
-  j.set("packets_in", c.packets_in).set("dropped", c.dropped).set("duplicated", c.duplicated);
-  j.set("reordered", c.reordered).set("corrupted", c.corrupted);
-  return j;
-}
-
-void write_outputs(const std::string& dir, const hil::ReplayResult& r, const Json& summary, Json& files,
-                   Json& plot_errors) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create --out directory " + dir + ": " + ec.message());
-  const std::string csv = dir + "/trace.csv";
-  std::vector<std::vector<double>> rows;
-  rows.reserve(r.trace.size());
-  for (const auto& t : r.trace) {
-    const double ttd_true = r.t_dose_true_s ? std::max(0.0, *r.t_dose_true_s - t.t_s) : NAN;
-    rows.push_back({t.t_s, t.g_m_s2, t.gx_m_s2, t.gy_m_s2, t.accel_valid ? t.accel_meas_m_s2 : NAN,
-                    t.load_valid ? t.load_meas_kg : NAN, t.mass_true_kg, t.have_tm ? t.mass_est_kg : NAN,
-                    t.flow_true_kg_s, t.have_tm ? t.flow_est_kg_s : NAN, t.have_tm ? t.flow_sigma_kg_s : NAN,
-                    ttd_true, t.have_tm && t.ttd_valid ? t.ttd_est_s : NAN,
-                    t.have_tm && t.ttd_valid ? t.ttd_sigma_s : NAN, static_cast<double>(t.health),
-                    t.have_tm ? 1.0 : 0.0, t.stale ? 1.0 : 0.0, t.gate_open ? 1.0 : 0.0,
-                    t.vibrator_on ? 1.0 : 0.0, t.jammed_true ? 1.0 : 0.0});
-  }
-  write_csv(csv,
-            "t_s,g_m_s2,gx_m_s2,gy_m_s2,accel_meas_m_s2,load_meas_kg,mass_true_kg,mass_est_kg,"
-            "flow_true_kg_s,flow_est_kg_s,flow_sigma_kg_s,ttd_true_s,ttd_est_s,ttd_sigma_s,health,"
-            "tm_received,stale,gate_open,vibrator_on,jammed_true",
-            rows);
-  files.push(csv);
-  {
-    const std::string path = dir + "/summary.json";
-    std::ofstream f(path);
-    f << summary.dump(2) << "\n";
-    if (!f) throw std::runtime_error("cannot write " + path);
-    files.push(path);
-  }
-  if (!gnuplot_available()) return;  // the CSV is the record; PNGs are a convenience
-  auto plot = [&](const std::string& name, const std::string& title, const std::string& ylabel,
-                  std::vector<PlotSeries> series, const std::string& extra = "") {
-    PlotSpec s;
-    s.png_path = dir + "/" + name;
-    s.title = title;
-    s.xlabel = "t (s)";
-    s.ylabel = ylabel;
-    s.extra = extra;
-    for (auto& x : series) x.csv_path = csv;
-    s.series = std::move(series);
-    try {
-      render_plot(s);
-      files.push(s.png_path);
-    } catch (const std::runtime_error& e) {
-      plot_errors.push(e.what());  // e.g. a series with no finite point; the CSV still has it
-    }
-  };
-  plot("gravity.png", "Gravity along the hopper axis", "g (m/s^2)",
-       {{"", 1, 5, "accelerometer", "points pt 7 ps 0.2"}, {"", 1, 2, "profile (true)", "lines lw 2"}});
-  plot("mass.png", "Delivered mass", "mass (kg)",
-       {{"", 1, 6, "load cell", "points pt 7 ps 0.2"}, {"", 1, 7, "true", "lines lw 2"},
-        {"", 1, 8, "estimated", "lines lw 2 dt 2"}});
-  plot("flow.png", "Mass flow", "flow (kg/s)",
-       {{"", 1, 9, "true", "lines lw 1"}, {"", 1, 10, "estimated", "lines lw 2"}});
-  plot("time_to_dose.png", "Time to dose", "time to dose (s)",
-       {{"", 1, 12, "true", "lines lw 2"}, {"", 1, 13, "estimated", "lines lw 2 dt 2"}},
-       "set yrange [0:*]");
-  plot("status.png", "Health (0 nominal, 1 slow, 2 jammed, 3 resumed, 4 stale, 5 implausible), actuators, true jam",
-       "code / state",
-       {{"", 1, 15, "health", "steps lw 2"}, {"", 1, 18, "gate open", "steps lw 1"},
-        {"", 1, 19, "vibrator", "steps lw 1"}, {"", 1, 20, "jammed (true)", "steps lw 1"}},
-       "set yrange [-0.2:6.2]");
 }
 
 int run_hil_replay(const std::vector<std::string>& args) {
@@ -162,51 +86,11 @@ int run_hil_replay(const std::vector<std::string>& args) {
   });
   progress_done();
 
-  Json tol = Json::object();
-  tol.set("lead_time_s", cfg.tol.lead_time_s).set("dose_time_s", cfg.tol.dose_time_s);
-  tol.set("dose_mass_rel", cfg.tol.dose_mass_rel).set("jam_min_duration_s", cfg.tol.jam_min_duration_s);
-  tol.set("jam_latency_s", cfg.tol.jam_latency_s);
-  Json jams = Json::array();
-  for (const auto& j : r.jams) {
-    Json e = Json::object();
-    e.set("t_start_s", j.t_start_s).set("t_end_s", j.t_end_s >= 0.0 ? Json(j.t_end_s) : Json());
-    e.set("cleared_by", j.cleared_by.empty() ? Json() : Json(j.cleared_by)).set("g_m_s2", j.g_start_m_s2);
-    jams.push(e);
-  }
-  Json failures = Json::array();
-  for (const auto& f : r.failures) failures.push(f);
-  Json faults = Json::object();
-  faults.set("bench_to_flight", fault_json(r.faults_up)).set("flight_to_bench", fault_json(r.faults_down));
-
-  Json j = Json::object();
-  j.set("pass", r.pass);
-  j.set("profile", cfg.profile.name()).set("mode", cfg.mode == hil::Mode::lockstep ? "lockstep" : "realtime");
-  j.set("seed", seed).set("table", cfg.table_path).set("plant_flow", plant_flow);
-  j.set("flow_scale", cfg.plant.flow_scale);
-  j.set("vibrator", cfg.vibrator.value_or(hil::scenario_defaults(cfg.profile).vibrator));
-  j.set("dose_mass_kg", r.dose_mass_kg).set("delivered_kg", r.delivered_kg);
-  j.set("t_dose_true_s", opt(r.t_dose_true_s)).set("t_dose_est_s", opt(r.t_dose_est_s));
-  j.set("lead_time_s", cfg.tol.lead_time_s).set("t_estimate_made_s", opt(r.t_estimate_made_s));
-  j.set("dose_error_s", opt(r.dose_error_s)).set("t_dose_oracle_s", opt(r.t_dose_oracle_s));
-  j.set("dose_error_vs_oracle_s", opt(r.dose_error_vs_oracle_s)).set("t_gate_closed_s", opt(r.t_gate_closed_s));
-  j.set("jam_events_true", r.jam_events_true).set("jam_events_detectable", r.jam_events_detectable);
-  j.set("jam_events_detected", r.jam_events_detected).set("jam_detect_latency_s", opt(r.jam_detect_latency_s));
-  j.set("jam_false_alarms", r.jam_false_alarms).set("jam_alarms_no_gravity", r.jam_alarms_no_gravity);
-  j.set("jams", jams);
-  j.set("packets_sent", r.packets_sent).set("packets_received", r.packets_received);
-  j.set("packets_rejected", r.packets_rejected).set("packets_rejected_bench", r.packets_rejected_bench);
-  j.set("flight_frames_accepted", r.flight_frames_accepted).set("flight_stale_steps", r.flight_stale_steps);
-  j.set("faults", faults);
-  j.set("flight_exit_code", r.flight_exit_code ? Json(*r.flight_exit_code) : Json());
-  j.set("flight_exit", r.flight_exit);
-  j.set("ticks", r.ticks).set("sim_time_s", r.sim_time_s).set("wall_time_s", r.wall_time_s);
-  j.set("speedup", r.wall_time_s > 0.0 ? Json(r.sim_time_s / r.wall_time_s) : Json());
-  j.set("tolerances", tol).set("failures", failures);
-  j.set("error", r.error.empty() ? Json() : Json(r.error));
+  Json j = hil_replay_json(cfg, r, plant_flow);
   if (out) {
     Json files = Json::array();
     Json plot_errors = Json::array();
-    write_outputs(*out, r, j, files, plot_errors);
+    write_hil_outputs(*out, r, j, files, plot_errors);
     files.push(cfg.flight_log);
     j.set("files", files).set("plot_errors", plot_errors);
   }

@@ -2,7 +2,9 @@
 // against g beside Kirya and Beverloo) and Fig. 11 (discharge under lunar, then 2 g, gravity
 // with cohesion). The case sizes are stated in the JSON and in docs/validation.md.
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -26,36 +28,11 @@ struct DemPlan {
   double t_max_s;
 };
 
+// One bed is settled at g0 and discharged at every g level, so the levels differ by gravity
+// alone (and the bed is settled once). docs/validation.md has the measured run times.
 DemPlan plan(bool quick) {
-  if (quick) return {{0.16, 0.38, 1.0, 2.0}, 1500, 20.0};
-  return {{0.16, 0.25, 0.38, 0.6, 1.0, 1.5, 2.0}, 6000, 40.0};
-}
-
-// Kirya mass rate through the fig8 outlet: a 10 mm x 10 mm opening read as a 10 mm slit of
-// length 10 mm (Q*L, docs/models.md), grains of the DEM's mean size and bulk density.
-double kirya_mass_rate(double g, double d, double mu, double rho_b, double a) {
-  fl::KiryaParams<double> p;
-  p.g_m_s2 = g;
-  p.mu = mu;
-  p.a_m = a;
-  p.d_m = d;
-  auto f = fl::kirya_flow(p);
-  if (!f) throw std::runtime_error(std::string("Kirya: ") + fl::to_string(f.error()));
-  return rho_b * f->Q_m2_s * a;
-}
-
-double beverloo_mass_rate(double g, double d, double rho_b, double D) {
-  fl::BeverlooParams<double> p;
-  p.g_m_s2 = g;
-  p.D_m = D;
-  p.d_m = d;
-  p.shape = fl::OrificeShape::square;
-  fl::Material<double> m;
-  m.density_kg_m3 = rho_b;
-  m.porosity = 0.0;  // rho_b given directly
-  auto w = fl::beverloo_mass_rate(p, m);
-  if (!w) throw std::runtime_error(std::string("Beverloo: ") + fl::to_string(w.error()));
-  return *w;
+  if (quick) return {{0.16, 0.38, 1.0, 2.0}, 1000, 10.0};
+  return {{0.16, 0.25, 0.38, 0.6, 1.0, 1.5, 2.0}, 4000, 20.0};
 }
 
 dem::CaseConfig base_case(const DemPlan& pl, int threads) {
@@ -72,13 +49,22 @@ std::vector<FigureInfo> gravity_sweep(const std::string& dir, bool quick, int th
   const DemPlan pl = plan(quick);
   std::vector<std::vector<double>> rows;
   Json runs = Json::array();
-  double porosity_sum = 0.0;
-  for (std::size_t i = 0; i < pl.g_over_g0.size(); ++i) {
+  // g0 first: that case settles the bed the others start from.
+  std::vector<double> order = {1.0};
+  for (double x : pl.g_over_g0) {
+    if (x != 1.0) order.push_back(x);
+  }
+  const std::string bed_dir = dir + "/fig9_fig10_bed";
+  std::filesystem::create_directories(bed_dir);
+  std::vector<std::pair<double, std::vector<double>>> by_g;
+  for (std::size_t i = 0; i < order.size(); ++i) {
     dem::CaseConfig c = base_case(pl, threads);
-    c.g_m_s2 = pl.g_over_g0[i] * kG0;
+    c.g_m_s2 = order[i] * kG0;
+    if (i == 0) c.out_dir = bed_dir;  // writes bed.csv when settled
+    else c.init_bed_csv = bed_dir + "/bed.csv";
     char label[96];
     std::snprintf(label, sizeof label, "figures: DEM fig8 case %zu/%zu, g = %.2f g0",
-                  i + 1, pl.g_over_g0.size(), pl.g_over_g0[i]);
+                  i + 1, order.size(), order[i]);
     progress(label);
     const dem::CaseResult r = dem::run_case(c, [&](double t, double m, std::size_t left) {
       char line[160];
@@ -86,33 +72,63 @@ std::vector<FigureInfo> gravity_sweep(const std::string& dir, bool quick, int th
                     left);
       progress(line);
     });
-    const double rho_b = c.density_kg_m3 * (1.0 - r.porosity);
-    porosity_sum += r.porosity;
-    rows.push_back({c.g_m_s2, c.g_m_s2 / kG0, r.mass_rate_kg_s, r.mass_rate_ci95_kg_s,
-                    r.t_empty_s.value_or(NAN),
-                    kirya_mass_rate(c.g_m_s2, c.diameter_m, c.friction, rho_b, c.orifice_m),
-                    beverloo_mass_rate(c.g_m_s2, c.diameter_m, rho_b, c.orifice_m),
-                    r.porosity, r.jammed ? 1.0 : 0.0});
+    bool measured = false;
+    const double rho_b = dem_bulk_density(c.density_kg_m3, r.porosity, &measured);
+    by_g.push_back({order[i],
+                    {c.g_m_s2, order[i], r.mass_rate_kg_s, r.mass_rate_ci95_kg_s,
+                     r.t_empty_s.value_or(NAN),
+                     fig8_kirya_mass_rate(c.g_m_s2, c.diameter_m, c.friction, rho_b, c.orifice_m),
+                     fig8_beverloo_mass_rate(c.g_m_s2, c.diameter_m, rho_b, c.orifice_m),
+                     measured ? r.porosity : NAN, r.jammed ? 1.0 : 0.0}});
     Json j = Json::object();
-    j.set("g_m_s2", c.g_m_s2).set("particles", r.particles).set("porosity", r.porosity);
+    j.set("g_m_s2", c.g_m_s2).set("particles", r.particles);
+    j.set("porosity", measured ? Json(r.porosity) : Json()).set("bulk_density_kg_m3", rho_b);
     j.set("mass_rate_kg_s", r.mass_rate_kg_s).set("mass_rate_ci95_kg_s", r.mass_rate_ci95_kg_s);
-    j.set("t_empty_s", r.t_empty_s).set("jammed", r.jammed).set("wall_s", r.wall_s);
+    j.set("t_empty_s", r.t_empty_s).set("jammed", r.jammed).set("stop_reason", r.stop_reason);
+    j.set("wall_s", r.wall_s).set("particle_steps_per_s", r.particle_steps_per_s);
     runs.push(j);
+  }
+  std::sort(by_g.begin(), by_g.end(),
+            [](const auto& x, const auto& y) { return x.first < y.first; });
+  for (auto& [g, row] : by_g) rows.push_back(std::move(row));
+  // Guides through the g0 case: T ~ g^-1/2 (Beverloo) and T ~ g^-1 (the paper's reading), and
+  // the log-log slopes of T_empty and of the rate against g.
+  double t0 = NAN;
+  for (const auto& r : rows) {
+    if (r[1] == 1.0) t0 = r[4];
+  }
+  auto slope = [&](int col) {
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    int n = 0;
+    for (const auto& r : rows) {
+      if (!(r[col] > 0.0)) continue;
+      const double x = std::log(r[1]), y = std::log(r[col]);
+      sx += x, sy += y, sxx += x * x, sxy += x * y, ++n;
+    }
+    return n >= 2 ? (n * sxy - sx * sy) / (n * sxx - sx * sx) : NAN;
+  };
+  for (auto& r : rows) {
+    r.push_back(t0 / std::sqrt(r[1]));
+    r.push_back(t0 / r[1]);
   }
   const std::string csv = dir + "/fig9_fig10_dem.csv";
   write_csv(csv,
             "g_m_s2,g_over_g0,dem_mass_rate_kg_s,dem_mass_rate_ci95_kg_s,dem_t_empty_s,"
-            "kirya_mass_rate_kg_s,beverloo_mass_rate_kg_s,porosity,jammed",
+            "kirya_mass_rate_kg_s,beverloo_mass_rate_kg_s,porosity,jammed,t_empty_g_half_s,"
+            "t_empty_g_one_s",
             rows);
   Json extra = Json::object();
   extra.set("scenario", "fig8").set("particles_requested", pl.particles);
   extra.set("coarse_graining", "1 mm grains, kn = 1e4 N/m (Table 1: 100 um, 1e8 N/m)");
   extra.set("runs", runs);
+  extra.set("t_empty_g_exponent", slope(4)).set("mass_rate_g_exponent", slope(2));
   std::vector<FigureInfo> out;
   if (fig9) {
     render_plot({dir + "/fig9.png", "Fig. 9: DEM emptying time against gravity (fig8 hopper)",
                  "g/g0", "T_empty (s)", true, true, "set key top right",
-                 {{csv, 2, 5, "DEM (dosekit)", "linespoints lw 2 pt 7"}}});
+                 {{csv, 2, 5, "DEM (dosekit)", "linespoints lw 2 pt 7"},
+                  {csv, 2, 10, "T(g0) (g/g0)^-1/2 (Beverloo)", "lines lw 2 dt 2"},
+                  {csv, 2, 11, "T(g0) (g/g0)^-1 (paper: inversely proportional)", "lines lw 1 dt 3"}}});
     out.push_back({"fig9", "DEM emptying time against g", {dir + "/fig9.png"}, {csv}, extra});
   }
   if (fig10) {
@@ -133,7 +149,7 @@ FigureInfo fig11(const std::string& dir, bool quick, int threads) {
   // weights at lunar g (Bond number Bo = F_c / (m g)), which 2 g overcomes.
   const DemPlan pl = plan(quick);
   dem::CaseConfig c = base_case(pl, threads);
-  const double t_switch = quick ? 2.0 : 3.0;
+  const double t_switch = quick ? 0.5 : 2.0;
   const std::string prof = dir + "/fig11_profile.csv";
   {
     std::ofstream f(prof);
@@ -145,8 +161,8 @@ FigureInfo fig11(const std::string& dir, bool quick, int threads) {
   const double grain_mass = c.density_kg_m3 * 3.14159265358979 / 6.0 * std::pow(c.diameter_m, 3);
   const double bond_lunar = 4.0;  // cohesion / weight at lunar gravity
   c.cohesion_n = bond_lunar * grain_mass * 1.62;
-  c.jam_window_s = t_switch + 1.0;  // do not stop on the lunar blockage: wait for 2 g
-  c.t_max_s = t_switch + (quick ? 4.0 : 8.0);
+  c.jam_window_s = t_switch + 0.25;  // do not stop on the lunar blockage: wait for 2 g
+  c.t_max_s = t_switch + (quick ? 1.0 : 3.0);
   progress("figures: DEM fig11 (lunar, then 2 g, cohesion)");
   const dem::CaseResult r = dem::run_case(c, [&](double t, double m, std::size_t left) {
     char line[160];
@@ -179,6 +195,37 @@ FigureInfo fig11(const std::string& dir, bool quick, int threads) {
 }
 
 }  // namespace
+
+double dem_bulk_density(double grain_density_kg_m3, double porosity, bool* measured) {
+  const bool ok = porosity > 0.0 && porosity < 1.0;
+  if (measured) *measured = ok;
+  return grain_density_kg_m3 * (1.0 - (ok ? porosity : 0.36));
+}
+
+double fig8_kirya_mass_rate(double g, double d, double mu, double rho_b, double a) {
+  fl::KiryaParams<double> p;
+  p.g_m_s2 = g;
+  p.mu = mu;
+  p.a_m = a;
+  p.d_m = d;
+  auto f = fl::kirya_flow(p);
+  if (!f) throw std::runtime_error(std::string("Kirya: ") + fl::to_string(f.error()));
+  return rho_b * f->Q_m2_s * a;
+}
+
+double fig8_beverloo_mass_rate(double g, double d, double rho_b, double D) {
+  fl::BeverlooParams<double> p;
+  p.g_m_s2 = g;
+  p.D_m = D;
+  p.d_m = d;
+  p.shape = fl::OrificeShape::square;
+  fl::Material<double> m;
+  m.density_kg_m3 = rho_b;
+  m.porosity = 0.0;  // rho_b given directly
+  auto w = fl::beverloo_mass_rate(p, m);
+  if (!w) throw std::runtime_error(std::string("Beverloo: ") + fl::to_string(w.error()));
+  return *w;
+}
 
 std::vector<FigureInfo> dem_figures(const std::string& dir, bool quick, int threads,
                                     const std::function<bool(const std::string&)>& want) {

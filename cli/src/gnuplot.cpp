@@ -62,7 +62,8 @@ void render_plot(const PlotSpec& spec) {
     for (std::size_t i = 0; i < spec.series.size(); ++i) {
       const auto& s = spec.series[i];
       gp << (i ? ", \\\n     " : "") << quote(s.csv_path) << " skip 1 using " << s.x_col << ":"
-         << s.y_col << " with " << s.style << " title " << quote(s.title);
+         << s.y_col << (s.err_col > 0 ? ":" + std::to_string(s.err_col) : std::string())
+         << " with " << s.style << " title " << quote(s.title);
     }
     gp << "\n";
   }

@@ -156,7 +156,7 @@ TEST(ModelsCli, BadProfileCsvNamesTheLine) {
 }
 
 TEST(ModelsCli, DemoTabulatesEarthMarsMoon) {
-  const json j = run_json("demo");
+  const json j = run_json("demo --models-only");
   ASSERT_EQ(j["bodies"].size(), 3u);
   EXPECT_EQ(j["bodies"][0]["body"], "Earth");
   EXPECT_EQ(j["bodies"][1]["g_m_s2"].get<double>(), 3.71);
@@ -172,7 +172,7 @@ TEST(ModelsCli, DemoTabulatesEarthMarsMoon) {
   EXPECT_NEAR(e["dla_T_empty_s"].get<double>() / m["dla_T_empty_s"].get<double>(),
               std::sqrt(1.62 / 9.81), 1e-14);
   EXPECT_EQ(j["settings"]["density_kg_m3"].get<double>(), 2900);
-  const auto text = run_dosekit("demo");
+  const auto text = run_dosekit("demo --models-only");
   EXPECT_EQ(text.exit_code, 0);
   EXPECT_NE(text.out.find("Mars"), std::string::npos);
 }

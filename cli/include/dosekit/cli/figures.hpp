@@ -17,6 +17,16 @@ struct FigureInfo {
   Json extra;                    ///< measured results worth quoting (object), optional
 };
 
+/// Kirya mass rate (kg/s) through the square outlet of side `a`, read as a slit of width a and
+/// length a (Q*L, docs/models.md), for grains of diameter d, friction mu, bulk density rho_b.
+double fig8_kirya_mass_rate(double g, double d, double mu, double rho_b, double a);
+/// Beverloo mass rate (kg/s), square outlet of side D, C = 0.58, k = 1.5, bulk density rho_b.
+double fig8_beverloo_mass_rate(double g, double d, double rho_b, double D);
+
+/// Bulk density (kg/m^3) for the models beside a DEM case: the settled bed's when it could be
+/// measured, else grain density x (1 - 0.36), Table 1's porosity (`measured` says which).
+double dem_bulk_density(double grain_density_kg_m3, double porosity, bool* measured = nullptr);
+
 /// DEM figures 9, 10, 11 (dem_figures.cpp). `quick` uses small cases (minutes on 2 cores).
 std::vector<FigureInfo> dem_figures(const std::string& dir, bool quick, int threads,
                                     const std::function<bool(const std::string&)>& want);

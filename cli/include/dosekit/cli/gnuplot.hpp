@@ -13,6 +13,7 @@ struct PlotSeries {
   int y_col = 2;
   std::string title;
   std::string style = "lines lw 2";  ///< gnuplot "with ..." clause
+  int err_col = 0;  ///< > 0: column of a half-width drawn as y error bars (style "yerrorbars")
 };
 
 struct PlotSpec {

@@ -2,7 +2,9 @@
 // each. Figs 2-5 (DLA) and 7 (Kirya) are analytical; 9-11 come from DEM runs (see
 // dem_figures.cpp). docs/validation.md holds each figure against the paper's claim.
 #include <cmath>
+#include <algorithm>
 #include <filesystem>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -186,9 +188,23 @@ int run_figures(const std::vector<std::string>& argv) {
   if (!gnuplot_available()) {
     throw std::runtime_error("gnuplot not found (Debian: apt-get install gnuplot-nox)");
   }
+  // --only fig7 or a comma list (fig9,fig10), checked before anything runs.
+  std::set<std::string> picked;
+  for (std::size_t b = 0; !only.empty() && b <= only.size();) {
+    const std::size_t e = std::min(only.find(',', b), only.size());
+    const std::string name = only.substr(b, e - b);
+    static const std::set<std::string> known = {"fig2", "fig3", "fig4", "fig5",
+                                                "fig7", "fig9", "fig10", "fig11"};
+    if (!known.contains(name)) {
+      throw UsageError("--only: no figure named '" + name +
+                       "' (fig2, fig3, fig4, fig5, fig7, fig9, fig10, fig11)");
+    }
+    picked.insert(name);
+    b = e + 1;
+  }
   std::filesystem::create_directories(dir);
   std::vector<FigureInfo> done;
-  auto want = [&](const std::string& name) { return only.empty() || only == name; };
+  auto want = [&](const std::string& name) { return picked.empty() || picked.contains(name); };
   using Maker = FigureInfo (*)(const std::string&);
   const std::vector<std::pair<std::string, Maker>> analytical = {
       {"fig2", fig2}, {"fig3", fig3}, {"fig4", fig4}, {"fig5", fig5}, {"fig7", fig7}};
@@ -201,7 +217,6 @@ int run_figures(const std::vector<std::string>& argv) {
     done.push_back(std::move(fig));
   }
   progress_done();
-  if (done.empty()) throw UsageError("--only: no figure named '" + only + "'");
   Json out = Json::object();
   out.set("out_dir", dir).set("quick", quick);
   Json figs = Json::array();

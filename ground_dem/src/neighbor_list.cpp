@@ -181,8 +181,7 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
       }
     }
   }
-  pair_f.assign(partner.size(), Vec3{});
-  pair_tj.assign(partner.size(), Vec3{});
+  prepare_scratch();
   touching.assign(partner.size(), 0);
   for (std::size_t k = 0; k < hist.size(); ++k) touching[k] = nonzero(hist[k]) ? 1 : 0;
 
@@ -210,6 +209,13 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
   x0 = p.x;
   y0 = p.y;
   z0 = p.z;
+}
+
+void NeighborList::prepare_scratch() {
+  rpos.assign(rpair.size(), 0);
+  for (std::size_t k = 0; k < rpair.size(); ++k) rpos[rpair[k]] = static_cast<std::uint32_t>(k);
+  pair_f.assign(partner.size(), Vec3{});
+  pair_tj.assign(partner.size(), Vec3{});
 }
 
 double NeighborList::max_displacement2(const Particles& p, int threads) const {

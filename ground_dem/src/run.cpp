@@ -274,8 +274,7 @@ void read_checkpoint(const std::string& dir, Engine& e, bool config_only) {
   scalars_io(r, e);
   particles_io(r, e.sys.p);
   list_io(r, e.sys.nl);
-  e.sys.nl.pair_f.assign(e.sys.nl.partner.size(), Vec3{});
-  e.sys.nl.pair_tj.assign(e.sys.nl.partner.size(), Vec3{});
+  e.sys.nl.prepare_scratch();
 }
 
 std::string coarse_note(const CaseConfig& c) {

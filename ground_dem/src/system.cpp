@@ -8,7 +8,7 @@ namespace dosekit::dem {
 void System::setup() {
   rebuild();
   predict_velocities(0.0);
-  compute_forces();
+  compute_forces(0.0);
 }
 
 void System::predict_velocities(double h) {
@@ -38,41 +38,45 @@ void System::step() {
   const double h = 0.5 * dt;
   const long long n = static_cast<long long>(p.size());
   Particles& q = p;
-#pragma omp parallel for num_threads(prm.threads) schedule(static)
+  for (auto* v : {&q.pvx, &q.pvy, &q.pvz, &q.pwx, &q.pwy, &q.pwz}) v->resize(p.size());
+  // One pass: first half kick, drift, displacement since the last build (over every grain, as
+  // the rebuild test always was) and the velocities predicted to the force time.
+  double disp2 = 0.0;
+  const NeighborList& list = nl;
+#pragma omp parallel for num_threads(prm.threads) schedule(static) reduction(max : disp2)
   for (long long ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
-    if (!q.active[i]) continue;
-    q.vx[i] += h * q.fx[i] * q.inv_m[i];
-    q.vy[i] += h * q.fy[i] * q.inv_m[i];
-    q.vz[i] += h * q.fz[i] * q.inv_m[i];
-    q.x[i] += dt * q.vx[i];
-    q.y[i] += dt * q.vy[i];
-    q.z[i] += dt * q.vz[i];
-    q.wx[i] += h * q.tx[i] * q.inv_i[i];
-    q.wy[i] += h * q.ty[i] * q.inv_i[i];
-    q.wz[i] += h * q.tz[i] * q.inv_i[i];
+    if (q.active[i]) {
+      q.vx[i] += h * q.fx[i] * q.inv_m[i];
+      q.vy[i] += h * q.fy[i] * q.inv_m[i];
+      q.vz[i] += h * q.fz[i] * q.inv_m[i];
+      q.x[i] += dt * q.vx[i];
+      q.y[i] += dt * q.vy[i];
+      q.z[i] += dt * q.vz[i];
+      q.wx[i] += h * q.tx[i] * q.inv_i[i];
+      q.wy[i] += h * q.ty[i] * q.inv_i[i];
+      q.wz[i] += h * q.tz[i] * q.inv_i[i];
+    }
+    const double dx = q.x[i] - list.x0[i], dy = q.y[i] - list.y0[i], dz = q.z[i] - list.z0[i];
+    disp2 = std::max(disp2, dx * dx + dy * dy + dz * dz);
+    q.pvx[i] = q.vx[i] + h * q.fx[i] * q.inv_m[i];
+    q.pvy[i] = q.vy[i] + h * q.fy[i] * q.inv_m[i];
+    q.pvz[i] = q.vz[i] + h * q.fz[i] * q.inv_m[i];
+    q.pwx[i] = q.wx[i] + h * q.tx[i] * q.inv_i[i];
+    q.pwy[i] = q.wy[i] + h * q.ty[i] * q.inv_i[i];
+    q.pwz[i] = q.wz[i] + h * q.tz[i] * q.inv_i[i];
   }
   const double half_skin = 0.5 * prm.skin_m;
-  if (nl.max_displacement2(p, prm.threads) > half_skin * half_skin) rebuild();
-  t_s += dt;
-  predict_velocities(h);
-  compute_forces();
-  const long long n2 = static_cast<long long>(p.size());
-#pragma omp parallel for num_threads(prm.threads) schedule(static)
-  for (long long ii = 0; ii < n2; ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
-    if (!q.active[i]) continue;
-    q.vx[i] += h * q.fx[i] * q.inv_m[i];
-    q.vy[i] += h * q.fy[i] * q.inv_m[i];
-    q.vz[i] += h * q.fz[i] * q.inv_m[i];
-    q.wx[i] += h * q.tx[i] * q.inv_i[i];
-    q.wy[i] += h * q.ty[i] * q.inv_i[i];
-    q.wz[i] += h * q.tz[i] * q.inv_i[i];
+  if (disp2 > half_skin * half_skin) {
+    rebuild();
+    predict_velocities(h);  // the rebuild re-sorted the grains (the scratch is not carried)
   }
+  t_s += dt;
+  compute_forces(h);  // the second half kick is done per grain in the force pass
   ++steps;
 }
 
-void System::compute_forces() {
+void System::compute_forces(double kick_h) {
   const double dt = prm.dt_s;
   const long long n = static_cast<long long>(p.size());
   const Vec3 g = gravity.at(t_s - gravity_t0_s);
@@ -82,6 +86,7 @@ void System::compute_forces() {
   NeighborList& list = nl;
   const ContactModel& law = prm.pair;
   const ContactModel& wlaw = prm.wall;
+  const bool need_r_eff = law.hertz || law.rolling.mu_r > 0.0;
   double worst = worst_overlap_rel;
 
   // Pass 1: each pair once (i's own pairs are contiguous); force on i summed here, the
@@ -115,15 +120,16 @@ void System::compute_forces() {
       const double r_j = q.r[j], m_j = q.m[j];
       worst = std::max(worst, overlap / (2.0 * std::min(r_i, r_j)));
       const double m_eff = m_i * m_j / (m_i + m_j);
-      const double r_eff = r_i * r_j / r_sum;
+      const double r_eff = need_r_eff ? r_i * r_j / r_sum : 0.0;  // linear, no rolling: unused
       const Vec3 v_rel{v_i.x - q.pvx[j], v_i.y - q.pvy[j], v_i.z - q.pvz[j]};
       const Vec3 w_j{q.pwx[j], q.pwy[j], q.pwz[j]};
       const ContactOut o =
           law.eval(nrm, overlap, r_i, r_j, m_eff, r_eff, v_rel, w_i, w_j, dt, list.hist[k]);
       f_i = f_i + o.f;
       t_i = t_i + o.t_i;
-      list.pair_f[k] = o.f;
-      list.pair_tj[k] = o.t_j;
+      const std::uint32_t slot = list.rpos[k];  // j's gather reads these in sequence
+      list.pair_f[slot] = o.f;
+      list.pair_tj[slot] = o.t_j;
     }
     q.fx[i] = f_i.x;
     q.fy[i] = f_i.y;
@@ -144,8 +150,8 @@ void System::compute_forces() {
     for (std::uint32_t k = list.rstart[i]; k < list.rstart[i + 1]; ++k) {
       const std::uint32_t pk = list.rpair[k];
       if (!list.touching[pk]) continue;
-      f = f - list.pair_f[pk];
-      t = t + list.pair_tj[pk];
+      f = f - list.pair_f[k];
+      t = t + list.pair_tj[k];
     }
     const Vec3 x_i{q.x[i], q.y[i], q.z[i]};
     const double r_i = q.r[i];
@@ -197,6 +203,14 @@ void System::compute_forces() {
     q.tx[i] = t.x;
     q.ty[i] = t.y;
     q.tz[i] = t.z;
+    if (kick_h != 0.0) {  // second half kick of velocity Verlet, this grain's forces are final
+      q.vx[i] += kick_h * q.fx[i] * q.inv_m[i];
+      q.vy[i] += kick_h * q.fy[i] * q.inv_m[i];
+      q.vz[i] += kick_h * q.fz[i] * q.inv_m[i];
+      q.wx[i] += kick_h * q.tx[i] * q.inv_i[i];
+      q.wy[i] += kick_h * q.ty[i] * q.inv_i[i];
+      q.wz[i] += kick_h * q.tz[i] * q.inv_i[i];
+    }
   }
   worst_overlap_rel = worst;
 }

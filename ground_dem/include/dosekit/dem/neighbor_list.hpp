@@ -34,14 +34,18 @@ struct NeighborList {
   std::vector<std::uint32_t> wstart;   ///< size N+1: walls near each grain
   std::vector<std::uint16_t> wlist;
   std::vector<double> x0, y0, z0;      ///< positions at the last build
-  // Scratch for the pair pass: force on i and torque on j of each pair.
+  // Scratch for the pair pass: force on i and torque on j of each pair, stored at the pair's
+  // position in the reverse list (rpos), so that the per-grain gather reads them in sequence.
   std::vector<Vec3> pair_f, pair_tj;
+  std::vector<std::uint32_t> rpos;     ///< per pair: its index in rpair (rpair[rpos[k]] == k)
   std::vector<std::uint8_t> touching;  ///< per pair: in contact at the last force pass
 
   /// Drops inactive grains, sorts the rest into cell order, wraps periodic coordinates and
   /// rebuilds the lists; history of surviving contacts is kept. `threads` >= 1.
   void build(Particles& p, const std::vector<Wall>& walls, double skin, const Periodic& per,
              const Bounds& bounds, int threads);
+  /// Derives rpos from rpair and sizes the pair scratch (after build or a checkpoint load).
+  void prepare_scratch();
   /// Largest squared displacement since the last build.
   [[nodiscard]] double max_displacement2(const Particles& p, int threads) const;
   [[nodiscard]] std::size_t pairs() const { return partner.size(); }

@@ -49,7 +49,9 @@ class System {
 
  private:
   void predict_velocities(double half_dt);
-  void compute_forces();
+  /// Forces and torques at the current positions; kick_h != 0 also applies the second half
+  /// kick v += kick_h F/m (and the rotational one) to each grain once its forces are final.
+  void compute_forces(double kick_h);
 };
 
 }  // namespace dosekit::dem

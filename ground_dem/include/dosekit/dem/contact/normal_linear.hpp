@@ -28,7 +28,8 @@ struct NormalLinear {
   /// `overlap_m` > 0, `v_n` = (v_i - v_j) . n (negative while approaching), m* and R* effective.
   [[nodiscard]] Out eval(double overlap_m, double v_n, double m_eff, double /*r_eff*/) const {
     const double gamma_n = 2.0 * beta * std::sqrt(m_eff * k_n);
-    const double gamma_t = 2.0 * beta * std::sqrt(m_eff * k_t);
+    // k_t = k_n (Table 1, the default): the same value without a second square root.
+    const double gamma_t = k_t == k_n ? gamma_n : 2.0 * beta * std::sqrt(m_eff * k_t);
     return {k_n * overlap_m - gamma_n * v_n, k_t, gamma_t};
   }
 };

@@ -4,7 +4,7 @@
 // The gate is shut for the first 200 steps (the run's first settle check; a given bed is
 // taken as settled there) and then opens; the run stops after `steps` steps in all.
 // key=value: CaseConfig fields set after those defaults (the TOML keys), e.g. width_m=0.06;
-// `settle_ke_rel=0 settle_t_max_s=100` keeps the gate shut for the whole run (a static bed).
+// `settle_ke_rel=1e-30 settle_t_max_s=100` keeps the gate shut for the whole run (a static bed).
 // Prints figures, asserts nothing (docs/performance.md; bench/peers/run_side_by_side.sh runs
 // it next to LIGGGHTS on the same bed).
 #include <cstdio>
@@ -60,7 +60,13 @@ int main(int argc, char** argv) {
         return 2;
       }
     }
-    const auto r = dosekit::dem::run_case(c);
+    dosekit::dem::CaseResult r;
+    try {
+      r = dosekit::dem::run_case(c);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "bench_dem_hopper: %s\n", e.what());
+      return 2;
+    }
     if (threads == 1) one = r.particle_steps_per_s;
     // r.particles: grains in the bed; particle-steps count the grains still in the hopper.
     std::printf("dosekit %s: %zu grains, %llu steps, dt %.9g s, threads %d: %.4g s wall, "

@@ -28,10 +28,11 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-// Grains in the DEM case: the lower stage of the fig8 hopper and part of the upper one
-// (~3.3 g of sandstone). Small enough for the demo's time budget (docs/validation.md has the
-// measured run time), large enough for a steady part to fit a rate to.
-constexpr std::int64_t kDemoParticles = 1000;
+// Grains in the DEM case: half the lower stage of the fig8 hopper (~0.9 g of sandstone), so
+// that the three discharges fit the demo's few minutes on 2 cores. Such a bed drains before a
+// Beverloo steady state forms (its rate is supply-limited, well below Beverloo's), but the
+// gravity scaling from one bed is clean; `--particles` and `dosekit figures` go bigger.
+constexpr std::int64_t kDemoParticles = 600;
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();

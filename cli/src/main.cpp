@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "dosekit/cli/command.hpp"
+#include "dosekit/cli/usage.hpp"
 
 namespace {
 
@@ -55,6 +56,13 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::vector<std::string> rest(words.begin() + static_cast<std::ptrdiff_t>(best_words), words.end());
+  for (const auto& w : rest) {
+    if (w == "--help" || w == "-h") {
+      const char* u = dosekit::cli::command_usage(best->name);
+      std::printf("%s\n\n%s\n", best->summary.c_str(), u ? u : ("dosekit " + best->name).c_str());
+      return 0;
+    }
+  }
   try {
     return best->run(rest);
   } catch (const dosekit::cli::UsageError& e) {

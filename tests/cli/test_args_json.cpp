@@ -67,3 +67,26 @@ TEST(Cli, UnknownCommandExitsWith2AndSaysSo) {
   EXPECT_TRUE(r.out.empty());
   EXPECT_NE(r.err.find("unknown command 'frobnicate'"), std::string::npos) << r.err;
 }
+
+TEST(Help, EveryCommandHasASynopsis) {
+  const auto top = dosekit::test::run_dosekit("--help");
+  ASSERT_EQ(top.exit_code, 0);
+  int seen = 0;
+  for (const char* cmd : {"kirya", "dla", "beverloo", "dose", "demo", "figures", "estimate",
+                          "packet", "packet decode", "packet encode", "table-header", "dem run",
+                          "dem sweep", "hil replay"}) {
+    EXPECT_NE(top.out.find(cmd), std::string::npos) << cmd;
+    const auto p = dosekit::test::run_dosekit(std::string(cmd) + " --help");
+    EXPECT_EQ(p.exit_code, 0) << cmd << ": " << p.err;
+    const std::string first = std::string(cmd) == "packet" ? "dosekit packet decode" : std::string("dosekit ") + cmd + " ";
+    EXPECT_NE(p.out.find(first), std::string::npos) << p.out;
+    EXPECT_NE(p.out.find("docs/"), std::string::npos) << p.out;
+    ++seen;
+  }
+  // No registered command without a synopsis.
+  std::size_t listed = 0;
+  for (std::size_t at = top.out.find("\n  "); at != std::string::npos; at = top.out.find("\n  ", at + 1)) {
+    ++listed;
+  }
+  EXPECT_EQ(listed, static_cast<std::size_t>(seen)) << top.out;
+}

@@ -18,7 +18,9 @@
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: bench_dem_hopper BED.csv [steps] [scenario] [threads=1,2] [key=value ...]\n");
+    std::fprintf(
+        stderr,
+        "usage: bench_dem_hopper BED.csv [steps] [scenario] [threads=1,2] [key=value ...]\n");
     return 2;
   }
   const std::string bed = argv[1];
@@ -27,7 +29,8 @@ int main(int argc, char** argv) {
   std::vector<int> thread_counts;
   {
     std::stringstream list(argc > 4 ? argv[4] : "1,2");
-    for (std::string item; std::getline(list, item, ',');) thread_counts.push_back(std::atoi(item.c_str()));
+    for (std::string item; std::getline(list, item, ',');)
+      thread_counts.push_back(std::atoi(item.c_str()));
   }
   if (steps < 1 || thread_counts.empty()) {
     std::fprintf(stderr, "bench_dem_hopper: steps must be >= 1 and threads a list like 1,2\n");
@@ -69,13 +72,14 @@ int main(int argc, char** argv) {
     }
     if (threads == 1) one = r.particle_steps_per_s;
     // r.particles: grains in the bed; particle-steps count the grains still in the hopper.
-    std::printf("dosekit %s: %zu grains, %llu steps, dt %.9g s, threads %d: %.4g s wall, "
-                "%.4g particle-steps/s (%.4g per thread), speed-up %s, %llu rebuilds, "
-                "%.4g kg discharged\n",
-                scenario.c_str(), r.particles, static_cast<unsigned long long>(r.steps), r.dt_s,
-                threads, r.wall_s, r.particle_steps_per_s, r.particle_steps_per_s / threads,
-                one > 0.0 ? std::to_string(r.particle_steps_per_s / one).substr(0, 4).c_str() : "-",
-                static_cast<unsigned long long>(r.neighbor_rebuilds), r.mass_discharged_kg);
+    std::printf(
+        "dosekit %s: %zu grains, %llu steps, dt %.9g s, threads %d: %.4g s wall, "
+        "%.4g particle-steps/s (%.4g per thread), speed-up %s, %llu rebuilds, "
+        "%.4g kg discharged\n",
+        scenario.c_str(), r.particles, static_cast<unsigned long long>(r.steps), r.dt_s, threads,
+        r.wall_s, r.particle_steps_per_s, r.particle_steps_per_s / threads,
+        one > 0.0 ? std::to_string(r.particle_steps_per_s / one).substr(0, 4).c_str() : "-",
+        static_cast<unsigned long long>(r.neighbor_rebuilds), r.mass_discharged_kg);
     std::fflush(stdout);
   }
   return 0;

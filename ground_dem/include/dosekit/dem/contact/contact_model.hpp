@@ -34,9 +34,10 @@ struct ContactModel {
   /// n: unit normal from j to i; overlap > 0; r_i, r_j radii (r_j = 0 for a wall);
   /// v_rel = v_i - v_j; w_i, w_j angular velocities (w_j = 0 for a wall).
   // Inlined into the pair and wall loops (called once per contact per step).
-  [[nodiscard, gnu::always_inline]] inline ContactOut eval(Vec3 n, double overlap, double r_i, double r_j, double m_eff,
-                                double r_eff, Vec3 v_rel, Vec3 w_i, Vec3 w_j, double dt,
-                                ContactHistory& h) const {
+  [[nodiscard, gnu::always_inline]] inline ContactOut eval(Vec3 n, double overlap, double r_i,
+                                                           double r_j, double m_eff, double r_eff,
+                                                           Vec3 v_rel, Vec3 w_i, Vec3 w_j,
+                                                           double dt, ContactHistory& h) const {
     const double v_n = dot(v_rel, n);
     double f_n = 0.0, k_t = 0.0, gamma_t = 0.0, k_roll = 0.0;
     if (hertz) {

@@ -17,7 +17,7 @@ using dosekit::test::run_dosekit;
 TEST(Demo, RunsModelsDemAndHilIntoOut) {
   const fs::path dir = fs::temp_directory_path() / "dosekit_test_demo";
   fs::remove_all(dir);
-  const auto p = run_dosekit("demo --out " + dir.string() + " --particles 300 --threads 2 --json");
+  const auto p = run_dosekit("demo --out " + dir.string() + " --particles 300 --threads 1 --json");
   ASSERT_EQ(p.exit_code, 0) << p.err;
   const json j = json::parse(p.out);
 

@@ -31,7 +31,7 @@ struct DemPlan {
 // One bed is settled at g0 and discharged at every g level, so the levels differ by gravity
 // alone (and the bed is settled once). docs/validation.md has the measured run times.
 DemPlan plan(bool quick) {
-  if (quick) return {{0.16, 0.38, 1.0, 2.0}, 1000, 10.0};
+  if (quick) return {{0.16, 0.38, 1.0, 2.0}, 600, 10.0};
   return {{0.16, 0.25, 0.38, 0.6, 1.0, 1.5, 2.0}, 4000, 20.0};
 }
 

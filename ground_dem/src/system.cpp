@@ -4,6 +4,19 @@
 #include <cmath>
 
 namespace dosekit::dem {
+namespace {
+
+// Velocities a half kick h ahead, where the velocity-dependent forces (dashpots) are evaluated.
+inline void predict_velocity(Particles& q, std::size_t i, double h) {
+  q.pvx[i] = q.vx[i] + h * q.fx[i] * q.inv_m[i];
+  q.pvy[i] = q.vy[i] + h * q.fy[i] * q.inv_m[i];
+  q.pvz[i] = q.vz[i] + h * q.fz[i] * q.inv_m[i];
+  q.pwx[i] = q.wx[i] + h * q.tx[i] * q.inv_i[i];
+  q.pwy[i] = q.wy[i] + h * q.ty[i] * q.inv_i[i];
+  q.pwz[i] = q.wz[i] + h * q.tz[i] * q.inv_i[i];
+}
+
+}  // namespace
 
 void System::setup() {
   rebuild();
@@ -19,12 +32,7 @@ void System::predict_velocities(double h) {
 #pragma omp parallel for num_threads(prm.threads) schedule(static)
   for (long long ii = 0; ii < nn; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
-    q.pvx[i] = q.vx[i] + h * q.fx[i] * q.inv_m[i];
-    q.pvy[i] = q.vy[i] + h * q.fy[i] * q.inv_m[i];
-    q.pvz[i] = q.vz[i] + h * q.fz[i] * q.inv_m[i];
-    q.pwx[i] = q.wx[i] + h * q.tx[i] * q.inv_i[i];
-    q.pwy[i] = q.wy[i] + h * q.ty[i] * q.inv_i[i];
-    q.pwz[i] = q.wz[i] + h * q.tz[i] * q.inv_i[i];
+    predict_velocity(q, i, h);
   }
 }
 
@@ -59,12 +67,7 @@ void System::step() {
     }
     const double dx = q.x[i] - list.x0[i], dy = q.y[i] - list.y0[i], dz = q.z[i] - list.z0[i];
     disp2 = std::max(disp2, dx * dx + dy * dy + dz * dz);
-    q.pvx[i] = q.vx[i] + h * q.fx[i] * q.inv_m[i];
-    q.pvy[i] = q.vy[i] + h * q.fy[i] * q.inv_m[i];
-    q.pvz[i] = q.vz[i] + h * q.fz[i] * q.inv_m[i];
-    q.pwx[i] = q.wx[i] + h * q.tx[i] * q.inv_i[i];
-    q.pwy[i] = q.wy[i] + h * q.ty[i] * q.inv_i[i];
-    q.pwz[i] = q.wz[i] + h * q.tz[i] * q.inv_i[i];
+    predict_velocity(q, i, h);
   }
   const double half_skin = 0.5 * prm.skin_m;
   if (disp2 > half_skin * half_skin) {

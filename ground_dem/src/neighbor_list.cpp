@@ -48,35 +48,38 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
     }
   }
 
-  // 2. Wrap periodic coordinates; grid over the bounds.
-  if (per.on) {
-    const double L = per.length();
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      double y = p.y[i];
-      if (y < per.lo || y >= per.hi) {
-        y = per.lo + std::fmod(y - per.lo, L);
-        if (y < per.lo) y += L;
-        if (y >= per.hi) y = per.lo;
-        p.y[i] = y;
+  // 2. Wrap periodic coordinates; grid over the bounds (a periodic axis spans its cell).
+  auto wrap = [&](std::vector<double>& c, const PeriodicAxis& ax) {
+    if (!ax.on) return;
+    const double L = ax.length();
+    for (double& v : c) {
+      if (v < ax.lo || v >= ax.hi) {
+        v = ax.lo + std::fmod(v - ax.lo, L);
+        if (v < ax.lo) v += L;
+        if (v >= ax.hi) v = ax.lo;
       }
     }
-  }
+  };
+  wrap(p.x, per.x);
+  wrap(p.y, per.y);
   double r_max = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) r_max = std::max(r_max, p.r[i]);
   const double cut = 2.0 * r_max + skin;
   Grid g{};
-  const double lo[3] = {bounds.lo.x, per.on ? per.lo : bounds.lo.y, bounds.lo.z};
-  const double hi[3] = {bounds.hi.x, per.on ? per.hi : bounds.hi.y, bounds.hi.z};
+  const double lo[3] = {per.x.on ? per.x.lo : bounds.lo.x, per.y.on ? per.y.lo : bounds.lo.y,
+                        bounds.lo.z};
+  const double hi[3] = {per.x.on ? per.x.hi : bounds.hi.x, per.y.on ? per.y.hi : bounds.hi.y,
+                        bounds.hi.z};
   for (int a = 0; a < 3; ++a) {
     g.lo[a] = lo[a];
     const double span = hi[a] - lo[a];
     g.n[a] = std::max(1, static_cast<int>(std::floor(span / cut)));
     g.inv_c[a] = g.n[a] / span;
   }
-  if (per.on && g.n[1] < 3) {
+  if ((per.x.on && g.n[0] < 3) || (per.y.on && g.n[1] < 3)) {
     throw std::invalid_argument("periodic length must hold at least 3 neighbour cells (2 r_max + skin each)");
   }
-  const bool wrap_y = per.on;
+  const bool wrap_x = per.x.on, wrap_y = per.y.on;
 
   // 3. Cell of each active grain; counting sort (stable) into cell order.
   const std::size_t n_old = p.size();
@@ -109,32 +112,41 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
   // 4. Half list: j > i within r_i + r_j + skin, from the 27 surrounding cells.
   start.assign(n + 1, 0);
   const int nx = g.n[0], ny = g.n[1], nz = g.n[2];
-  const double L = per.length();
+  const double Lx = per.x.length(), Ly = per.y.length();
+  // The three neighbour cells along one axis (wrapped on a periodic axis, clipped otherwise).
+  auto cells_along = [](int c, int count, bool periodic, int out[3]) {
+    int k = 0;
+    for (int dc = -1; dc <= 1; ++dc) {
+      int cc = c + dc;
+      if (periodic) cc = (cc + count) % count;
+      else if (cc < 0 || cc >= count) continue;
+      out[k++] = cc;
+    }
+    return k;
+  };
   auto visit = [&](std::size_t i, auto&& emit) {
     const std::uint32_t c = cell[i];
     const int cx = static_cast<int>(c % static_cast<std::uint32_t>(nx));
     const int cy = static_cast<int>((c / static_cast<std::uint32_t>(nx)) % static_cast<std::uint32_t>(ny));
     const int cz = static_cast<int>(c / static_cast<std::uint32_t>(nx * ny));
-    int ys[3];
-    int ny_count = 0;
-    for (int dy = -1; dy <= 1; ++dy) {
-      int yy = cy + dy;
-      if (wrap_y) yy = (yy + ny) % ny;
-      else if (yy < 0 || yy >= ny) continue;
-      ys[ny_count++] = yy;
-    }
+    int xs[3], ys[3];
+    const int nx_count = cells_along(cx, nx, wrap_x, xs);
+    const int ny_count = cells_along(cy, ny, wrap_y, ys);
+    const bool frozen_i = p.inv_m[i] == 0.0;
     for (int zz = std::max(0, cz - 1); zz <= std::min(nz - 1, cz + 1); ++zz) {
-      for (int k = 0; k < ny_count; ++k) {
-        for (int xx = std::max(0, cx - 1); xx <= std::min(nx - 1, cx + 1); ++xx) {
-          const std::size_t cc = (static_cast<std::size_t>(zz) * static_cast<std::size_t>(ny) + static_cast<std::size_t>(ys[k])) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(xx);
+      for (int ky = 0; ky < ny_count; ++ky) {
+        for (int kx = 0; kx < nx_count; ++kx) {
+          const std::size_t cc = (static_cast<std::size_t>(zz) * static_cast<std::size_t>(ny) + static_cast<std::size_t>(ys[ky])) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(xs[kx]);
           for (std::uint32_t j = cell_start[cc]; j < cell_start[cc + 1]; ++j) {
             if (j <= i) continue;
-            const double dx = p.x[i] - p.x[j];
+            if (frozen_i && p.inv_m[j] == 0.0) continue;  // two frozen grains never interact
+            double dxv = p.x[i] - p.x[j];
+            if (wrap_x) dxv -= Lx * std::nearbyint(dxv / Lx);
             double dyv = p.y[i] - p.y[j];
-            if (per.on) dyv -= L * std::nearbyint(dyv / L);
+            if (wrap_y) dyv -= Ly * std::nearbyint(dyv / Ly);
             const double dz = p.z[i] - p.z[j];
             const double rc = p.r[i] + p.r[j] + skin;
-            if (dx * dx + dyv * dyv + dz * dz < rc * rc) emit(j);
+            if (dxv * dxv + dyv * dyv + dz * dz < rc * rc) emit(j);
           }
         }
       }
@@ -181,7 +193,7 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
       }
     }
   }
-  prepare_scratch();
+  prepare_scratch(p);
   touching.assign(partner.size(), 0);
   for (std::size_t k = 0; k < hist.size(); ++k) touching[k] = nonzero(hist[k]) ? 1 : 0;
 
@@ -211,9 +223,17 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
   z0 = p.z;
 }
 
-void NeighborList::prepare_scratch() {
+void NeighborList::prepare_scratch(const Particles& p) {
   rpos.assign(rpair.size(), 0);
   for (std::size_t k = 0; k < rpair.size(); ++k) rpos[rpair[k]] = static_cast<std::uint32_t>(k);
+  m_eff.assign(partner.size(), 0.0);
+  for (std::size_t i = 0; i + 1 < start.size(); ++i) {
+    for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
+      const std::uint32_t j = partner[k];
+      const double m_i = p.m[i], m_j = p.m[j];
+      m_eff[k] = p.inv_m[i] == 0.0 ? m_j : p.inv_m[j] == 0.0 ? m_i : m_i * m_j / (m_i + m_j);
+    }
+  }
   pair_f.assign(partner.size(), Vec3{});
   pair_tj.assign(partner.size(), Vec3{});
 }

@@ -19,6 +19,12 @@ void Particles::add(double px, double py, double pz, double radius, double densi
   for (std::size_t k = 0; k < kWallSlots; ++k) walls.push_back(WallSlot{});
 }
 
+void Particles::freeze(std::size_t i) {
+  vx[i] = vy[i] = vz[i] = wx[i] = wy[i] = wz[i] = 0.0;
+  inv_m[i] = 0.0;
+  inv_i[i] = 0.0;
+}
+
 namespace {
 template <class T>
 void permute(std::vector<T>& v, const std::vector<std::uint32_t>& order) {

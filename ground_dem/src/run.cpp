@@ -274,7 +274,7 @@ void read_checkpoint(const std::string& dir, Engine& e, bool config_only) {
   scalars_io(r, e);
   particles_io(r, e.sys.p);
   list_io(r, e.sys.nl);
-  e.sys.nl.prepare_scratch();
+  e.sys.nl.prepare_scratch(e.sys.p);
 }
 
 std::string coarse_note(const CaseConfig& c) {
@@ -342,8 +342,10 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
       for (std::size_t i = 0; i < s.p.size(); ++i) {
         if (!s.p.active[i]) continue;
         const bool left = s.p.z[i] < e.sc.z_remove;
-        const bool escaped = s.p.x[i] < b.lo.x || s.p.x[i] > b.hi.x || s.p.z[i] > b.hi.z ||
-                             (!s.prm.periodic.on && (s.p.y[i] < b.lo.y || s.p.y[i] > b.hi.y));
+        const Periodic& per = s.prm.periodic;
+        const bool escaped = (!per.x.on && (s.p.x[i] < b.lo.x || s.p.x[i] > b.hi.x)) ||
+                             (!per.y.on && (s.p.y[i] < b.lo.y || s.p.y[i] > b.hi.y)) ||
+                             s.p.z[i] > b.hi.z;
         if (!left && !escaped) continue;
         s.p.active[i] = 0;
         --st.n_active;

@@ -83,8 +83,8 @@ void System::compute_forces(double kick_h) {
   const double dt = prm.dt_s;
   const long long n = static_cast<long long>(p.size());
   const Vec3 g = gravity.at(t_s - gravity_t0_s);
-  const bool periodic = prm.periodic.on;
-  const double L = prm.periodic.length();
+  const bool wrap_x = prm.periodic.x.on, wrap_y = prm.periodic.y.on;
+  const double Lx = prm.periodic.x.length(), Ly = prm.periodic.y.length();
   Particles& q = p;
   NeighborList& list = nl;
   const ContactModel& law = prm.pair;
@@ -102,11 +102,12 @@ void System::compute_forces(double kick_h) {
     const Vec3 x_i{q.x[i], q.y[i], q.z[i]};
     const Vec3 v_i{q.pvx[i], q.pvy[i], q.pvz[i]};
     const Vec3 w_i{q.pwx[i], q.pwy[i], q.pwz[i]};
-    const double r_i = q.r[i], m_i = q.m[i];
+    const double r_i = q.r[i];
     for (std::uint32_t k = list.start[i]; k < list.start[i + 1]; ++k) {
       const std::uint32_t j = list.partner[k];
       Vec3 d{x_i.x - q.x[j], x_i.y - q.y[j], x_i.z - q.z[j]};
-      if (periodic) d.y -= L * std::nearbyint(d.y / L);
+      if (wrap_x) d.x -= Lx * std::nearbyint(d.x / Lx);  // minimum image
+      if (wrap_y) d.y -= Ly * std::nearbyint(d.y / Ly);
       const double r_sum = r_i + q.r[j];
       const double d2 = dot(d, d);
       if (d2 >= r_sum * r_sum || !act_i || !q.active[j]) {
@@ -120,9 +121,9 @@ void System::compute_forces(double kick_h) {
       const double dist = std::sqrt(d2);
       const Vec3 nrm = (1.0 / dist) * d;
       const double overlap = r_sum - dist;
-      const double r_j = q.r[j], m_j = q.m[j];
+      const double r_j = q.r[j];
       worst = std::max(worst, overlap / (2.0 * std::min(r_i, r_j)));
-      const double m_eff = m_i * m_j / (m_i + m_j);
+      const double m_eff = list.m_eff[k];  // set at the build (frozen grains: infinite mass)
       const double r_eff = need_r_eff ? r_i * r_j / r_sum : 0.0;  // linear, no rolling: unused
       const Vec3 v_rel{v_i.x - q.pvx[j], v_i.y - q.pvy[j], v_i.z - q.pvz[j]};
       const Vec3 w_j{q.pwx[j], q.pwy[j], q.pwz[j]};

@@ -191,3 +191,69 @@ TEST(ContactRolling, RollingResistanceStopsARollingGrainAtThePredictedDistance) 
   for (int k = 0; k < 100000; ++k) free.step();
   EXPECT_NEAR(free.p.vx[0], v0, 1e-3 * v0);
 }
+
+TEST(ContactFrozen, GrainBouncesOffAFrozenGrainAsOffAnInfinitelyHeavyOne) {
+  // A frozen grain (the chute's rough base, LAMMPS `fix freeze`) stays put, and the contact
+  // uses m* = m of the moving grain: the restitution is the set value and the contact lasts
+  // pi sqrt(m / k), as against a wall.
+  for (double e : {0.5, 0.9}) {
+    dem::System s = make_system(linear_law(e, 0.6), {0, 0, 0});
+    s.prm.dt_s *= 0.1;
+    const double v = 0.1;
+    s.p.add(-0.6 * kD, 0, 0, 0.5 * kD, kRho);
+    s.p.add(0.6 * kD, 0, 0, 0.5 * kD, kRho);
+    s.p.freeze(1);
+    s.p.vx[0] = v;
+    s.setup();
+    double t_on = -1.0, t_off = -1.0;
+    for (int k = 0; k < 2000000 && t_off < 0.0; ++k) {
+      s.step();
+      const std::size_t a = s.p.id[0] == 0 ? 0 : 1;  // rebuilds may reorder the two
+      const double gap = std::abs(s.p.x[1] - s.p.x[0]) - kD;
+      if (gap < 0.0 && t_on < 0.0) t_on = s.t_s;
+      if (gap >= 0.0 && t_on >= 0.0) t_off = s.t_s;
+      ASSERT_EQ(s.p.x[1 - a], 0.6 * kD);  // the frozen grain never moves
+    }
+    ASSERT_GT(t_off, 0.0);
+    const std::size_t a = s.p.id[0] == 0 ? 0 : 1;
+    EXPECT_NEAR(-s.p.vx[a] / v / e, 1.0, 0.01) << "e = " << e;
+    const double beta = dem::damping_ratio_from_restitution(e);
+    const double t_c = std::numbers::pi * std::sqrt(grain_mass() / kK) / std::sqrt(1.0 - beta * beta);
+    EXPECT_NEAR((t_off - t_on) / t_c, 1.0, 0.01) << "e = " << e;
+  }
+}
+
+TEST(ContactPeriodic, GrainsMeetThroughBothPeriodicBoundaries) {
+  // Two grains either side of the corner of a cell periodic along x and y, heading for each
+  // other through the boundary: they collide as images (elastic: velocities swap) and end up
+  // wrapped into the cell. A tenth of the default step keeps the energy error below 1e-4.
+  dem::System s = make_system(linear_law(1.0, 0.0), {0, 0, 0});
+  s.prm.dt_s *= 0.1;
+  const double L = 10.0 * kD;
+  s.prm.periodic.x = dem::PeriodicAxis{true, 0.0, L};
+  s.prm.periodic.y = dem::PeriodicAxis{true, 0.0, L};
+  s.prm.bounds = dem::Bounds{{0, 0, -0.005}, {L, L, 0.005}};
+  const double c = 0.6 * kD / std::sqrt(2.0);  // 0.6 d from the corner along the diagonal
+  s.p.add(L - c, L - c, 0, 0.5 * kD, kRho);
+  s.p.add(c, c, 0, 0.5 * kD, kRho);
+  const double v = 0.05;
+  s.p.vx[0] = s.p.vy[0] = v;
+  s.p.vx[1] = s.p.vy[1] = -v;
+  s.setup();
+  const double ke0 = s.kinetic_energy();
+  const auto steps = static_cast<int>(2.0 * kD / v / s.prm.dt_s);
+  for (int k = 0; k < steps; ++k) s.step();
+  for (std::size_t i = 0; i < 2; ++i) {
+    const double sign = s.p.id[i] == 0 ? -1.0 : 1.0;  // bounced back
+    EXPECT_NEAR(s.p.vx[i], sign * v, 1e-3 * v) << "grain " << s.p.id[i];
+    EXPECT_NEAR(s.p.vy[i], sign * v, 1e-3 * v) << "grain " << s.p.id[i];
+  }
+  EXPECT_NEAR(s.kinetic_energy() / ke0, 1.0, 1e-4);
+  s.rebuild();  // wraps the coordinates into the cell
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_GE(s.p.x[i], 0.0);
+    EXPECT_LT(s.p.x[i], L);
+    EXPECT_GE(s.p.y[i], 0.0);
+    EXPECT_LT(s.p.y[i], L);
+  }
+}

@@ -41,30 +41,54 @@ std::set<std::pair<std::uint32_t, std::uint32_t>> list_pairs(const dem::Particle
 }  // namespace
 
 TEST(NeighborList, HalfListEqualsBruteForcePairsWithinCutoffIncludingPeriodicImages) {
-  for (bool periodic : {false, true}) {
+  // Open box, periodic along y (slot hopper), along x and y (chute); a tenth of the grains
+  // frozen (pairs of two frozen grains are never listed).
+  for (int mode = 0; mode < 3; ++mode) {
+    const bool px = mode == 2, py = mode >= 1;
     dem::Particles p;
     std::mt19937_64 rng(7);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     const double L = 0.01, skin = 2e-4;
     for (int k = 0; k < 600; ++k) {
       p.add(L * u(rng), L * u(rng), L * u(rng), 2e-4 + 3e-4 * u(rng), 2900.0);
+      if (k % 10 == 0) p.freeze(p.size() - 1);
     }
-    dem::Periodic per{periodic, 0.0, L};
+    dem::Periodic per;
+    per.x = dem::PeriodicAxis{px, 0.0, L};
+    per.y = dem::PeriodicAxis{py, 0.0, L};
     dem::NeighborList nl;
     nl.build(p, {}, skin, per, dem::Bounds{{0, 0, 0}, {L, L, L}}, 2);
     std::set<std::pair<std::uint32_t, std::uint32_t>> brute;
+    std::size_t frozen_pairs_in_reach = 0;
     for (std::size_t i = 0; i < p.size(); ++i) {
       for (std::size_t j = i + 1; j < p.size(); ++j) {
-        double dy = p.y[i] - p.y[j];
-        if (periodic) dy -= L * std::nearbyint(dy / L);
-        const double dx = p.x[i] - p.x[j], dz = p.z[i] - p.z[j];
+        double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j];
+        if (px) dx -= L * std::nearbyint(dx / L);
+        if (py) dy -= L * std::nearbyint(dy / L);
+        const double dz = p.z[i] - p.z[j];
         const double rc = p.r[i] + p.r[j] + skin;
         if (dx * dx + dy * dy + dz * dz < rc * rc) {
+          if (p.inv_m[i] == 0.0 && p.inv_m[j] == 0.0) {
+            ++frozen_pairs_in_reach;
+            continue;
+          }
           brute.insert({std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j])});
         }
       }
     }
-    EXPECT_EQ(list_pairs(p, nl), brute) << "periodic = " << periodic;
+    const int periodic = mode;
+    EXPECT_GT(frozen_pairs_in_reach, 0U) << "mode " << mode;  // the exclusion is exercised
+    // m* of each pair: a frozen grain is infinitely heavy.
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      for (std::uint32_t k = nl.start[i]; k < nl.start[i + 1]; ++k) {
+        const std::size_t j = nl.partner[k];
+        const double want = p.inv_m[i] == 0.0   ? p.m[j]
+                            : p.inv_m[j] == 0.0 ? p.m[i]
+                                                : p.m[i] * p.m[j] / (p.m[i] + p.m[j]);
+        ASSERT_EQ(nl.m_eff[k], want);
+      }
+    }
+    EXPECT_EQ(list_pairs(p, nl), brute) << "periodic mode " << periodic << " (0 none, 1 y, 2 x+y)";
     EXPECT_GT(brute.size(), 100U);
     // Reverse CSR lists exactly the pairs where a grain is second.
     std::size_t reverse = 0;

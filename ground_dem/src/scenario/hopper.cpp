@@ -70,7 +70,7 @@ Scenario build_scenario(const CaseConfig& cfg, double d_max) {
     sc.outlet_x1 = sc.outlet_y1 = ha;
   } else if (cfg.scenario == "slot") {
     const double L = cfg.slot_thickness_m;
-    sc.periodic = Periodic{true, -0.5 * L, 0.5 * L};
+    sc.periodic.y = PeriodicAxis{true, -0.5 * L, 0.5 * L};
     const double y0 = -2.5 * L, y1 = 2.5 * L;  // walls overhang the periodic cell
     const double half = 0.5 * cfg.throat_angle_deg * std::numbers::pi / 180.0;
     const double zw = (hw - ha) / std::tan(half);
@@ -96,9 +96,9 @@ Scenario build_scenario(const CaseConfig& cfg, double d_max) {
   sc.z_remove = -d_max;
   sc.bounds = Bounds{{-hw - margin, sc.fill_y0 - margin, sc.z_remove - margin},
                      {hw + margin, sc.fill_y1 + margin, 0.0}};  // top set after insertion
-  if (sc.periodic.on) {
-    sc.bounds.lo.y = sc.periodic.lo;
-    sc.bounds.hi.y = sc.periodic.hi;
+  if (sc.periodic.y.on) {
+    sc.bounds.lo.y = sc.periodic.y.lo;
+    sc.bounds.hi.y = sc.periodic.y.hi;
   }
   return sc;
 }

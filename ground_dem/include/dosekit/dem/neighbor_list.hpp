@@ -13,11 +13,18 @@
 
 namespace dosekit::dem {
 
-/// Periodic boundary along y (the slit of the slot hopper): [lo, hi).
-struct Periodic {
+/// One periodic axis: coordinates wrap into [lo, hi), pairs use the minimum image.
+struct PeriodicAxis {
   bool on = false;
   double lo = 0.0, hi = 0.0;
   [[nodiscard]] double length() const { return hi - lo; }
+};
+
+/// Periodic boundaries along x and/or y (z never: gravity and the outlet are along it).
+/// The slot hopper is periodic along y (its slit); the chute benchmark along x and y.
+struct Periodic {
+  PeriodicAxis x, y;
+  [[nodiscard]] bool any() const { return x.on || y.on; }
 };
 
 /// Axis-aligned box that bounds the cell grid (grains outside are clamped to its edge cells).
@@ -39,13 +46,18 @@ struct NeighborList {
   std::vector<Vec3> pair_f, pair_tj;
   std::vector<std::uint32_t> rpos;     ///< per pair: its index in rpair (rpair[rpos[k]] == k)
   std::vector<std::uint8_t> touching;  ///< per pair: in contact at the last force pass
+  /// Per pair: effective mass m_i m_j / (m_i + m_j); a frozen grain (inv_m = 0) counts as
+  /// infinitely heavy, so m* is the other grain's mass.
+  std::vector<double> m_eff;
 
   /// Drops inactive grains, sorts the rest into cell order, wraps periodic coordinates and
-  /// rebuilds the lists; history of surviving contacts is kept. `threads` >= 1.
+  /// rebuilds the lists; history of surviving contacts is kept. Pairs of two frozen grains
+  /// are not listed (they never interact). `threads` >= 1.
   void build(Particles& p, const std::vector<Wall>& walls, double skin, const Periodic& per,
              const Bounds& bounds, int threads);
-  /// Derives rpos from rpair and sizes the pair scratch (after build or a checkpoint load).
-  void prepare_scratch();
+  /// Derives rpos from rpair, the pairs' effective masses, and sizes the pair scratch (after
+  /// build or a checkpoint load).
+  void prepare_scratch(const Particles& p);
   /// Largest squared displacement since the last build.
   [[nodiscard]] double max_displacement2(const Particles& p, int threads) const;
   [[nodiscard]] std::size_t pairs() const { return partner.size(); }

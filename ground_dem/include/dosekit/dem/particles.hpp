@@ -23,7 +23,7 @@ struct Particles {
   std::vector<double> tx, ty, tz;  ///< torque (N m)
   std::vector<double> r;           ///< radius (m)
   std::vector<double> m;           ///< mass (kg)
-  std::vector<double> inv_m;       ///< 1/m (1/kg)
+  std::vector<double> inv_m;       ///< 1/m (1/kg); 0 = frozen (a fixed grain of a rough base)
   std::vector<double> inv_i;       ///< 1/I, I = 2/5 m r^2 (0 = rotation locked)
   std::vector<std::uint32_t> id;   ///< insertion order, stable across re-sorting
   std::vector<std::uint8_t> active;  ///< 0 once the grain has left (compacted at the next rebuild)
@@ -35,6 +35,9 @@ struct Particles {
   [[nodiscard]] std::size_t size() const { return x.size(); }
   /// Appends a grain at rest.
   void add(double px, double py, double pz, double radius, double density);
+  /// Freezes grain i in place (LAMMPS `fix freeze`): at rest, never integrated, infinitely
+  /// heavy in its contacts; pairs of two frozen grains are not listed.
+  void freeze(std::size_t i);
   /// Keeps the grains `order[k]` (old indices) in that order; drops the others.
   void reorder(const std::vector<std::uint32_t>& order);
 };

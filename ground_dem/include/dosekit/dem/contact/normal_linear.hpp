@@ -19,6 +19,8 @@ struct NormalLinear {
   double k_n = 1e4;   ///< (N/m)
   double k_t = 1e4;   ///< tangential stiffness handed to the tangential model (N/m)
   double beta = 0.0;  ///< damping ratio from restitution
+  /// false: no dashpot on the tangential spring (LAMMPS gran/hooke/history dampflag = 0).
+  bool tangential_damping = true;
 
   struct Out {
     double f_n;      ///< normal force, positive = repulsive (N)
@@ -29,7 +31,9 @@ struct NormalLinear {
   [[nodiscard]] Out eval(double overlap_m, double v_n, double m_eff, double /*r_eff*/) const {
     const double gamma_n = 2.0 * beta * std::sqrt(m_eff * k_n);
     // k_t = k_n (Table 1, the default): the same value without a second square root.
-    const double gamma_t = k_t == k_n ? gamma_n : 2.0 * beta * std::sqrt(m_eff * k_t);
+    const double gamma_t = !tangential_damping ? 0.0
+                           : k_t == k_n        ? gamma_n
+                                               : 2.0 * beta * std::sqrt(m_eff * k_t);
     return {k_n * overlap_m - gamma_n * v_n, k_t, gamma_t};
   }
 };

@@ -1,0 +1,169 @@
+// The LAMMPS `chute` benchmark (LAMMPS bench/in.chute) set up in dosekit's DEM engine:
+// particle-steps per second on 1 and 2 threads.
+//
+// What is the same as LAMMPS's input: 32,000 monodisperse spheres, d = 1, density 1 (LJ-like
+// units: m = pi/6), a frozen rough base (`fix freeze`, base-base pairs not listed), periodic
+// along x and y (`boundary p p fs`), gravity 1 tilted 26 deg about y (`fix gravity 1.0 chute
+// 26.0`), Hooke with tangential history (`gran/hooke/history 2e5 NULL 50 NULL 0.5 0`: kn = 2e5,
+// kt = 2/7 kn, mu = 0.5, no tangential dashpot), dt = 1e-4, skin 0.1, list checked every step.
+//
+// What differs, and why:
+// * The state. LAMMPS reads data.chute, a flowing chute of its own, which is not shipped with
+//   the Debian packages and so is not at hand here. This program builds a 40 x 20 base of
+//   frozen grains (z jittered by +-0.1 d: a rough bed) and, above it, grains at rest on a
+//   lattice of pitch 1.001 d upwards and 1.026 x 1.053 d across (whole rows in the cell),
+//   jittered by less than half the gap (no overlaps; volume fraction 0.48), then runs `warmup`
+//   steps untimed (default 40,000: t = 4 sqrt(d/g)): the bed falls into the pockets of the
+//   base, compacts and slides down the 26 deg slope, so the timed steps see a dense flow.
+//   It prints the listed pairs and contacts per grain of the timed state: compare these with
+//   LAMMPS's 7.2 neighbours per atom within the force cutoff before comparing speeds.
+// * Normal damping. LAMMPS's dashpot is gamma_n m* with gamma_n = 50; dosekit's is
+//   2 beta sqrt(m* kn) with beta set so that the two agree for a pair of grains (m* = m/2). A
+//   grain on the frozen base (m* = m in both) then has sqrt(2) times the LAMMPS value in
+//   dosekit rather than 2 times: a small physical difference at the base, none in cost.
+//
+// usage: bench_dem_chute [steps=1000] [threads=1,2] [warmup=40000] [grains=32000]
+// The warm-up runs once (on the largest thread count); every thread count then times `steps`
+// steps from that same state. Prints figures, asserts nothing (docs/performance.md).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "dosekit/dem/system.hpp"
+
+namespace {
+
+namespace dem = dosekit::dem;
+
+constexpr double kLx = 40.0, kLy = 20.0;  // periodic cell (grain diameters)
+constexpr double kChuteDeg = 26.0;
+constexpr double kKn = 2.0e5, kGammaN = 50.0, kMu = 0.5;
+constexpr double kDt = 1.0e-4, kSkin = 0.1;
+
+dem::System make_chute(std::size_t grains, int threads) {
+  dem::System s;
+  std::mt19937_64 rng(2026);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double r = 0.5, rho = 1.0;
+  // Base: one grain per unit square, frozen, heights jittered (a rough bed).
+  for (int iy = 0; iy < static_cast<int>(kLy); ++iy) {
+    for (int ix = 0; ix < static_cast<int>(kLx); ++ix) {
+      s.p.add(ix + 0.5, iy + 0.5, 0.1 * u(rng), r, rho);
+      s.p.freeze(s.p.size() - 1);
+    }
+  }
+  // Mobile grains: a lattice of pitch a, jittered by less than half the gap so that no two
+  // grains overlap, at rest.
+  const double a = 1.001;
+  const int nx = static_cast<int>(kLx / a), ny = static_cast<int>(kLy / a);
+  const double ax = kLx / nx, ay = kLy / ny;
+  const double jitter = 0.45 * (std::min({a, ax, ay}) - 1.0);
+  for (int iz = 0; s.p.size() < grains; ++iz) {
+    for (int iy = 0; iy < ny && s.p.size() < grains; ++iy) {
+      for (int ix = 0; ix < nx && s.p.size() < grains; ++ix) {
+        s.p.add((ix + 0.5) * ax + jitter * u(rng), (iy + 0.5) * ay + jitter * u(rng),
+                1.102 + iz * a + jitter * u(rng), r, rho);
+      }
+    }
+  }
+  const double top = 1.102 + (static_cast<double>(grains) / (nx * ny) + 1.0) * a;
+  // gamma_n m* = 2 beta sqrt(m* kn) for a grain pair, m* = m / 2.
+  const double m_pair = 0.5 * rho * std::numbers::pi / 6.0;
+  const double beta = kGammaN * std::sqrt(m_pair) / (2.0 * std::sqrt(kKn));
+  dem::ContactModel law;
+  law.linear = dem::NormalLinear{kKn, kKn * 2.0 / 7.0, beta};
+  law.linear.tangential_damping = false;
+  law.tangential.mu = kMu;
+  s.prm.pair = law;
+  s.prm.wall = law;
+  s.prm.dt_s = kDt;
+  s.prm.skin_m = kSkin;
+  s.prm.periodic.x = dem::PeriodicAxis{true, 0.0, kLx};
+  s.prm.periodic.y = dem::PeriodicAxis{true, 0.0, kLy};
+  // z: from below the base to above the fill; grains thrown higher share the top cells.
+  s.prm.bounds = dem::Bounds{{0.0, 0.0, -1.0}, {kLx, kLy, top}};
+  s.prm.threads = threads;
+  const double th = kChuteDeg * std::numbers::pi / 180.0;
+  s.gravity = dem::GravityProfile::constant({std::sin(th), 0.0, -std::cos(th)});
+  s.setup();
+  return s;
+}
+
+struct Load {
+  double pairs_per_grain, contacts_per_grain;
+};
+
+Load load_of(const dem::System& s) {
+  std::size_t contacts = 0;
+  for (auto t : s.nl.touching) contacts += t;
+  const double n = static_cast<double>(s.p.size());
+  // Full-list counts (each pair seen from both grains), as LAMMPS reports neighbours/atom.
+  return {2.0 * static_cast<double>(s.nl.pairs()) / n, 2.0 * static_cast<double>(contacts) / n};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const long long steps = argc > 1 ? std::atoll(argv[1]) : 1000;
+  std::vector<int> thread_counts;
+  {
+    std::stringstream list(argc > 2 ? argv[2] : "1,2");
+    for (std::string item; std::getline(list, item, ',');)
+      thread_counts.push_back(std::atoi(item.c_str()));
+  }
+  const long long warmup = argc > 3 ? std::atoll(argv[3]) : 40000;
+  const long long grains = argc > 4 ? std::atoll(argv[4]) : 32000;
+  const bool bad_threads =
+      thread_counts.empty() ||
+      std::any_of(thread_counts.begin(), thread_counts.end(), [](int t) { return t < 1; });
+  if (steps < 1 || warmup < 0 || grains < 1000 || bad_threads) {
+    std::fprintf(stderr,
+                 "usage: bench_dem_chute [steps>=1] [threads=1,2] [warmup>=0] [grains>=1000]\n");
+    return 2;
+  }
+  const int most = *std::max_element(thread_counts.begin(), thread_counts.end());
+  dem::System warm = make_chute(static_cast<std::size_t>(grains), most);
+  const auto w0 = std::chrono::steady_clock::now();
+  for (long long k = 0; k < warmup; ++k) warm.step();
+  const double warm_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  const Load before = load_of(warm);
+  double vx = 0.0;  // mean velocity down the slope of the mobile grains: the bed flows
+  std::size_t mobile = 0;
+  for (std::size_t i = 0; i < warm.p.size(); ++i) {
+    if (warm.p.inv_m[i] > 0.0) vx += warm.p.vx[i], ++mobile;
+  }
+  std::printf("dosekit chute: %zu grains (%d frozen base), warm-up %lld steps (t = %.2f) in %.4g s "
+              "on %d threads; state: %.2f listed neighbours and %.2f contacts per grain, mean "
+              "velocity down the slope %.3f sqrt(g d)\n",
+              warm.p.size(), static_cast<int>(kLx * kLy), warmup, warm.t_s, warm_s, most,
+              before.pairs_per_grain, before.contacts_per_grain, vx / static_cast<double>(mobile));
+  std::fflush(stdout);
+  double one = 0.0;
+  for (int threads : thread_counts) {
+    dem::System s = warm;  // the same state for every thread count
+    s.prm.threads = threads;
+    const std::uint64_t rebuilds0 = s.rebuilds;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (long long k = 0; k < steps; ++k) s.step();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double rate = static_cast<double>(s.p.size()) * static_cast<double>(steps) / wall;
+    if (threads == 1) one = rate;
+    const Load after = load_of(s);
+    std::printf("dosekit chute: %zu grains, %lld steps, dt %g, threads %d: %.4g s wall, "
+                "%.4g particle-steps/s (%.4g per thread), speed-up %s, %llu rebuilds, "
+                "%.2f neighbours and %.2f contacts per grain at the end\n",
+                s.p.size(), steps, kDt, threads, wall, rate, rate / threads,
+                one > 0.0 ? std::to_string(rate / one).substr(0, 4).c_str() : "-",
+                static_cast<unsigned long long>(s.rebuilds - rebuilds0), after.pairs_per_grain,
+                after.contacts_per_grain);
+    std::fflush(stdout);
+  }
+  return 0;
+}

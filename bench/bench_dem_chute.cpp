@@ -22,14 +22,19 @@
 //   grain on the frozen base (m* = m in both) then has sqrt(2) times the LAMMPS value in
 //   dosekit rather than 2 times: a small physical difference at the base, none in cost.
 //
-// usage: bench_dem_chute [steps=1000] [threads=1,2] [warmup=40000] [grains=32000]
+// usage: bench_dem_chute [steps=1000] [threads=1,2] [warmup=40000] [grains=32000] [STATE]
 // The warm-up runs once (on the largest thread count); every thread count then times `steps`
-// steps from that same state. Prints figures, asserts nothing (docs/performance.md).
+// steps from that same state. With STATE (a file name): if the file exists the warmed state
+// is read from it and the warm-up skipped, otherwise it is written there after the warm-up,
+// so that repeated timings need not pay for the warm-up (~6 min for 32,000 grains on 2 cores).
+// Prints figures, asserts nothing (docs/performance.md).
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -96,6 +101,52 @@ dem::System make_chute(std::size_t grains, int threads) {
   return s;
 }
 
+// The warmed state: every grain array and the neighbour list with its contact history, raw.
+template <class T>
+void put(std::FILE* f, const std::vector<T>& v) {
+  const std::uint64_t n = v.size();
+  std::fwrite(&n, sizeof n, 1, f);
+  std::fwrite(v.data(), sizeof(T), n, f);
+}
+template <class T>
+bool get(std::FILE* f, std::vector<T>& v) {
+  std::uint64_t n = 0;
+  if (std::fread(&n, sizeof n, 1, f) != 1 || n > (std::uint64_t{1} << 32)) return false;
+  v.resize(n);
+  return std::fread(v.data(), sizeof(T), n, f) == n;
+}
+template <class F>
+void state_io(dem::System& s, F&& io) {
+  dem::Particles& p = s.p;
+  for (auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy,
+                  &p.fz, &p.tx, &p.ty, &p.tz, &p.r, &p.m, &p.inv_m, &p.inv_i, &s.nl.x0,
+                  &s.nl.y0, &s.nl.z0}) {
+    io(*v);
+  }
+  for (auto* v : {&p.id, &s.nl.start, &s.nl.partner, &s.nl.rstart, &s.nl.rpair, &s.nl.wstart}) io(*v);
+  io(p.active);
+  io(p.walls);
+  io(s.nl.hist);
+  io(s.nl.touching);
+  io(s.nl.wlist);
+}
+bool save_state(dem::System& s, const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr) return false;
+  std::fwrite(&s.t_s, sizeof s.t_s, 1, f);
+  state_io(s, [&](auto& v) { put(f, v); });
+  return std::fclose(f) == 0;
+}
+bool load_state(dem::System& s, const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) return false;
+  bool ok = std::fread(&s.t_s, sizeof s.t_s, 1, f) == 1;
+  state_io(s, [&](auto& v) { ok = ok && get(f, v); });
+  std::fclose(f);
+  if (ok) s.nl.prepare_scratch(s.p);
+  return ok;
+}
+
 struct Load {
   double pairs_per_grain, contacts_per_grain;
 };
@@ -128,22 +179,38 @@ int main(int argc, char** argv) {
                  "usage: bench_dem_chute [steps>=1] [threads=1,2] [warmup>=0] [grains>=1000]\n");
     return 2;
   }
+  const std::string state = argc > 5 ? argv[5] : "";
   const int most = *std::max_element(thread_counts.begin(), thread_counts.end());
-  dem::System warm = make_chute(static_cast<std::size_t>(grains), most);
-  const auto w0 = std::chrono::steady_clock::now();
-  for (long long k = 0; k < warmup; ++k) warm.step();
-  const double warm_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  const bool have_state = !state.empty() && std::filesystem::exists(state);
+  dem::System warm = make_chute(static_cast<std::size_t>(have_state ? 1000 : grains), most);
+  double warm_s = 0.0;
+  if (have_state) {
+    if (!load_state(warm, state)) {
+      std::fprintf(stderr, "bench_dem_chute: cannot read the state in '%s'\n", state.c_str());
+      return 2;
+    }
+    std::printf("dosekit chute: warmed state read from %s\n", state.c_str());
+  } else {
+    const auto w0 = std::chrono::steady_clock::now();
+    for (long long k = 0; k < warmup; ++k) warm.step();
+    warm_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    if (!state.empty() && !save_state(warm, state)) {
+      std::fprintf(stderr, "bench_dem_chute: cannot write the state to '%s'\n", state.c_str());
+      return 2;
+    }
+  }
   const Load before = load_of(warm);
   double vx = 0.0;  // mean velocity down the slope of the mobile grains: the bed flows
   std::size_t mobile = 0;
   for (std::size_t i = 0; i < warm.p.size(); ++i) {
     if (warm.p.inv_m[i] > 0.0) vx += warm.p.vx[i], ++mobile;
   }
-  std::printf("dosekit chute: %zu grains (%d frozen base), warm-up %lld steps (t = %.2f) in %.4g s "
-              "on %d threads; state: %.2f listed neighbours and %.2f contacts per grain, mean "
-              "velocity down the slope %.3f sqrt(g d)\n",
-              warm.p.size(), static_cast<int>(kLx * kLy), warmup, warm.t_s, warm_s, most,
-              before.pairs_per_grain, before.contacts_per_grain, vx / static_cast<double>(mobile));
+  std::printf("dosekit chute: %zu grains (%zu frozen base), state at t = %.2f sqrt(d/g) (warm-up "
+              "%lld steps in %.4g s on %d threads, or read): %.2f listed neighbours and %.2f "
+              "contacts per grain, mean velocity down the slope %.3f sqrt(g d)\n",
+              warm.p.size(), warm.p.size() - mobile, warm.t_s, have_state ? 0LL : warmup, warm_s,
+              most, before.pairs_per_grain, before.contacts_per_grain,
+              vx / static_cast<double>(mobile));
   std::fflush(stdout);
   double one = 0.0;
   for (int threads : thread_counts) {

@@ -141,9 +141,9 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
             if (j <= i) continue;
             if (frozen_i && p.inv_m[j] == 0.0) continue;  // two frozen grains never interact
             double dxv = p.x[i] - p.x[j];
-            if (wrap_x) dxv -= Lx * std::nearbyint(dxv / Lx);
+            if (wrap_x) dxv = min_image(dxv, Lx);
             double dyv = p.y[i] - p.y[j];
-            if (wrap_y) dyv -= Ly * std::nearbyint(dyv / Ly);
+            if (wrap_y) dyv = min_image(dyv, Ly);
             const double dz = p.z[i] - p.z[j];
             const double rc = p.r[i] + p.r[j] + skin;
             if (dxv * dxv + dyv * dyv + dz * dz < rc * rc) emit(j);

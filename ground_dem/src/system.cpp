@@ -106,8 +106,8 @@ void System::compute_forces(double kick_h) {
     for (std::uint32_t k = list.start[i]; k < list.start[i + 1]; ++k) {
       const std::uint32_t j = list.partner[k];
       Vec3 d{x_i.x - q.x[j], x_i.y - q.y[j], x_i.z - q.z[j]};
-      if (wrap_x) d.x -= Lx * std::nearbyint(d.x / Lx);  // minimum image
-      if (wrap_y) d.y -= Ly * std::nearbyint(d.y / Ly);
+      if (wrap_x) d.x = min_image(d.x, Lx);
+      if (wrap_y) d.y = min_image(d.y, Ly);
       const double r_sum = r_i + q.r[j];
       const double d2 = dot(d, d);
       if (d2 >= r_sum * r_sum || !act_i || !q.active[j]) {

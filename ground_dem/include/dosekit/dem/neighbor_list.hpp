@@ -20,6 +20,15 @@ struct PeriodicAxis {
   [[nodiscard]] double length() const { return hi - lo; }
 };
 
+/// Minimum image of a separation d along a periodic axis of length L. Coordinates are wrapped
+/// into the cell at every list build and grains move less than half the skin between builds,
+/// so |d| < 1.5 L and one fold suffices: d - L nearbyint(d / L) without the library call (the
+/// two differ only within an ulp of |d| = L/2, far outside any contact or list cut-off, which
+/// the build requires to be under a third of L).
+[[nodiscard]] inline double min_image(double d, double L) {
+  return d > 0.5 * L ? d - L : d < -0.5 * L ? d + L : d;
+}
+
 /// Periodic boundaries along x and/or y (z never: gravity and the outlet are along it).
 /// The slot hopper is periodic along y (its slit); the chute benchmark along x and y.
 struct Periodic {

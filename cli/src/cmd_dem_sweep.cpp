@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dosekit/cli/command.hpp"
+#include "dosekit/cli/figures.hpp"
 #include "dosekit/dem/run.hpp"
 #include "dosekit/dem/sweep.hpp"
 #include "dosekit/dem/sweep_config.hpp"
@@ -122,7 +123,7 @@ dem::CaseRunner make_dem_runner(const dem::CaseConfig& base, std::int64_t thread
 }
 
 /// Beverloo geometry of a DEM sweep: the scenario's outlet, the mean settled bulk density.
-/// Falls back to Table 1's porosity 0.36 when no run measured its bed (bulk_density_measured).
+/// Falls back to Table 1's porosity (kTable1Porosity) when no run measured its bed (bulk_density_measured).
 dem::BeverlooGeometry dem_geometry(const dem::CaseConfig& base, const std::vector<dem::FinishedCase>& done,
                                    double k, bool& bulk_density_measured) {
   dem::BeverlooGeometry geo;
@@ -148,8 +149,9 @@ dem::BeverlooGeometry dem_geometry(const dem::CaseConfig& base, const std::vecto
     }
   }
   bulk_density_measured = n > 0;
+  // No run measured its bed: grain density x (1 - Table 1's porosity).
   geo.bulk_density_kg_m3 = n > 0 ? sum / static_cast<double>(n)
-                                 : base.density_kg_m3 * (1.0 - 0.36);  // Table 1 porosity
+                                 : dosekit::cli::dem_bulk_density(base.density_kg_m3, NAN);
   return geo;
 }
 

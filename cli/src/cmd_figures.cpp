@@ -12,7 +12,6 @@
 #include "dosekit/cli/figures.hpp"
 #include "dosekit/cli/gnuplot.hpp"
 #include "dosekit/flight/dla.hpp"
-#include "dosekit/flight/kirya.hpp"
 
 namespace dosekit::cli {
 namespace {
@@ -131,16 +130,8 @@ FigureInfo fig5(const std::string& dir) {
   return info;
 }
 
-double kirya_Q(double g, double mu) {
-  fl::KiryaParams<double> p;
-  p.g_m_s2 = g;
-  p.mu = mu;
-  p.a_m = 0.010;   // paper: 10 mm opening
-  p.d_m = 100e-6;  // paper: 100 um grains
-  auto f = fl::kirya_flow(p);
-  if (!f) throw std::runtime_error(std::string("Kirya: ") + fl::to_string(f.error()));
-  return f->Q_m2_s;
-}
+// The paper's Fig. 7 case: 10 mm opening, 100 um grains.
+double kirya_Q(double g, double mu) { return kirya_slit_Q(g, mu, 0.010, 100e-6); }
 
 FigureInfo fig7(const std::string& dir) {
   FigureInfo info{"fig7", "Kirya Q/Q0 against g/g0, mu = 0.1-0.5, both normalisations", {}, {}, Json()};

@@ -32,7 +32,7 @@ struct DemPlan {
 // alone (and the bed is settled once). docs/validation.md has the measured run times.
 DemPlan plan(bool quick) {
   if (quick) return {{0.16, 0.38, 1.0, 2.0}, 600, 10.0};
-  return {{0.16, 0.25, 0.38, 0.6, 1.0, 1.5, 2.0}, 4000, 20.0};
+  return {{0.16, 0.25, 0.38, 0.6, 1.0, 1.5, 2.0}, 2000, 20.0};
 }
 
 dem::CaseConfig base_case(const DemPlan& pl, int threads) {
@@ -199,10 +199,10 @@ FigureInfo fig11(const std::string& dir, bool quick, int threads) {
 double dem_bulk_density(double grain_density_kg_m3, double porosity, bool* measured) {
   const bool ok = porosity > 0.0 && porosity < 1.0;
   if (measured) *measured = ok;
-  return grain_density_kg_m3 * (1.0 - (ok ? porosity : 0.36));
+  return grain_density_kg_m3 * (1.0 - (ok ? porosity : kTable1Porosity));
 }
 
-double fig8_kirya_mass_rate(double g, double d, double mu, double rho_b, double a) {
+double kirya_slit_Q(double g, double mu, double a, double d) {
   fl::KiryaParams<double> p;
   p.g_m_s2 = g;
   p.mu = mu;
@@ -210,7 +210,11 @@ double fig8_kirya_mass_rate(double g, double d, double mu, double rho_b, double 
   p.d_m = d;
   auto f = fl::kirya_flow(p);
   if (!f) throw std::runtime_error(std::string("Kirya: ") + fl::to_string(f.error()));
-  return rho_b * f->Q_m2_s * a;
+  return f->Q_m2_s;
+}
+
+double fig8_kirya_mass_rate(double g, double d, double mu, double rho_b, double a) {
+  return rho_b * kirya_slit_Q(g, mu, a, d) * a;
 }
 
 double fig8_beverloo_mass_rate(double g, double d, double rho_b, double D) {

@@ -17,6 +17,12 @@ struct FigureInfo {
   Json extra;                    ///< measured results worth quoting (object), optional
 };
 
+/// Table 1's porosity: the models' bulk density when a DEM bed is too small to measure one.
+inline constexpr double kTable1Porosity = 0.36;
+
+/// Kirya's flow rate per metre of slit (eq 18, m^2/s) for slit width a and grains of diameter
+/// d at gravity g and friction mu; throws std::runtime_error naming the refused input.
+double kirya_slit_Q(double g, double mu, double a, double d);
 /// Kirya mass rate (kg/s) through the square outlet of side `a`, read as a slit of width a and
 /// length a (Q*L, docs/models.md), for grains of diameter d, friction mu, bulk density rho_b.
 double fig8_kirya_mass_rate(double g, double d, double mu, double rho_b, double a);
@@ -24,7 +30,7 @@ double fig8_kirya_mass_rate(double g, double d, double mu, double rho_b, double 
 double fig8_beverloo_mass_rate(double g, double d, double rho_b, double D);
 
 /// Bulk density (kg/m^3) for the models beside a DEM case: the settled bed's when it could be
-/// measured, else grain density x (1 - 0.36), Table 1's porosity (`measured` says which).
+/// measured, else grain density x (1 - kTable1Porosity) (`measured` says which).
 double dem_bulk_density(double grain_density_kg_m3, double porosity, bool* measured = nullptr);
 
 /// DEM figures 9, 10, 11 (dem_figures.cpp). `quick` uses small cases (minutes on 2 cores).

@@ -23,11 +23,14 @@
 //   dosekit rather than 2 times: a small physical difference at the base, none in cost.
 //
 // usage: bench_dem_chute [steps=1000] [threads=1,2] [warmup=40000] [grains=32000] [STATE]
+//                        [STATE.csv]
 // The warm-up runs once (on the largest thread count); every thread count then times `steps`
 // steps from that same state. With STATE (a file name): if the file exists the warmed state
 // is read from it and the warm-up skipped, otherwise it is written there after the warm-up,
 // so that repeated timings need not pay for the warm-up (~6 min for 32,000 grains on 2 cores).
-// Prints figures, asserts nothing (docs/performance.md).
+// With STATE.csv the warmed state is also written as text (`x,y,z,vx,vy,vz,wx,wy,wz,d,frozen`,
+// one grain a line) for a peer code: bench/peers/run_chute_side_by_side.sh feeds it to
+// LIGGGHTS. Prints figures, asserts nothing (docs/performance.md).
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
@@ -147,6 +150,19 @@ bool load_state(dem::System& s, const std::string& path) {
   return ok;
 }
 
+bool write_csv(const dem::System& s, const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) return false;
+  std::fprintf(f, "x,y,z,vx,vy,vz,wx,wy,wz,d,frozen\n");
+  const dem::Particles& p = s.p;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    std::fprintf(f, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d\n", p.x[i],
+                 p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i],
+                 2.0 * p.r[i], p.inv_m[i] == 0.0 ? 1 : 0);
+  }
+  return std::fclose(f) == 0;
+}
+
 struct Load {
   double pairs_per_grain, contacts_per_grain;
 };
@@ -198,6 +214,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "bench_dem_chute: cannot write the state to '%s'\n", state.c_str());
       return 2;
     }
+  }
+  if (argc > 6 && !write_csv(warm, argv[6])) {
+    std::fprintf(stderr, "bench_dem_chute: cannot write '%s'\n", argv[6]);
+    return 2;
   }
   const Load before = load_of(warm);
   double vx = 0.0;  // mean velocity down the slope of the mobile grains: the bed flows

@@ -51,23 +51,60 @@ void System::step() {
   // the rebuild test always was) and the velocities predicted to the force time.
   double disp2 = 0.0;
   const NeighborList& list = nl;
-#pragma omp parallel for num_threads(prm.threads) schedule(static) reduction(max : disp2)
-  for (long long ii = 0; ii < n; ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
-    if (q.active[i]) {
-      q.vx[i] += h * q.fx[i] * q.inv_m[i];
-      q.vy[i] += h * q.fy[i] * q.inv_m[i];
-      q.vz[i] += h * q.fz[i] * q.inv_m[i];
-      q.x[i] += dt * q.vx[i];
-      q.y[i] += dt * q.vy[i];
-      q.z[i] += dt * q.vz[i];
-      q.wx[i] += h * q.tx[i] * q.inv_i[i];
-      q.wy[i] += h * q.ty[i] * q.inv_i[i];
-      q.wz[i] += h * q.tz[i] * q.inv_i[i];
+#pragma omp parallel num_threads(prm.threads) reduction(max : disp2)
+  {
+    // Restrict pointers taken once per thread, as in compute_forces.
+    double* __restrict x = q.x.data();
+    double* __restrict y = q.y.data();
+    double* __restrict z = q.z.data();
+    double* __restrict vx = q.vx.data();
+    double* __restrict vy = q.vy.data();
+    double* __restrict vz = q.vz.data();
+    double* __restrict wx = q.wx.data();
+    double* __restrict wy = q.wy.data();
+    double* __restrict wz = q.wz.data();
+    double* __restrict pvx = q.pvx.data();
+    double* __restrict pvy = q.pvy.data();
+    double* __restrict pvz = q.pvz.data();
+    double* __restrict pwx = q.pwx.data();
+    double* __restrict pwy = q.pwy.data();
+    double* __restrict pwz = q.pwz.data();
+    const double* __restrict fx = q.fx.data();
+    const double* __restrict fy = q.fy.data();
+    const double* __restrict fz = q.fz.data();
+    const double* __restrict tx = q.tx.data();
+    const double* __restrict ty = q.ty.data();
+    const double* __restrict tz = q.tz.data();
+    const double* __restrict inv_m = q.inv_m.data();
+    const double* __restrict inv_i = q.inv_i.data();
+    const double* __restrict x0 = list.x0.data();
+    const double* __restrict y0 = list.y0.data();
+    const double* __restrict z0 = list.z0.data();
+    const std::uint8_t* __restrict active = q.active.data();
+#pragma omp for schedule(static)
+    for (long long ii = 0; ii < n; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      if (active[i]) {
+        vx[i] += h * fx[i] * inv_m[i];
+        vy[i] += h * fy[i] * inv_m[i];
+        vz[i] += h * fz[i] * inv_m[i];
+        x[i] += dt * vx[i];
+        y[i] += dt * vy[i];
+        z[i] += dt * vz[i];
+        wx[i] += h * tx[i] * inv_i[i];
+        wy[i] += h * ty[i] * inv_i[i];
+        wz[i] += h * tz[i] * inv_i[i];
+      }
+      const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+      disp2 = std::max(disp2, dx * dx + dy * dy + dz * dz);
+      // Velocities a half kick ahead (predict_velocity, written out on the raw arrays).
+      pvx[i] = vx[i] + h * fx[i] * inv_m[i];
+      pvy[i] = vy[i] + h * fy[i] * inv_m[i];
+      pvz[i] = vz[i] + h * fz[i] * inv_m[i];
+      pwx[i] = wx[i] + h * tx[i] * inv_i[i];
+      pwy[i] = wy[i] + h * ty[i] * inv_i[i];
+      pwz[i] = wz[i] + h * tz[i] * inv_i[i];
     }
-    const double dx = q.x[i] - list.x0[i], dy = q.y[i] - list.y0[i], dz = q.z[i] - list.z0[i];
-    disp2 = std::max(disp2, dx * dx + dy * dy + dz * dz);
-    predict_velocity(q, i, h);
   }
   const double half_skin = 0.5 * prm.skin_m;
   if (disp2 > half_skin * half_skin) {
@@ -92,128 +129,175 @@ void System::compute_forces(double kick_h) {
   const bool need_r_eff = law.hertz || law.rolling.mu_r > 0.0;
   double worst = worst_overlap_rel;
 
+  // The hot loops read the arrays through restrict pointers taken once per thread: through
+  // the std::vector members the compiler must reload every array's address after each store
+  // (it cannot prove a store leaves the vectors themselves alone). Same arithmetic.
+
   // Pass 1: each pair once (i's own pairs are contiguous); force on i summed here, the
   // reaction and j's torque parked in the pair's slot.
-#pragma omp parallel for num_threads(prm.threads) schedule(static) reduction(max : worst)
-  for (long long ii = 0; ii < n; ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
-    Vec3 f_i, t_i;
-    const bool act_i = q.active[i] != 0;
-    const Vec3 x_i{q.x[i], q.y[i], q.z[i]};
-    const Vec3 v_i{q.pvx[i], q.pvy[i], q.pvz[i]};
-    const Vec3 w_i{q.pwx[i], q.pwy[i], q.pwz[i]};
-    const double r_i = q.r[i];
-    for (std::uint32_t k = list.start[i]; k < list.start[i + 1]; ++k) {
-      const std::uint32_t j = list.partner[k];
-      Vec3 d{x_i.x - q.x[j], x_i.y - q.y[j], x_i.z - q.z[j]};
-      if (wrap_x) d.x = min_image(d.x, Lx);
-      if (wrap_y) d.y = min_image(d.y, Ly);
-      const double r_sum = r_i + q.r[j];
-      const double d2 = dot(d, d);
-      if (d2 >= r_sum * r_sum || !act_i || !q.active[j]) {
-        if (list.touching[k]) {  // contact just ended: forget its history
-          list.hist[k] = ContactHistory{};
-          list.touching[k] = 0;
+#pragma omp parallel num_threads(prm.threads) reduction(max : worst)
+  {
+    const double* __restrict x = q.x.data();
+    const double* __restrict y = q.y.data();
+    const double* __restrict z = q.z.data();
+    const double* __restrict rad = q.r.data();
+    const double* __restrict pvx = q.pvx.data();
+    const double* __restrict pvy = q.pvy.data();
+    const double* __restrict pvz = q.pvz.data();
+    const double* __restrict pwx = q.pwx.data();
+    const double* __restrict pwy = q.pwy.data();
+    const double* __restrict pwz = q.pwz.data();
+    const std::uint8_t* __restrict active = q.active.data();
+    const std::uint32_t* __restrict start = list.start.data();
+    const std::uint32_t* __restrict partner = list.partner.data();
+    const std::uint32_t* __restrict rpos = list.rpos.data();
+    const double* __restrict m_eff = list.m_eff.data();
+    std::uint8_t* __restrict touching = list.touching.data();
+    ContactHistory* __restrict hist = list.hist.data();
+    Vec3* __restrict pair_f = list.pair_f.data();
+    Vec3* __restrict pair_tj = list.pair_tj.data();
+    double* __restrict fx = q.fx.data();
+    double* __restrict fy = q.fy.data();
+    double* __restrict fz = q.fz.data();
+    double* __restrict tx = q.tx.data();
+    double* __restrict ty = q.ty.data();
+    double* __restrict tz = q.tz.data();
+#pragma omp for schedule(static)
+    for (long long ii = 0; ii < n; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      Vec3 f_i, t_i;
+      const bool act_i = active[i] != 0;
+      const Vec3 x_i{x[i], y[i], z[i]};
+      const Vec3 v_i{pvx[i], pvy[i], pvz[i]};
+      const Vec3 w_i{pwx[i], pwy[i], pwz[i]};
+      const double r_i = rad[i];
+      for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
+        const std::uint32_t j = partner[k];
+        Vec3 d{x_i.x - x[j], x_i.y - y[j], x_i.z - z[j]};
+        if (wrap_x) d.x = min_image(d.x, Lx);
+        if (wrap_y) d.y = min_image(d.y, Ly);
+        const double r_sum = r_i + rad[j];
+        const double d2 = dot(d, d);
+        if (d2 >= r_sum * r_sum || !act_i || !active[j]) {
+          if (touching[k]) {  // contact just ended: forget its history
+            hist[k] = ContactHistory{};
+            touching[k] = 0;
+          }
+          continue;
         }
-        continue;
+        touching[k] = 1;
+        const double dist = std::sqrt(d2);
+        const Vec3 nrm = (1.0 / dist) * d;
+        const double overlap = r_sum - dist;
+        const double r_j = rad[j];
+        worst = std::max(worst, overlap / (2.0 * std::min(r_i, r_j)));
+        // m* set at the build (a frozen grain counts as infinitely heavy).
+        const double r_eff = need_r_eff ? r_i * r_j / r_sum : 0.0;  // linear, no rolling: unused
+        const Vec3 v_rel{v_i.x - pvx[j], v_i.y - pvy[j], v_i.z - pvz[j]};
+        const Vec3 w_j{pwx[j], pwy[j], pwz[j]};
+        const ContactOut o =
+            law.eval(nrm, overlap, r_i, r_j, m_eff[k], r_eff, v_rel, w_i, w_j, dt, hist[k]);
+        f_i = f_i + o.f;
+        t_i = t_i + o.t_i;
+        const std::uint32_t slot = rpos[k];  // j's gather reads these in sequence
+        pair_f[slot] = o.f;
+        pair_tj[slot] = o.t_j;
       }
-      list.touching[k] = 1;
-      const double dist = std::sqrt(d2);
-      const Vec3 nrm = (1.0 / dist) * d;
-      const double overlap = r_sum - dist;
-      const double r_j = q.r[j];
-      worst = std::max(worst, overlap / (2.0 * std::min(r_i, r_j)));
-      const double m_eff = list.m_eff[k];  // set at the build (frozen grains: infinite mass)
-      const double r_eff = need_r_eff ? r_i * r_j / r_sum : 0.0;  // linear, no rolling: unused
-      const Vec3 v_rel{v_i.x - q.pvx[j], v_i.y - q.pvy[j], v_i.z - q.pvz[j]};
-      const Vec3 w_j{q.pwx[j], q.pwy[j], q.pwz[j]};
-      const ContactOut o =
-          law.eval(nrm, overlap, r_i, r_j, m_eff, r_eff, v_rel, w_i, w_j, dt, list.hist[k]);
-      f_i = f_i + o.f;
-      t_i = t_i + o.t_i;
-      const std::uint32_t slot = list.rpos[k];  // j's gather reads these in sequence
-      list.pair_f[slot] = o.f;
-      list.pair_tj[slot] = o.t_j;
+      fx[i] = f_i.x;
+      fy[i] = f_i.y;
+      fz[i] = f_i.z;
+      tx[i] = t_i.x;
+      ty[i] = t_i.y;
+      tz[i] = t_i.z;
     }
-    q.fx[i] = f_i.x;
-    q.fy[i] = f_i.y;
-    q.fz[i] = f_i.z;
-    q.tx[i] = t_i.x;
-    q.ty[i] = t_i.y;
-    q.tz[i] = t_i.z;
   }
 
   // Pass 2: per grain in fixed order: reactions from pairs where it is j, walls, gravity.
   const std::vector<Wall>& wall_list = walls;
-#pragma omp parallel for num_threads(prm.threads) schedule(static) reduction(max : worst)
-  for (long long ii = 0; ii < n; ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
-    if (!q.active[i]) continue;
-    Vec3 f{q.fx[i], q.fy[i], q.fz[i]};
-    Vec3 t{q.tx[i], q.ty[i], q.tz[i]};
-    for (std::uint32_t k = list.rstart[i]; k < list.rstart[i + 1]; ++k) {
-      const std::uint32_t pk = list.rpair[k];
-      if (!list.touching[pk]) continue;
-      f = f - list.pair_f[k];
-      t = t + list.pair_tj[k];
-    }
-    const Vec3 x_i{q.x[i], q.y[i], q.z[i]};
-    const double r_i = q.r[i];
-    WallSlot* slots = &q.walls[i * kWallSlots];
-    for (std::uint32_t k = list.wstart[i]; k < list.wstart[i + 1]; ++k) {
-      const int w = list.wlist[k];
-      Vec3 c;
-      bool touching = wall_list[static_cast<std::size_t>(w)].closest_point(x_i, c);
-      Vec3 d = x_i - c;
-      const double d2 = dot(d, d);
-      touching = touching && d2 < r_i * r_i && d2 > 0.0;
-      WallSlot* slot = nullptr;
-      for (std::size_t s = 0; s < kWallSlots; ++s) {
-        if (slots[s].wall == w) slot = &slots[s];
+#pragma omp parallel num_threads(prm.threads) reduction(max : worst)
+  {
+    const std::uint8_t* __restrict active = q.active.data();
+    const std::uint32_t* __restrict rstart = list.rstart.data();
+    const std::uint32_t* __restrict rpair = list.rpair.data();
+    const std::uint8_t* __restrict touching = list.touching.data();
+    const Vec3* __restrict pair_f = list.pair_f.data();
+    const Vec3* __restrict pair_tj = list.pair_tj.data();
+    const std::uint32_t* __restrict wstart = list.wstart.data();
+    double* __restrict fx = q.fx.data();
+    double* __restrict fy = q.fy.data();
+    double* __restrict fz = q.fz.data();
+    double* __restrict tx = q.tx.data();
+    double* __restrict ty = q.ty.data();
+    double* __restrict tz = q.tz.data();
+#pragma omp for schedule(static)
+    for (long long ii = 0; ii < n; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      if (!active[i]) continue;
+      Vec3 f{fx[i], fy[i], fz[i]};
+      Vec3 t{tx[i], ty[i], tz[i]};
+      for (std::uint32_t k = rstart[i]; k < rstart[i + 1]; ++k) {
+        if (!touching[rpair[k]]) continue;
+        f = f - pair_f[k];
+        t = t + pair_tj[k];
       }
-      if (!touching) {
-        if (slot != nullptr) *slot = WallSlot{};
-        continue;
-      }
-      if (slot == nullptr) {
-        for (std::size_t s = 0; s < kWallSlots && slot == nullptr; ++s) {
-          if (slots[s].wall < 0) slot = &slots[s];
+      const Vec3 x_i{q.x[i], q.y[i], q.z[i]};
+      const double r_i = q.r[i];
+      WallSlot* slots = &q.walls[i * kWallSlots];
+      for (std::uint32_t k = wstart[i]; k < wstart[i + 1]; ++k) {
+        const int w = list.wlist[k];
+        Vec3 c;
+        bool wall_touch = wall_list[static_cast<std::size_t>(w)].closest_point(x_i, c);
+        Vec3 d = x_i - c;
+        const double d2 = dot(d, d);
+        wall_touch = wall_touch && d2 < r_i * r_i && d2 > 0.0;
+        WallSlot* slot = nullptr;
+        for (std::size_t s = 0; s < kWallSlots; ++s) {
+          if (slots[s].wall == w) slot = &slots[s];
         }
-        if (slot == nullptr) continue;  // more than kWallSlots walls at once: ignore extra
-        slot->wall = w;
+        if (!wall_touch) {
+          if (slot != nullptr) *slot = WallSlot{};
+          continue;
+        }
+        if (slot == nullptr) {
+          for (std::size_t s = 0; s < kWallSlots && slot == nullptr; ++s) {
+            if (slots[s].wall < 0) slot = &slots[s];
+          }
+          if (slot == nullptr) continue;  // more than kWallSlots walls at once: ignore extra
+          slot->wall = w;
+        }
+        const double dist = std::sqrt(d2);
+        const Vec3 nrm = (1.0 / dist) * d;
+        const double overlap = r_i - dist;
+        worst = std::max(worst, overlap / (2.0 * r_i));
+        ContactHistory h{{slot->xi[0], slot->xi[1], slot->xi[2]},
+                         {slot->m_roll[0], slot->m_roll[1], slot->m_roll[2]}};
+        const Vec3 v_i{q.pvx[i], q.pvy[i], q.pvz[i]};
+        const Vec3 w_i{q.pwx[i], q.pwy[i], q.pwz[i]};
+        const ContactOut o = wlaw.eval(nrm, overlap, r_i, 0.0, q.m[i], r_i, v_i, w_i, Vec3{}, dt, h);
+        slot->xi[0] = h.xi.x;
+        slot->xi[1] = h.xi.y;
+        slot->xi[2] = h.xi.z;
+        slot->m_roll[0] = h.m_roll.x;
+        slot->m_roll[1] = h.m_roll.y;
+        slot->m_roll[2] = h.m_roll.z;
+        f = f + o.f;
+        t = t + o.t_i;
       }
-      const double dist = std::sqrt(d2);
-      const Vec3 nrm = (1.0 / dist) * d;
-      const double overlap = r_i - dist;
-      worst = std::max(worst, overlap / (2.0 * r_i));
-      ContactHistory h{{slot->xi[0], slot->xi[1], slot->xi[2]},
-                       {slot->m_roll[0], slot->m_roll[1], slot->m_roll[2]}};
-      const Vec3 v_i{q.pvx[i], q.pvy[i], q.pvz[i]};
-      const Vec3 w_i{q.pwx[i], q.pwy[i], q.pwz[i]};
-      const ContactOut o = wlaw.eval(nrm, overlap, r_i, 0.0, q.m[i], r_i, v_i, w_i, Vec3{}, dt, h);
-      slot->xi[0] = h.xi.x;
-      slot->xi[1] = h.xi.y;
-      slot->xi[2] = h.xi.z;
-      slot->m_roll[0] = h.m_roll.x;
-      slot->m_roll[1] = h.m_roll.y;
-      slot->m_roll[2] = h.m_roll.z;
-      f = f + o.f;
-      t = t + o.t_i;
-    }
-    f = f + q.m[i] * g;
-    q.fx[i] = f.x;
-    q.fy[i] = f.y;
-    q.fz[i] = f.z;
-    q.tx[i] = t.x;
-    q.ty[i] = t.y;
-    q.tz[i] = t.z;
-    if (kick_h != 0.0) {  // second half kick of velocity Verlet, this grain's forces are final
-      q.vx[i] += kick_h * q.fx[i] * q.inv_m[i];
-      q.vy[i] += kick_h * q.fy[i] * q.inv_m[i];
-      q.vz[i] += kick_h * q.fz[i] * q.inv_m[i];
-      q.wx[i] += kick_h * q.tx[i] * q.inv_i[i];
-      q.wy[i] += kick_h * q.ty[i] * q.inv_i[i];
-      q.wz[i] += kick_h * q.tz[i] * q.inv_i[i];
+      f = f + q.m[i] * g;
+      fx[i] = f.x;
+      fy[i] = f.y;
+      fz[i] = f.z;
+      tx[i] = t.x;
+      ty[i] = t.y;
+      tz[i] = t.z;
+      if (kick_h != 0.0) {  // second half kick of velocity Verlet, this grain's forces are final
+        q.vx[i] += kick_h * f.x * q.inv_m[i];
+        q.vy[i] += kick_h * f.y * q.inv_m[i];
+        q.vz[i] += kick_h * f.z * q.inv_m[i];
+        q.wx[i] += kick_h * t.x * q.inv_i[i];
+        q.wy[i] += kick_h * t.y * q.inv_i[i];
+        q.wz[i] += kick_h * t.z * q.inv_i[i];
+      }
     }
   }
   worst_overlap_rel = worst;

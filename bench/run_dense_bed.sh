@@ -1,7 +1,6 @@
 #!/bin/sh
-# Closest dosekit equivalent of the LAMMPS `chute` benchmark size (32,000 spheres, Hooke with
-# tangential history) -- NOT the chute: ground_dem has one periodic axis (y), the chute needs
-# x and y (docs/performance.md). A static dense bed instead: 32,000 grains of 1 mm on a simple
+# A contact-heavy static load beside the hopper and the chute benchmarks (bench_dem_hopper,
+# bench_dem_chute; docs/performance.md): 32,000 grains of 1 mm on a simple
 # cubic lattice of pitch 1 mm (every grain touches its 6 neighbours and the walls it faces) in
 # the 40 x 40 mm flat-bottomed silo, orifice shut for the whole run, gravity on, kn = kt =
 # 1e4 N/m, e = 0.5, mu = 0.6, dosekit's auto step. Prints particle-steps/s on 1 and 2 threads.

@@ -71,14 +71,4 @@ for t in 1 2; do
   eval "l$t=$(python3 -c "print('%.4g' % ($n * $steps / $loop))")"
   echo "LIGGGHTS fig8: $n grains, $steps steps, dt $dt s, ranks $t: $loop s wall, $(eval echo \$l$t) particle-steps/s  [load $(cut -d' ' -f1 /proc/loadavg)]"
 done
-python3 - "${d1:-}" "${d2:-}" "${l1:-}" "${l2:-}" <<'PY'
-import sys
-d1, d2, l1, l2 = (float(v) if v else None for v in sys.argv[1:])
-def f(v):
-    return "%.4g" % v if v else "-"
-def r(a, b):
-    return "%.2f" % (a / b) if a and b else "-"
-print("summary (particle-steps/s): dosekit 1 thread %s, 2 threads %s (speed-up %s); "
-      "LIGGGHTS 1 rank %s, 2 ranks %s (speed-up %s); dosekit/LIGGGHTS %s at 1, %s at 2"
-      % (f(d1), f(d2), r(d2, d1), f(l1), f(l2), r(l2, l1), r(d1, l1), r(d2, l2)))
-PY
+python3 "$here/summary.py" "${d1:-}" "${d2:-}" "${l1:-}" "${l2:-}"

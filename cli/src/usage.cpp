@@ -34,7 +34,9 @@ const char* command_usage(const std::string& name) {
       {"figures",
        "dosekit figures [--out out/figures] [--only fig2,fig3,fig4,fig5,fig7,fig9,fig10,fig11]\n"
        "                [--quick] [--threads N] [--json]\n"
-       "  The seed paper's figures as PNG + CSV (9-11 from DEM runs).  docs/validation.md"},
+       "  The seed paper's figures as PNG + CSV (9-11 from DEM runs). Full set: 2000 grains,\n"
+       "  7 g levels (25 min of CPU on one thread); --quick: 600 grains, 4 levels (7 min).\n"
+       "  docs/validation.md"},
       {"estimate",
        "dosekit estimate --samples LOG.csv --target-mass M [--model kirya|beverloo|table]\n"
        "                 [--table T.csv] [model options as for kirya] [--out TRACE.csv] [--json]\n"

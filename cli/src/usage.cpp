@@ -35,7 +35,7 @@ const char* command_usage(const std::string& name) {
        "dosekit figures [--out out/figures] [--only fig2,fig3,fig4,fig5,fig7,fig9,fig10,fig11]\n"
        "                [--quick] [--threads N] [--json]\n"
        "  The seed paper's figures as PNG + CSV (9-11 from DEM runs). Full set: 2000 grains,\n"
-       "  7 g levels (25 min of CPU on one thread); --quick: 600 grains, 4 levels (7 min).\n"
+       "  7 g levels (16 min on 2 cores, 25 min of CPU); --quick: 600 grains, 4 levels.\n"
        "  docs/validation.md"},
       {"estimate",
        "dosekit estimate --samples LOG.csv --target-mass M [--model kirya|beverloo|table]\n"

@@ -37,7 +37,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -104,50 +106,23 @@ dem::System make_chute(std::size_t grains, int threads) {
   return s;
 }
 
-// The warmed state: every grain array and the neighbour list with its contact history, raw.
-template <class T>
-void put(std::FILE* f, const std::vector<T>& v) {
-  const std::uint64_t n = v.size();
-  std::fwrite(&n, sizeof n, 1, f);
-  std::fwrite(v.data(), sizeof(T), n, f);
-}
-template <class T>
-bool get(std::FILE* f, std::vector<T>& v) {
-  std::uint64_t n = 0;
-  if (std::fread(&n, sizeof n, 1, f) != 1 || n > (std::uint64_t{1} << 32)) return false;
-  v.resize(n);
-  return std::fread(v.data(), sizeof(T), n, f) == n;
-}
-template <class F>
-void state_io(dem::System& s, F&& io) {
-  dem::Particles& p = s.p;
-  for (auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy,
-                  &p.fz, &p.tx, &p.ty, &p.tz, &p.r, &p.m, &p.inv_m, &p.inv_i, &s.nl.x0,
-                  &s.nl.y0, &s.nl.z0}) {
-    io(*v);
-  }
-  for (auto* v : {&p.id, &s.nl.start, &s.nl.partner, &s.nl.rstart, &s.nl.rpair, &s.nl.wstart}) io(*v);
-  io(p.active);
-  io(p.walls);
-  io(s.nl.hist);
-  io(s.nl.touching);
-  io(s.nl.wlist);
-}
-bool save_state(dem::System& s, const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (f == nullptr) return false;
-  std::fwrite(&s.t_s, sizeof s.t_s, 1, f);
-  state_io(s, [&](auto& v) { put(f, v); });
-  return std::fclose(f) == 0;
+// The warmed state: the clock, then the grains and the list with its contact history (the
+// state part of a run's checkpoint, dem::write_grains_state).
+bool save_state(const dem::System& s, const std::string& path) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(&s.t_s), sizeof s.t_s);
+  dem::write_grains_state(out, s);
+  return static_cast<bool>(out.flush());
 }
 bool load_state(dem::System& s, const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (f == nullptr) return false;
-  bool ok = std::fread(&s.t_s, sizeof s.t_s, 1, f) == 1;
-  state_io(s, [&](auto& v) { ok = ok && get(f, v); });
-  std::fclose(f);
-  if (ok) s.nl.prepare_scratch(s.p);
-  return ok;
+  std::ifstream in(path, std::ios::binary);
+  if (!in.read(reinterpret_cast<char*>(&s.t_s), sizeof s.t_s)) return false;
+  try {
+    dem::read_grains_state(in, path, s);
+  } catch (const std::exception&) {
+    return false;
+  }
+  return true;
 }
 
 bool write_csv(const dem::System& s, const std::string& path) {

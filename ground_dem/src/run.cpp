@@ -137,7 +137,7 @@ std::vector<Grain> snapshot(const Particles& p) {
 
 // ---- checkpoint (binary, every piece of state, so that a resumed run is bit-identical) ----
 struct Writer {
-  std::ofstream f;
+  std::ostream& f;
   template <class T>
   void pod(const T& v) {
     static_assert(std::is_trivially_copyable_v<T>);
@@ -151,7 +151,7 @@ struct Writer {
   void str(const std::string& s) { vec(std::vector<char>(s.begin(), s.end())); }
 };
 struct Reader {
-  std::ifstream f;
+  std::istream& f;
   std::string path;
   template <class T>
   void pod(T& v) {
@@ -174,8 +174,9 @@ struct Reader {
   }
 };
 
-template <class IO>
-void particles_io(IO& io, Particles& p) {
+// P, NL: Particles / NeighborList, const when writing.
+template <class IO, class P>
+void particles_io(IO& io, P& p) {
   for (auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz,
                   &p.tx, &p.ty, &p.tz, &p.r, &p.m, &p.inv_m, &p.inv_i}) {
     io.vec(*v);
@@ -184,8 +185,8 @@ void particles_io(IO& io, Particles& p) {
   io.vec(p.active);
   io.vec(p.walls);
 }
-template <class IO>
-void list_io(IO& io, NeighborList& nl) {
+template <class IO, class NL>
+void list_io(IO& io, NL& nl) {
   io.vec(nl.start);
   io.vec(nl.partner);
   io.vec(nl.hist);
@@ -198,6 +199,23 @@ void list_io(IO& io, NeighborList& nl) {
   io.vec(nl.z0);
   io.vec(nl.touching);
 }
+}  // namespace
+
+void write_grains_state(std::ostream& out, const System& s) {
+  Writer w{out};
+  particles_io(w, s.p);
+  list_io(w, s.nl);
+}
+
+void read_grains_state(std::istream& in, const std::string& what, System& s) {
+  Reader r{in, what};
+  particles_io(r, s.p);
+  list_io(r, s.nl);
+  s.nl.prepare_scratch(s.p);
+}
+
+namespace {
+
 template <class IO>
 void scalars_io(IO& io, Engine& e) {
   System& s = e.sys;
@@ -237,7 +255,8 @@ void write_checkpoint(Engine& e, double wall_now) {
   std::filesystem::create_directories(dir);
   const std::string tmp = dir + "/checkpoint.bin.tmp";
   {
-    Writer w{std::ofstream(tmp, std::ios::binary), };
+    std::ofstream out(tmp, std::ios::binary);
+    Writer w{out};
     if (!w.f) throw std::runtime_error("cannot write checkpoint in '" + dir + "'");
     w.f.write(kMagic, sizeof kMagic);
     w.str(config_to_text(e.cfg));
@@ -247,15 +266,15 @@ void write_checkpoint(Engine& e, double wall_now) {
     e.st.wall_prev = wall_now;
     scalars_io(w, e);
     e.st.wall_prev = saved;
-    particles_io(w, e.sys.p);
-    list_io(w, e.sys.nl);
+    write_grains_state(out, e.sys);
     if (!w.f) throw std::runtime_error("cannot write checkpoint in '" + dir + "'");
   }
   std::filesystem::rename(tmp, dir + "/checkpoint.bin");
 }
 
 void read_checkpoint(const std::string& dir, Engine& e, bool config_only) {
-  Reader r{std::ifstream(dir + "/checkpoint.bin", std::ios::binary), dir + "/checkpoint.bin"};
+  std::ifstream in(dir + "/checkpoint.bin", std::ios::binary);
+  Reader r{in, dir + "/checkpoint.bin"};
   if (!r.f) throw std::runtime_error("no checkpoint in '" + dir + "' (checkpoint.bin)");
   char magic[16];
   r.f.read(magic, sizeof magic);
@@ -272,9 +291,7 @@ void read_checkpoint(const std::string& dir, Engine& e, bool config_only) {
   e.cfg.g_profile_csv = profile;
   e.sys.gravity = GravityProfile::from_table(gt, gv);
   scalars_io(r, e);
-  particles_io(r, e.sys.p);
-  list_io(r, e.sys.nl);
-  e.sys.nl.prepare_scratch(e.sys.p);
+  read_grains_state(in, r.path, e.sys);
 }
 
 std::string coarse_note(const CaseConfig& c) {

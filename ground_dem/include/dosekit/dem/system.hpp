@@ -3,7 +3,9 @@
 #pragma once
 
 #include <cstdint>
+#include <iosfwd>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "dosekit/dem/contact/contact_model.hpp"
@@ -53,5 +55,12 @@ class System {
   /// kick v += kick_h F/m (and the rotational one) to each grain once its forces are final.
   void compute_forces(double kick_h);
 };
+
+/// The grains and the neighbour list with its contact history, raw: the state part of a run's
+/// checkpoint (a run continued from it is bit-identical), also used by bench_dem_chute to keep
+/// a warmed state. Defined with the checkpoint code in run.cpp. Reading throws
+/// std::runtime_error naming `what` on a truncated or corrupt stream.
+void write_grains_state(std::ostream& out, const System& s);
+void read_grains_state(std::istream& in, const std::string& what, System& s);
 
 }  // namespace dosekit::dem

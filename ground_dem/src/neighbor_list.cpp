@@ -3,15 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include <unordered_map>
 
 namespace dosekit::dem {
 
 namespace {
-
-std::uint64_t pair_key(std::uint32_t a, std::uint32_t b) {
-  return a < b ? (std::uint64_t{a} << 32) | b : (std::uint64_t{b} << 32) | a;
-}
 
 bool nonzero(const ContactHistory& h) {
   return h.xi.x != 0.0 || h.xi.y != 0.0 || h.xi.z != 0.0 || h.m_roll.x != 0.0 ||
@@ -32,21 +27,12 @@ struct Grid {
 
 void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double skin,
                          const Periodic& per, const Bounds& bounds, int threads) {
-  // 1. History of live contacts, keyed by grain ids (stored for the lower id as "i").
-  std::unordered_map<std::uint64_t, ContactHistory> old_hist;
-  if (!partner.empty()) {
-    old_hist.reserve(partner.size());
-    for (std::size_t i = 0; i + 1 < start.size(); ++i) {
-      for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
-        const ContactHistory& h = hist[k];
-        if (!nonzero(h)) continue;
-        const std::uint32_t a = p.id[i], b = p.id[partner[k]];
-        ContactHistory s = h;
-        if (a > b) s = ContactHistory{-h.xi, -h.m_roll};
-        old_hist.emplace(pair_key(a, b), s);
-      }
-    }
-  }
+  // 1. The old lists, kept to carry the history of live contacts over (step 6).
+  std::vector<std::uint32_t> old_start, old_partner;
+  std::vector<ContactHistory> old_hist;
+  old_start.swap(start);
+  old_partner.swap(partner);
+  old_hist.swap(hist);
 
   // 2. Wrap periodic coordinates; grid over the bounds (a periodic axis spans its cell).
   auto wrap = [&](std::vector<double>& c, const PeriodicAxis& ax) {
@@ -167,7 +153,7 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
     const auto i = static_cast<std::size_t>(ii);
     std::uint32_t k = start[i];
     visit(i, [&](std::uint32_t j) { partner[k++] = j; });
-    // Fixed order within a grain's list (the cell walk is already fixed; sort for clarity).
+    // Ascending within a grain's list: a fixed order, and the next build's history search needs it.
     std::sort(partner.begin() + start[i], partner.begin() + k);
   }
 
@@ -181,15 +167,26 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
     for (std::size_t k = 0; k < partner.size(); ++k) rpair[fill[partner[k]]++] = static_cast<std::uint32_t>(k);
   }
 
-  // 6. Restore history of surviving contacts.
+  // 6. Restore history of surviving contacts: a new pair (i, j) was the old pair of the
+  // grains' old indices order[i], order[j] (each old list is sorted, so a binary search finds
+  // it); the spring is antisymmetric, so it flips sign when the grains traded the i side.
   hist.assign(partner.size(), ContactHistory{});
-  if (!old_hist.empty()) {
-    for (std::size_t i = 0; i < n; ++i) {
+  const std::size_t n_listed_old = old_start.empty() ? 0 : old_start.size() - 1;
+  if (!old_partner.empty()) {
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (long long ii = 0; ii < nn; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
       for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
-        const std::uint32_t a = p.id[i], b = p.id[partner[k]];
-        const auto it = old_hist.find(pair_key(a, b));
-        if (it == old_hist.end()) continue;
-        hist[k] = a < b ? it->second : ContactHistory{-it->second.xi, -it->second.m_roll};
+        const std::uint32_t oi = order[i], oj = order[partner[k]];
+        const std::uint32_t a = std::min(oi, oj), b = std::max(oi, oj);
+        if (a >= n_listed_old) continue;  // added since the last build
+        const auto first = old_partner.begin() + old_start[a];
+        const auto last = old_partner.begin() + old_start[a + 1];
+        const auto it = std::lower_bound(first, last, b);
+        if (it == last || *it != b) continue;
+        const ContactHistory& h = old_hist[static_cast<std::size_t>(it - old_partner.begin())];
+        if (!nonzero(h)) continue;
+        hist[k] = oi == a ? h : ContactHistory{-h.xi, -h.m_roll};
       }
     }
   }

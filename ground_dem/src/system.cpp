@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <omp.h>
+
 namespace dosekit::dem {
 namespace {
 
@@ -14,6 +16,24 @@ inline void predict_velocity(Particles& q, std::size_t i, double h) {
   q.pwx[i] = q.wx[i] + h * q.tx[i] * q.inv_i[i];
   q.pwy[i] = q.wy[i] + h * q.ty[i] * q.inv_i[i];
   q.pwz[i] = q.wz[i] + h * q.tz[i] * q.inv_i[i];
+}
+
+// First grain of block b of `blocks` when the grains [0, n) are cut into contiguous blocks of
+// about equal work, a grain's work counted as 1 + its listed pairs (`start`: the list's CSR,
+// n + 1 entries). A chute's or hopper's bottom is denser than its top: equal grain counts
+// would leave one thread waiting at the end of each force pass.
+std::size_t block_edge(const std::vector<std::uint32_t>& start, std::size_t b, std::size_t blocks) {
+  const std::size_t n = start.size() - 1;
+  if (b >= blocks) return n;
+  const std::size_t target = (n + start[n]) * b / blocks;
+  // Smallest i with i + start[i] >= target (i + start[i] grows strictly with i).
+  std::size_t lo = 0, hi = n;
+  while (lo < hi) {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    if (mid + start[mid] < target) lo = mid + 1;
+    else hi = mid;
+  }
+  return lo;
 }
 
 }  // namespace
@@ -118,7 +138,6 @@ void System::step() {
 
 void System::compute_forces(double kick_h) {
   const double dt = prm.dt_s;
-  const long long n = static_cast<long long>(p.size());
   const Vec3 g = gravity.at(t_s - gravity_t0_s);
   const bool wrap_x = prm.periodic.x.on, wrap_y = prm.periodic.y.on;
   const double Lx = prm.periodic.x.length(), Ly = prm.periodic.y.length();
@@ -162,9 +181,11 @@ void System::compute_forces(double kick_h) {
     double* __restrict tx = q.tx.data();
     double* __restrict ty = q.ty.data();
     double* __restrict tz = q.tz.data();
-#pragma omp for schedule(static)
-    for (long long ii = 0; ii < n; ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
+    // This thread's block of grains, of about equal work (block_edge).
+    const auto team = static_cast<std::size_t>(omp_get_num_threads());
+    const auto me = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t lo = block_edge(list.start, me, team), hi = block_edge(list.start, me + 1, team);
+    for (std::size_t i = lo; i < hi; ++i) {
       Vec3 f_i, t_i;
       const bool act_i = active[i] != 0;
       const Vec3 x_i{x[i], y[i], z[i]};
@@ -229,9 +250,10 @@ void System::compute_forces(double kick_h) {
     double* __restrict tx = q.tx.data();
     double* __restrict ty = q.ty.data();
     double* __restrict tz = q.tz.data();
-#pragma omp for schedule(static)
-    for (long long ii = 0; ii < n; ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
+    const auto team = static_cast<std::size_t>(omp_get_num_threads());
+    const auto me = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t lo = block_edge(list.rstart, me, team), hi = block_edge(list.rstart, me + 1, team);
+    for (std::size_t i = lo; i < hi; ++i) {
       if (!active[i]) continue;
       Vec3 f{fx[i], fy[i], fz[i]};
       Vec3 t{tx[i], ty[i], tz[i]};

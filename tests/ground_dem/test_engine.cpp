@@ -4,6 +4,7 @@
 #include <gsl/gsl_fit.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <random>
@@ -121,6 +122,63 @@ TEST(NeighborList, ContactHistorySurvivesARebuildThatReordersGrains) {
   EXPECT_EQ(nl.hist[0].xi.x, -1e-6);
   EXPECT_EQ(nl.hist[0].xi.y, -2e-6);
   EXPECT_EQ(nl.hist[0].xi.z, -3e-6);
+}
+
+TEST(NeighborList, ContactHistorySurvivesGrainsLeavingAndArriving) {
+  // ids 0-1 and 2-3 are listed pairs with history; then grain 0 leaves (discharged) and grains
+  // 4 and 5 arrive: 4 next to 2 (a new pair of an old and a new grain) and 5 next to 4 (two
+  // new grains). Only the 2-3 spring may survive, with the sign of its new orientation.
+  dem::Particles p;
+  p.add(0.0010, 0.001, 0.001, 5e-4, 2900.0);  // id 0
+  p.add(0.0019, 0.001, 0.001, 5e-4, 2900.0);  // id 1
+  p.add(0.0080, 0.001, 0.001, 5e-4, 2900.0);  // id 2
+  p.add(0.0089, 0.001, 0.001, 5e-4, 2900.0);  // id 3
+  dem::NeighborList nl;
+  const dem::Bounds b{{0, 0, 0}, {0.01, 0.01, 0.01}};
+  nl.build(p, {}, 1e-4, {}, b, 2);
+  ASSERT_EQ(nl.pairs(), 2U);
+  auto find = [&](std::uint32_t id_a, std::uint32_t id_b) -> int {
+    for (std::size_t i = 0; i + 1 < nl.start.size(); ++i) {
+      for (std::uint32_t k = nl.start[i]; k < nl.start[i + 1]; ++k) {
+        const std::uint32_t u = p.id[i], v = p.id[nl.partner[k]];
+        if ((u == id_a && v == id_b) || (u == id_b && v == id_a)) {
+          return u == id_a ? static_cast<int>(k) + 1 : -(static_cast<int>(k) + 1);
+        }
+      }
+    }
+    return 0;
+  };
+  const int k01 = find(0, 1), k23 = find(2, 3);
+  ASSERT_NE(k01, 0);
+  ASSERT_NE(k23, 0);
+  nl.hist[static_cast<std::size_t>(std::abs(k01) - 1)].xi = {4e-6, 5e-6, 6e-6};
+  // Spring of the 2-3 pair as seen from grain 2.
+  const dem::Vec3 xi23{1e-6, -2e-6, 3e-6};
+  nl.hist[static_cast<std::size_t>(std::abs(k23) - 1)].xi = k23 > 0 ? xi23 : -xi23;
+
+  p.active[0] = 0;  // grain 0 left
+  p.add(0.0071, 0.001, 0.001, 5e-4, 2900.0);  // id 4, next to 2
+  p.add(0.0062, 0.001, 0.001, 5e-4, 2900.0);  // id 5, next to 4
+  nl.build(p, {}, 1e-4, {}, b, 2);
+  EXPECT_EQ(nl.pairs(), 3U);
+  EXPECT_EQ(find(0, 1), 0);
+  const int s23 = find(2, 3), s24 = find(2, 4), s45 = find(4, 5);
+  ASSERT_NE(s23, 0);
+  ASSERT_NE(s24, 0);
+  ASSERT_NE(s45, 0);
+  const dem::ContactHistory& h23 = nl.hist[static_cast<std::size_t>(std::abs(s23) - 1)];
+  const dem::Vec3 want = s23 > 0 ? xi23 : -xi23;
+  EXPECT_EQ(h23.xi.x, want.x);
+  EXPECT_EQ(h23.xi.y, want.y);
+  EXPECT_EQ(h23.xi.z, want.z);
+  for (const int s : {s24, s45}) {
+    const dem::ContactHistory& h = nl.hist[static_cast<std::size_t>(std::abs(s) - 1)];
+    EXPECT_EQ(h.xi.x, 0.0);
+    EXPECT_EQ(h.xi.y, 0.0);
+    EXPECT_EQ(h.xi.z, 0.0);
+  }
+  EXPECT_EQ(nl.touching[static_cast<std::size_t>(std::abs(s23) - 1)], 1);
+  EXPECT_EQ(nl.touching[static_cast<std::size_t>(std::abs(s24) - 1)], 0);
 }
 
 TEST(Walls, ClosestPointsOfPlanePolygonAndHoledFloor) {

@@ -1,7 +1,8 @@
 // Verlet neighbour list with a skin, built by cell binning after a spatial (cell-order) sort.
 // Half list: each pair once, i < j, stored CSR by i; a reverse CSR lists for each grain the
 // pairs where it is j, so that forces are gathered per grain in a fixed order (results do
-// not depend on the thread count). Contact history is carried across rebuilds by grain id.
+// not depend on the thread count). Contact history is carried across rebuilds (each new pair
+// is looked up in the old list by the grains' old indices).
 #pragma once
 
 #include <cstdint>

@@ -14,7 +14,7 @@ void Particles::add(double px, double py, double pz, double radius, double densi
   m.push_back(mass);
   inv_m.push_back(1.0 / mass);
   inv_i.push_back(1.0 / (0.4 * mass * radius * radius));
-  id.push_back(static_cast<std::uint32_t>(id.size()));
+  id.push_back(next_id++);
   active.push_back(1);
   for (std::size_t k = 0; k < kWallSlots; ++k) walls.push_back(WallSlot{});
 }

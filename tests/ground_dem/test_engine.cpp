@@ -125,9 +125,10 @@ TEST(NeighborList, ContactHistorySurvivesARebuildThatReordersGrains) {
 }
 
 TEST(NeighborList, ContactHistorySurvivesGrainsLeavingAndArriving) {
-  // ids 0-1 and 2-3 are listed pairs with history; then grain 0 leaves (discharged) and grains
-  // 4 and 5 arrive: 4 next to 2 (a new pair of an old and a new grain) and 5 next to 4 (two
-  // new grains). Only the 2-3 spring may survive, with the sign of its new orientation.
+  // ids 0-1 and 2-3 are listed pairs with history; grain 0 leaves (discharged) and grain 4
+  // arrives next to 2 (a pair of a listed and a new grain); after that build grains 5 and 6
+  // arrive (5 next to 4, and 6 next to 5: a pair of two new grains). Only the 2-3 spring may
+  // survive, through both builds, with the sign of its orientation.
   dem::Particles p;
   p.add(0.0010, 0.001, 0.001, 5e-4, 2900.0);  // id 0
   p.add(0.0019, 0.001, 0.001, 5e-4, 2900.0);  // id 1
@@ -158,20 +159,25 @@ TEST(NeighborList, ContactHistorySurvivesGrainsLeavingAndArriving) {
 
   p.active[0] = 0;  // grain 0 left
   p.add(0.0071, 0.001, 0.001, 5e-4, 2900.0);  // id 4, next to 2
-  p.add(0.0062, 0.001, 0.001, 5e-4, 2900.0);  // id 5, next to 4
+  nl.build(p, {}, 1e-4, {}, b, 2);  // drops grain 0
+  ASSERT_EQ(p.size(), 4U);
+  p.add(0.0062, 0.001, 0.001, 5e-4, 2900.0);  // id 5 (not 4 again: ids are never reused)
+  p.add(0.0053, 0.001, 0.001, 5e-4, 2900.0);  // id 6
+  EXPECT_EQ(p.id.back(), 6U);
   nl.build(p, {}, 1e-4, {}, b, 2);
-  EXPECT_EQ(nl.pairs(), 3U);
+  EXPECT_EQ(nl.pairs(), 4U);
   EXPECT_EQ(find(0, 1), 0);
-  const int s23 = find(2, 3), s24 = find(2, 4), s45 = find(4, 5);
+  const int s23 = find(2, 3), s24 = find(2, 4), s45 = find(4, 5), s56 = find(5, 6);
   ASSERT_NE(s23, 0);
   ASSERT_NE(s24, 0);
   ASSERT_NE(s45, 0);
+  ASSERT_NE(s56, 0);
   const dem::ContactHistory& h23 = nl.hist[static_cast<std::size_t>(std::abs(s23) - 1)];
   const dem::Vec3 want = s23 > 0 ? xi23 : -xi23;
   EXPECT_EQ(h23.xi.x, want.x);
   EXPECT_EQ(h23.xi.y, want.y);
   EXPECT_EQ(h23.xi.z, want.z);
-  for (const int s : {s24, s45}) {
+  for (const int s : {s24, s45, s56}) {
     const dem::ContactHistory& h = nl.hist[static_cast<std::size_t>(std::abs(s) - 1)];
     EXPECT_EQ(h.xi.x, 0.0);
     EXPECT_EQ(h.xi.y, 0.0);

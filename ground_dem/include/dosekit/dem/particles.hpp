@@ -25,12 +25,15 @@ struct Particles {
   std::vector<double> m;           ///< mass (kg)
   std::vector<double> inv_m;       ///< 1/m (1/kg); 0 = frozen (a fixed grain of a rough base)
   std::vector<double> inv_i;       ///< 1/I, I = 2/5 m r^2 (0 = rotation locked)
-  std::vector<std::uint32_t> id;   ///< insertion order, stable across re-sorting
+  std::vector<std::uint32_t> id;   ///< insertion order, stable across re-sorting, never reused
   std::vector<std::uint8_t> active;  ///< 0 once the grain has left (compacted at the next rebuild)
   std::vector<WallSlot> walls;     ///< kWallSlots per grain
   // Scratch, refilled each step: velocities predicted at the force time, v(n+1/2) + dt/2 a(n),
   // so that the dashpots see a second-order velocity (not a half-step-old one).
   std::vector<double> pvx, pvy, pvz, pwx, pwy, pwz;
+  /// The id the next added grain gets: one past the largest ever given (grains dropped at a
+  /// rebuild do not free theirs).
+  std::uint32_t next_id = 0;
 
   [[nodiscard]] std::size_t size() const { return x.size(); }
   /// Appends a grain at rest.

@@ -23,6 +23,7 @@ inline void predict_velocity(Particles& q, std::size_t i, double h) {
 // n + 1 entries). A chute's or hopper's bottom is denser than its top: equal grain counts
 // would leave one thread waiting at the end of each force pass.
 std::size_t block_edge(const std::vector<std::uint32_t>& start, std::size_t b, std::size_t blocks) {
+  if (start.empty()) return 0;  // no list yet: no grains to share
   const std::size_t n = start.size() - 1;
   if (b >= blocks) return n;
   const std::size_t target = (n + start[n]) * b / blocks;

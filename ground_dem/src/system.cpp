@@ -37,6 +37,16 @@ std::size_t block_edge(const std::vector<std::uint32_t>& start, std::size_t b, s
   return lo;
 }
 
+struct Block {
+  std::size_t lo, hi;
+};
+/// The calling thread's block of block_edge's split (inside a parallel region).
+Block my_block(const std::vector<std::uint32_t>& start) {
+  const auto team = static_cast<std::size_t>(omp_get_num_threads());
+  const auto me = static_cast<std::size_t>(omp_get_thread_num());
+  return {block_edge(start, me, team), block_edge(start, me + 1, team)};
+}
+
 }  // namespace
 
 void System::setup() {
@@ -182,11 +192,8 @@ void System::compute_forces(double kick_h) {
     double* __restrict tx = q.tx.data();
     double* __restrict ty = q.ty.data();
     double* __restrict tz = q.tz.data();
-    // This thread's block of grains, of about equal work (block_edge).
-    const auto team = static_cast<std::size_t>(omp_get_num_threads());
-    const auto me = static_cast<std::size_t>(omp_get_thread_num());
-    const std::size_t lo = block_edge(list.start, me, team), hi = block_edge(list.start, me + 1, team);
-    for (std::size_t i = lo; i < hi; ++i) {
+    const Block block = my_block(list.start);  // grains of about equal work (block_edge)
+    for (std::size_t i = block.lo; i < block.hi; ++i) {
       Vec3 f_i, t_i;
       const bool act_i = active[i] != 0;
       const Vec3 x_i{x[i], y[i], z[i]};
@@ -251,10 +258,8 @@ void System::compute_forces(double kick_h) {
     double* __restrict tx = q.tx.data();
     double* __restrict ty = q.ty.data();
     double* __restrict tz = q.tz.data();
-    const auto team = static_cast<std::size_t>(omp_get_num_threads());
-    const auto me = static_cast<std::size_t>(omp_get_thread_num());
-    const std::size_t lo = block_edge(list.rstart, me, team), hi = block_edge(list.rstart, me + 1, team);
-    for (std::size_t i = lo; i < hi; ++i) {
+    const Block block = my_block(list.rstart);  // work here grows with the pairs where i is j
+    for (std::size_t i = block.lo; i < block.hi; ++i) {
       if (!active[i]) continue;
       Vec3 f{fx[i], fy[i], fz[i]};
       Vec3 t{tx[i], ty[i], tz[i]};

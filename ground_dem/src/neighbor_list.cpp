@@ -27,14 +27,7 @@ struct Grid {
 
 void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double skin,
                          const Periodic& per, const Bounds& bounds, int threads) {
-  // 1. The old lists, kept to carry the history of live contacts over (step 6).
-  std::vector<std::uint32_t> old_start, old_partner;
-  std::vector<ContactHistory> old_hist;
-  old_start.swap(start);
-  old_partner.swap(partner);
-  old_hist.swap(hist);
-
-  // 2. Wrap periodic coordinates; grid over the bounds (a periodic axis spans its cell).
+  // 1. Wrap periodic coordinates; grid over the bounds (a periodic axis spans its cell).
   auto wrap = [&](std::vector<double>& c, const PeriodicAxis& ax) {
     if (!ax.on) return;
     const double L = ax.length();
@@ -66,6 +59,14 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
     throw std::invalid_argument("periodic length must hold at least 3 neighbour cells (2 r_max + skin each)");
   }
   const bool wrap_x = per.x.on, wrap_y = per.y.on;
+
+  // 2. The old lists, kept to carry the history of live contacts over (step 6); taken only
+  // now, past the check above, so that a refused build leaves the lists as they were.
+  std::vector<std::uint32_t> old_start, old_partner;
+  std::vector<ContactHistory> old_hist;
+  old_start.swap(start);
+  old_partner.swap(partner);
+  old_hist.swap(hist);
 
   // 3. Cell of each active grain; counting sort (stable) into cell order.
   const std::size_t n_old = p.size();

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <random>
 #include <set>
+#include <stdexcept>
 #include <utility>
 
 #include "dosekit/dem/gravity.hpp"
@@ -185,6 +186,24 @@ TEST(NeighborList, ContactHistorySurvivesGrainsLeavingAndArriving) {
   }
   EXPECT_EQ(nl.touching[static_cast<std::size_t>(std::abs(s23) - 1)], 1);
   EXPECT_EQ(nl.touching[static_cast<std::size_t>(std::abs(s24) - 1)], 0);
+}
+
+TEST(NeighborList, ARefusedBuildLeavesTheListAndItsHistory) {
+  dem::Particles p;
+  p.add(0.0010, 0.001, 0.001, 5e-4, 2900.0);
+  p.add(0.0019, 0.001, 0.001, 5e-4, 2900.0);
+  dem::NeighborList nl;
+  const dem::Bounds b{{0, 0, 0}, {0.01, 0.01, 0.01}};
+  dem::Periodic per;
+  per.x = dem::PeriodicAxis{true, 0.0, 0.01};
+  nl.build(p, {}, 1e-4, per, b, 1);
+  ASSERT_EQ(nl.pairs(), 1U);
+  nl.hist[0].xi = {1e-6, 2e-6, 3e-6};
+  per.x = dem::PeriodicAxis{true, 0.0, 0.003};  // under 3 cells of 1.1 mm: refused
+  EXPECT_THROW(nl.build(p, {}, 1e-4, per, b, 1), std::invalid_argument);
+  ASSERT_EQ(nl.pairs(), 1U);
+  EXPECT_EQ(nl.hist[0].xi.x, 1e-6);
+  EXPECT_EQ(nl.hist[0].xi.z, 3e-6);
 }
 
 TEST(Walls, ClosestPointsOfPlanePolygonAndHoledFloor) {

@@ -114,15 +114,16 @@ bool save_state(const dem::System& s, const std::string& path) {
   dem::write_grains_state(out, s);
   return static_cast<bool>(out.flush());
 }
-bool load_state(dem::System& s, const std::string& path) {
+// Empty on success, else why the state could not be read (the reader names what is wrong).
+std::string load_state(dem::System& s, const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in.read(reinterpret_cast<char*>(&s.t_s), sizeof s.t_s)) return false;
+  if (!in.read(reinterpret_cast<char*>(&s.t_s), sizeof s.t_s)) return "cannot read its clock";
   try {
     dem::read_grains_state(in, path, s);
-  } catch (const std::exception&) {
-    return false;
+  } catch (const std::exception& e) {
+    return e.what();
   }
-  return true;
+  return {};
 }
 
 bool write_csv(const dem::System& s, const std::string& path) {
@@ -176,8 +177,9 @@ int main(int argc, char** argv) {
   dem::System warm = make_chute(static_cast<std::size_t>(have_state ? 1000 : grains), most);
   double warm_s = 0.0;
   if (have_state) {
-    if (!load_state(warm, state)) {
-      std::fprintf(stderr, "bench_dem_chute: cannot read the state in '%s'\n", state.c_str());
+    if (const std::string why = load_state(warm, state); !why.empty()) {
+      std::fprintf(stderr, "bench_dem_chute: cannot read the state in '%s': %s\n", state.c_str(),
+                   why.c_str());
       return 2;
     }
     std::printf("dosekit chute: warmed state read from %s\n", state.c_str());

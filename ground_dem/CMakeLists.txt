@@ -10,6 +10,13 @@ if(DOSEKIT_DEM_SOURCES)
   add_library(dosekit::dem ALIAS dosekit_dem)
   target_include_directories(dosekit_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_compile_definitions(dosekit_dem PRIVATE DOSEKIT_VERSION_STRING="${DOSEKIT_VERSION_STRING}")
+  # The contact-law kernels (src/contact_batch.cpp) must give the scalar law's bits: no FMA
+  # contraction (its AVX-512 variant could contract); sqrt without errno and operations
+  # without traps, so that the vectoriser may compute both sides of a select (neither changes
+  # a value); -O3 in every build type, so that the tests (RelWithDebInfo, -O2) check the same
+  # vectorised code that Release runs.
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/contact_batch.cpp PROPERTIES
+                              COMPILE_OPTIONS "-O3;-ffp-contract=off;-fno-math-errno;-fno-trapping-math")
   target_link_libraries(dosekit_dem PUBLIC dosekit::flight OpenMP::OpenMP_CXX
                         PRIVATE SQLite::SQLite3 GSL::gsl PkgConfig::TOMLPP)
   # Sweeps spread their cases over MPI ranks when started by mpirun (src/sweep_run.cpp).

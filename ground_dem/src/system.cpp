@@ -1,5 +1,7 @@
 #include "dosekit/dem/system.hpp"
 
+#include "dosekit/dem/contact/contact_batch.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -156,15 +158,19 @@ void System::compute_forces(double kick_h) {
   NeighborList& list = nl;
   const ContactModel& law = prm.pair;
   const ContactModel& wlaw = prm.wall;
-  const bool need_r_eff = law.hertz || law.rolling.mu_r > 0.0;
   double worst = worst_overlap_rel;
 
   // The hot loops read the arrays through restrict pointers taken once per thread: through
   // the std::vector members the compiler must reload every array's address after each store
   // (it cannot prove a store leaves the vectors themselves alone). Same arithmetic.
 
-  // Pass 1: each pair once (i's own pairs are contiguous); force on i summed here, the
-  // reaction and j's torque parked in the pair's slot.
+  // Pass 1: each pair once (i's own pairs are contiguous). The touching pairs of a run of
+  // grains are collected into a batch with their inputs, the contact law evaluated on the
+  // batch (SIMD across contacts for the linear law: contact_batch.hpp), and the results
+  // scattered: the force on i summed in pair order, the reaction and j's torque parked in the
+  // pair's slot for pass 2. Bit-identical to evaluating each pair in place.
+  const BatchKernel kern = batch_kernel_for(law);
+  const bool spring_out = kern != BatchKernel::generic;  // SIMD kernels return the spring
 #pragma omp parallel num_threads(prm.threads) reduction(max : worst)
   {
     const double* __restrict x = q.x.data();
@@ -192,17 +198,34 @@ void System::compute_forces(double kick_h) {
     double* __restrict tx = q.tx.data();
     double* __restrict ty = q.ty.data();
     double* __restrict tz = q.tz.data();
+    ContactBatch batch;  // this thread's, on its stack (about 30 KB)
+    auto flush = [&] {
+      worst = std::max(worst, eval_batch(kern, law, dt, hist, batch));
+      for (std::size_t e = 0; e < batch.n; ++e) {
+        const std::uint32_t i = batch.i[e], k = batch.k[e];
+        fx[i] += batch.fx[e];  // in pair order, from the 0 set at the grain's visit
+        fy[i] += batch.fy[e];
+        fz[i] += batch.fz[e];
+        tx[i] += batch.tix[e];
+        ty[i] += batch.tiy[e];
+        tz[i] += batch.tiz[e];
+        const std::uint32_t slot = rpos[k];  // j's gather reads these in sequence
+        pair_f[slot] = Vec3{batch.fx[e], batch.fy[e], batch.fz[e]};
+        pair_tj[slot] = Vec3{batch.tjx[e], batch.tjy[e], batch.tjz[e]};
+        if (spring_out) hist[k].xi = Vec3{batch.xix[e], batch.xiy[e], batch.xiz[e]};
+      }
+      batch.n = 0;
+    };
     const Block block = my_block(list.start);  // grains of about equal work (block_edge)
     for (std::size_t i = block.lo; i < block.hi; ++i) {
-      Vec3 f_i, t_i;
+      fx[i] = fy[i] = fz[i] = 0.0;
+      tx[i] = ty[i] = tz[i] = 0.0;
       const bool act_i = active[i] != 0;
-      const Vec3 x_i{x[i], y[i], z[i]};
-      const Vec3 v_i{pvx[i], pvy[i], pvz[i]};
-      const Vec3 w_i{pwx[i], pwy[i], pwz[i]};
+      const double xi = x[i], yi = y[i], zi = z[i];
       const double r_i = rad[i];
       for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
         const std::uint32_t j = partner[k];
-        Vec3 d{x_i.x - x[j], x_i.y - y[j], x_i.z - z[j]};
+        Vec3 d{xi - x[j], yi - y[j], zi - z[j]};
         if (wrap_x) d.x = min_image(d.x, Lx);
         if (wrap_y) d.y = min_image(d.y, Ly);
         const double r_sum = r_i + rad[j];
@@ -215,30 +238,32 @@ void System::compute_forces(double kick_h) {
           continue;
         }
         touching[k] = 1;
-        const double dist = std::sqrt(d2);
-        const Vec3 nrm = (1.0 / dist) * d;
-        const double overlap = r_sum - dist;
-        const double r_j = rad[j];
-        worst = std::max(worst, overlap / (2.0 * std::min(r_i, r_j)));
-        // m* set at the build (a frozen grain counts as infinitely heavy).
-        const double r_eff = need_r_eff ? r_i * r_j / r_sum : 0.0;  // linear, no rolling: unused
-        const Vec3 v_rel{v_i.x - pvx[j], v_i.y - pvy[j], v_i.z - pvz[j]};
-        const Vec3 w_j{pwx[j], pwy[j], pwz[j]};
-        const ContactOut o =
-            law.eval(nrm, overlap, r_i, r_j, m_eff[k], r_eff, v_rel, w_i, w_j, dt, hist[k]);
-        f_i = f_i + o.f;
-        t_i = t_i + o.t_i;
-        const std::uint32_t slot = rpos[k];  // j's gather reads these in sequence
-        pair_f[slot] = o.f;
-        pair_tj[slot] = o.t_j;
+        const std::size_t e = batch.n++;
+        batch.k[e] = k;
+        batch.i[e] = static_cast<std::uint32_t>(i);
+        batch.dx[e] = d.x;
+        batch.dy[e] = d.y;
+        batch.dz[e] = d.z;
+        batch.d2[e] = d2;
+        batch.r_i[e] = r_i;
+        batch.r_j[e] = rad[j];
+        batch.m_eff[e] = m_eff[k];  // set at the build (a frozen grain counts as infinitely heavy)
+        batch.vx[e] = pvx[i] - pvx[j];
+        batch.vy[e] = pvy[i] - pvy[j];
+        batch.vz[e] = pvz[i] - pvz[j];
+        batch.wix[e] = pwx[i];
+        batch.wiy[e] = pwy[i];
+        batch.wiz[e] = pwz[i];
+        batch.wjx[e] = pwx[j];
+        batch.wjy[e] = pwy[j];
+        batch.wjz[e] = pwz[j];
+        batch.xix[e] = hist[k].xi.x;
+        batch.xiy[e] = hist[k].xi.y;
+        batch.xiz[e] = hist[k].xi.z;
+        if (batch.n == ContactBatch::kCapacity) flush();
       }
-      fx[i] = f_i.x;
-      fy[i] = f_i.y;
-      fz[i] = f_i.z;
-      tx[i] = t_i.x;
-      ty[i] = t_i.y;
-      tz[i] = t_i.z;
     }
+    flush();
   }
 
   // Pass 2: per grain in fixed order: reactions from pairs where it is j, walls, gravity.

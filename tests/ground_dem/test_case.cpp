@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
+#include "dosekit/dem/contact/contact_batch.hpp"
 #include "dosekit/dem/run.hpp"
 
 namespace dem = dosekit::dem;
@@ -78,6 +80,21 @@ TEST(Case, SameInputsAndSeedGiveBitIdenticalResultsOnOneAndTwoThreads) {
   c.threads = 1;
   const dem::CaseResult other = dem::run_case(c);
   EXPECT_NE(other.porosity, one.porosity);
+}
+
+TEST(Case, TheSimdContactKernelGivesTheScalarLawsResultBitForBit) {
+  // The linear law runs in SIMD lanes across contacts (contact_batch.hpp); DOSEKIT_DEM_SIMD=off
+  // evaluates each contact with the scalar ContactModel::eval. A whole discharge must agree.
+  dem::CaseConfig c = small_silo();
+  c.particles = 150;
+  c.t_max_s = 0.03;
+  ASSERT_NE(dem::batch_kernel_for(dem::ContactModel{}), dem::BatchKernel::generic);
+  const dem::CaseResult simd = dem::run_case(c);
+  ::setenv("DOSEKIT_DEM_SIMD", "off", 1);
+  const dem::CaseResult scalar = dem::run_case(c);
+  ::unsetenv("DOSEKIT_DEM_SIMD");
+  ASSERT_GT(simd.discharge.size(), 10U) << "the case must discharge for the check to mean anything";
+  expect_same_result(simd, scalar);
 }
 
 TEST(Case, ResumedRunEqualsTheUninterruptedRunBitForBit) {

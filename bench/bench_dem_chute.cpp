@@ -46,6 +46,7 @@
 #include <string>
 #include <vector>
 
+#include "dosekit/dem/contact/contact_batch.hpp"
 #include "dosekit/dem/system.hpp"
 
 namespace {
@@ -222,11 +223,11 @@ int main(int argc, char** argv) {
     const Load after = load_of(s);
     std::printf("dosekit chute: %zu grains, %lld steps, dt %g, threads %d: %.4g s wall, "
                 "%.4g particle-steps/s (%.4g per thread), speed-up %s, %llu rebuilds, "
-                "%.2f neighbours and %.2f contacts per grain at the end\n",
+                "%.2f neighbours and %.2f contacts per grain at the end, contact kernel %s\n",
                 s.p.size(), steps, kDt, threads, wall, rate, rate / threads,
                 one > 0.0 ? std::to_string(rate / one).substr(0, 4).c_str() : "-",
                 static_cast<unsigned long long>(s.rebuilds - rebuilds0), after.pairs_per_grain,
-                after.contacts_per_grain);
+                after.contacts_per_grain, dem::batch_kernel_name(dem::batch_kernel_for(s.prm.pair)));
     std::fflush(stdout);
   }
   return 0;

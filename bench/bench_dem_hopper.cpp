@@ -75,11 +75,12 @@ int main(int argc, char** argv) {
     std::printf(
         "dosekit %s: %zu grains, %llu steps, dt %.9g s, threads %d: %.4g s wall, "
         "%.4g particle-steps/s (%.4g per thread), speed-up %s, %llu rebuilds, "
-        "%.4g kg discharged\n",
+        "%.4g kg discharged, contact kernel %s\n",
         scenario.c_str(), r.particles, static_cast<unsigned long long>(r.steps), r.dt_s, threads,
         r.wall_s, r.particle_steps_per_s, r.particle_steps_per_s / threads,
         one > 0.0 ? std::to_string(r.particle_steps_per_s / one).substr(0, 4).c_str() : "-",
-        static_cast<unsigned long long>(r.neighbor_rebuilds), r.mass_discharged_kg);
+        static_cast<unsigned long long>(r.neighbor_rebuilds), r.mass_discharged_kg,
+        r.contact_kernel.c_str());
     std::fflush(stdout);
   }
   return 0;

@@ -59,6 +59,7 @@ Json to_json(const dem::CaseResult& r, const dem::CaseConfig& c) {
   j.set("wall_s", r.wall_s);
   j.set("particle_steps_per_s", r.particle_steps_per_s);
   j.set("threads", r.threads);
+  j.set("contact_kernel", r.contact_kernel);
   j.set("bulk_density_kg_m3", r.bulk_density_kg_m3);
   j.set("fit_t0_s", r.fit_t0_s);
   j.set("fit_t1_s", r.fit_t1_s);

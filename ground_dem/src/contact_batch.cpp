@@ -177,9 +177,15 @@ double generic(const ContactModel& law, double dt, ContactHistory* hist, Contact
   return worst;
 }
 
-bool simd_disabled() {
+// DOSEKIT_DEM_SIMD caps the kernel: off (generic), sse2, avx2, avx512 (the default: the best
+// the CPU has). An unknown value is ignored (the default), as a typo must not stop a run.
+BatchKernel simd_cap() {
   const char* v = std::getenv("DOSEKIT_DEM_SIMD");
-  return v != nullptr && std::strcmp(v, "off") == 0;
+  if (v == nullptr) return BatchKernel::linear_avx512;
+  if (std::strcmp(v, "off") == 0) return BatchKernel::generic;
+  if (std::strcmp(v, "sse2") == 0) return BatchKernel::linear_sse2;
+  if (std::strcmp(v, "avx2") == 0) return BatchKernel::linear_avx2;
+  return BatchKernel::linear_avx512;
 }
 
 }  // namespace
@@ -203,9 +209,12 @@ bool batch_kernel_available(BatchKernel k) {
 }
 
 BatchKernel batch_kernel_for(const ContactModel& law) {
-  if (law.hertz || law.rolling.mu_r > 0.0 || simd_disabled()) return BatchKernel::generic;
+  const BatchKernel cap = simd_cap();
+  if (law.hertz || law.rolling.mu_r > 0.0 || cap == BatchKernel::generic) {
+    return BatchKernel::generic;
+  }
   for (BatchKernel k : {BatchKernel::linear_avx512, BatchKernel::linear_avx2}) {
-    if (batch_kernel_available(k)) return k;
+    if (k <= cap && batch_kernel_available(k)) return k;
   }
   return BatchKernel::linear_sse2;
 }

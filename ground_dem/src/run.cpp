@@ -1,6 +1,8 @@
 // run_case: fill -> settle (gate shut) -> open -> discharge -> fit; checkpoints and outputs.
 #include "dosekit/dem/run.hpp"
 
+#include "dosekit/dem/contact/contact_batch.hpp"
+
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -437,6 +439,7 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
   r.wall_s = wall_now();
   r.particle_steps_per_s = r.wall_s > 0.0 ? st.particle_steps / r.wall_s : 0.0;
   r.threads = s.prm.threads;
+  r.contact_kernel = batch_kernel_name(batch_kernel_for(s.prm.pair));
   r.discharge = st.discharge;
   r.coarse_graining_note = coarse_note(c);
   return r;
@@ -498,6 +501,7 @@ std::string result_to_json(const CaseResult& r) {
   o += ",\"wall_s\":" + num(r.wall_s);
   o += ",\"particle_steps_per_s\":" + num(r.particle_steps_per_s);
   o += ",\"threads\":" + std::to_string(r.threads);
+  o += ",\"contact_kernel\":\"" + r.contact_kernel + "\"";
   o += "}";
   return o;
 }

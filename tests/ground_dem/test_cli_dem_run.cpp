@@ -39,6 +39,9 @@ TEST(CliDemRun, JsonHoldsTheContractFieldsAndOutWritesCsvSidecarAndBed) {
   }
   EXPECT_EQ(j["particles"], 150);
   EXPECT_GT(j["steps"].get<double>(), 0);
+  // Which kernel ran the contact law (the speed depends on it, the results do not).
+  const std::string kernel = j["contact_kernel"].get<std::string>();
+  EXPECT_TRUE(kernel == "linear-sse2" || kernel == "linear-avx2" || kernel == "linear-avx512") << kernel;
   EXPECT_NE(j["coarse_graining"].get<std::string>().find("200 N/m"), std::string::npos);
   std::ifstream csv(dir + "/discharge.csv");
   std::string header;

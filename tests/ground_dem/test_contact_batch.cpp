@@ -188,11 +188,26 @@ TEST(ContactBatch, TheGenericKernelCoversHertzAndRollingResistance) {
   expect_kernel_equals_eval(dem::BatchKernel::generic, rolling, cs);
 }
 
-TEST(ContactBatch, TheLinearLawGetsASimdKernelUnlessSwitchedOff) {
+TEST(ContactBatch, TheLinearLawGetsTheBestKernelUnderTheCapOfDosekitDemSimd) {
   const dem::ContactModel law = linear_law(1.0, true, 0.0);
-  EXPECT_NE(dem::batch_kernel_for(law), dem::BatchKernel::generic);
-  EXPECT_TRUE(dem::batch_kernel_available(dem::batch_kernel_for(law)));
+  ::unsetenv("DOSEKIT_DEM_SIMD");
+  const dem::BatchKernel best = dem::batch_kernel_for(law);
+  EXPECT_NE(best, dem::BatchKernel::generic);
+  EXPECT_TRUE(dem::batch_kernel_available(best));
+  for (const dem::BatchKernel k : kLinearKernels) {  // nothing better than `best` is available
+    if (k > best) {
+      EXPECT_FALSE(dem::batch_kernel_available(k)) << dem::batch_kernel_name(k);
+    }
+  }
   ::setenv("DOSEKIT_DEM_SIMD", "off", 1);
   EXPECT_EQ(dem::batch_kernel_for(law), dem::BatchKernel::generic);
+  ::setenv("DOSEKIT_DEM_SIMD", "sse2", 1);
+  EXPECT_EQ(dem::batch_kernel_for(law), dem::BatchKernel::linear_sse2);
+  ::setenv("DOSEKIT_DEM_SIMD", "avx2", 1);
+  EXPECT_EQ(dem::batch_kernel_for(law), dem::batch_kernel_available(dem::BatchKernel::linear_avx2)
+                                            ? dem::BatchKernel::linear_avx2
+                                            : dem::BatchKernel::linear_sse2);
+  ::setenv("DOSEKIT_DEM_SIMD", "avx9000", 1);  // unknown: ignored, the best kernel runs
+  EXPECT_EQ(dem::batch_kernel_for(law), best);
   ::unsetenv("DOSEKIT_DEM_SIMD");
 }

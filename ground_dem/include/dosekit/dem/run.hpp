@@ -118,6 +118,9 @@ struct CaseResult {
   double wall_s = 0.0;
   double particle_steps_per_s = 0.0;
   int threads = 1;
+  /// The contact-law kernel that ran (contact_batch.hpp: "linear-avx512", ..., "generic"); the
+  /// results do not depend on it, only the speed.
+  std::string contact_kernel;
   std::vector<std::pair<double, double>> discharge;  ///< (t_s after opening, discharged mass kg)
   std::string coarse_graining_note;   ///< the stiffness / upscaling statement for every output
 };

@@ -50,7 +50,8 @@ enum class BatchKernel {
 };
 
 /// The fastest kernel for `law` that this CPU runs; `generic` where no SIMD kernel covers the
-/// law. DOSEKIT_DEM_SIMD=off in the environment forces `generic` (for comparisons).
+/// law (Hertz, rolling resistance). DOSEKIT_DEM_SIMD in the environment caps it: `off` (the
+/// scalar law per contact), `sse2`, `avx2`, `avx512`; results are the same bits under each.
 [[nodiscard]] BatchKernel batch_kernel_for(const ContactModel& law);
 [[nodiscard]] const char* batch_kernel_name(BatchKernel k);
 /// Whether this CPU can run kernel `k` (generic and sse2 always; on x86-64 only).

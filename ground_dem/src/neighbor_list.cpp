@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <stdexcept>
+
+#include <omp.h>
 
 namespace dosekit::dem {
 
@@ -124,8 +127,11 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
       for (int ky = 0; ky < ny_count; ++ky) {
         for (int kx = 0; kx < nx_count; ++kx) {
           const std::size_t cc = (static_cast<std::size_t>(zz) * static_cast<std::size_t>(ny) + static_cast<std::size_t>(ys[ky])) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(xs[kx]);
-          for (std::uint32_t j = cell_start[cc]; j < cell_start[cc + 1]; ++j) {
-            if (j <= i) continue;
+          // The grains are in cell order, so j > i means a later cell, or i's own cell after
+          // i: an earlier cell holds only j < i (that pair is listed from j's side).
+          if (cc < c) continue;
+          const std::uint32_t j0 = cc == c ? static_cast<std::uint32_t>(i) + 1 : cell_start[cc];
+          for (std::uint32_t j = j0; j < cell_start[cc + 1]; ++j) {
             if (frozen_i && p.inv_m[j] == 0.0) continue;  // two frozen grains never interact
             double dxv = p.x[i] - p.x[j];
             if (wrap_x) dxv = min_image(dxv, Lx);
@@ -140,22 +146,30 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
     }
   };
   const long long nn = static_cast<long long>(n);
-#pragma omp parallel for num_threads(threads) schedule(static)
-  for (long long ii = 0; ii < nn; ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
-    std::uint32_t count = 0;
-    visit(i, [&](std::uint32_t) { ++count; });
-    start[i + 1] = count;
-  }
-  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
-  partner.assign(start[n], 0);
-#pragma omp parallel for num_threads(threads) schedule(static)
-  for (long long ii = 0; ii < nn; ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
-    std::uint32_t k = start[i];
-    visit(i, [&](std::uint32_t j) { partner[k++] = j; });
-    // Ascending within a grain's list: a fixed order, and the next build's history search needs it.
-    std::sort(partner.begin() + start[i], partner.begin() + k);
+  // One visit per grain: each thread lists the partners of a contiguous block of grains into
+  // its own buffer (ascending within a grain's list: a fixed order, and the next build's
+  // history search needs it), then the buffers are copied into place. (Counting first and
+  // visiting again to fill, as this once did, doubled the cost of the distance tests.)
+  std::vector<std::vector<std::uint32_t>> found(static_cast<std::size_t>(threads));
+#pragma omp parallel num_threads(threads)
+  {
+    const auto team = static_cast<std::size_t>(omp_get_num_threads());
+    const auto me = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t first_i = n * me / team, end_i = n * (me + 1) / team;
+    std::vector<std::uint32_t>& mine = found[me];
+    for (std::size_t i = first_i; i < end_i; ++i) {
+      const std::size_t first = mine.size();
+      visit(i, [&](std::uint32_t j) { mine.push_back(j); });
+      std::sort(mine.begin() + static_cast<std::ptrdiff_t>(first), mine.end());
+      start[i + 1] = static_cast<std::uint32_t>(mine.size() - first);
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+      partner.resize(start[n]);
+    }
+    std::copy(mine.begin(), mine.end(), partner.begin() + start[first_i]);
   }
 
   // 5. Reverse CSR (pairs where the grain is j), in ascending pair order.
@@ -222,6 +236,7 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
 }
 
 void NeighborList::prepare_scratch(const Particles& p) {
+  ++generation;
   rpos.assign(rpair.size(), 0);
   for (std::size_t k = 0; k < rpair.size(); ++k) rpos[rpair[k]] = static_cast<std::uint32_t>(k);
   m_eff.assign(partner.size(), 0.0);

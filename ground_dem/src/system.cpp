@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include <omp.h>
 
@@ -21,33 +22,37 @@ inline void predict_velocity(Particles& q, std::size_t i, double h) {
 }
 
 // First grain of block b of `blocks` when the grains [0, n) are cut into contiguous blocks of
-// about equal work, a grain's work counted as 1 + its listed pairs (`start`: the list's CSR,
-// n + 1 entries). A chute's or hopper's bottom is denser than its top: equal grain counts
-// would leave one thread waiting at the end of each force pass.
-std::size_t block_edge(const std::vector<std::uint32_t>& start, std::size_t b, std::size_t blocks) {
-  if (start.empty()) return 0;  // no list yet: no grains to share
-  const std::size_t n = start.size() - 1;
+// about equal work; `work` is cumulative (n + 1 entries, work[0] = 0, strictly increasing: each
+// grain weighs at least 1). A chute's or hopper's bottom is denser than its top, with more
+// contacts and more walls: equal grain counts would leave one thread waiting at the end of
+// each force pass.
+std::size_t block_edge(const std::vector<std::uint64_t>& work, std::size_t b, std::size_t blocks) {
+  if (work.size() < 2) return 0;  // no grains to share
+  const std::size_t n = work.size() - 1;
   if (b >= blocks) return n;
-  const std::size_t target = (n + start[n]) * b / blocks;
-  // Smallest i with i + start[i] >= target (i + start[i] grows strictly with i).
-  std::size_t lo = 0, hi = n;
-  while (lo < hi) {
-    const std::size_t mid = lo + (hi - lo) / 2;
-    if (mid + start[mid] < target) lo = mid + 1;
-    else hi = mid;
-  }
-  return lo;
+  const std::uint64_t target = work[n] * b / blocks;
+  // Smallest i with work[i] >= target.
+  return static_cast<std::size_t>(std::lower_bound(work.begin(), work.end(), target) - work.begin());
 }
 
 struct Block {
   std::size_t lo, hi;
 };
-/// The calling thread's block of block_edge's split (inside a parallel region).
-Block my_block(const std::vector<std::uint32_t>& start) {
+/// The calling thread's block of block_edge's split of the n grains (inside a parallel
+/// region; a team of one takes them all, and `work` is not read).
+Block my_block(const std::vector<std::uint64_t>& work, std::size_t n) {
   const auto team = static_cast<std::size_t>(omp_get_num_threads());
+  if (team == 1) return {0, n};
   const auto me = static_cast<std::size_t>(omp_get_thread_num());
-  return {block_edge(start, me, team), block_edge(start, me + 1, team)};
+  return {block_edge(work, me, team), block_edge(work, me + 1, team)};
 }
+
+// Relative costs of the force passes' parts, in units of one listed pair that is not in
+// contact (from the instruction counts of the passes, callgrind on the hopper): a contact
+// (collected, evaluated, scattered) about 4, a grain's own work 2; in the gather a grain
+// (walls aside, kick included) about 3 reaction slots, a listed wall about 12.
+constexpr std::uint64_t kPairWork = 1, kContactWork = 3, kGrainWork = 2;
+constexpr std::uint64_t kGatherGrainWork = 3, kWallWork = 12;
 
 }  // namespace
 
@@ -72,6 +77,29 @@ void System::predict_velocities(double h) {
 void System::rebuild() {
   nl.build(p, walls, prm.skin_m, prm.periodic, prm.bounds, prm.threads);
   ++rebuilds;
+}
+
+void System::weigh_pairs() {
+  const std::size_t n = p.size();
+  if (contacts_.size() != n) contacts_.assign(n, 0);
+  work_pairs_.resize(n + 1);
+  work_pairs_[0] = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint64_t listed = nl.start.size() == n + 1 ? nl.start[i + 1] - nl.start[i] : 0;
+    work_pairs_[i + 1] = work_pairs_[i] + kGrainWork + kPairWork * listed + kContactWork * contacts_[i];
+  }
+}
+
+void System::weigh_gather() {
+  const std::size_t n = p.size();
+  work_gather_.resize(n + 1);
+  work_gather_[0] = 0;
+  const bool listed = nl.rstart.size() == n + 1 && nl.wstart.size() == n + 1;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint64_t slots = listed ? nl.rstart[i + 1] - nl.rstart[i] : 0;
+    const std::uint64_t w = listed ? nl.wstart[i + 1] - nl.wstart[i] : 0;
+    work_gather_[i + 1] = work_gather_[i] + kGatherGrainWork + slots + kWallWork * w;
+  }
 }
 
 void System::step() {
@@ -159,6 +187,15 @@ void System::compute_forces(double kick_h) {
   const ContactModel& law = prm.pair;
   const ContactModel& wlaw = prm.wall;
   double worst = worst_overlap_rel;
+  const bool split = prm.threads > 1;  // one thread: no split to weigh
+  if (split && (weighed_generation_ != list.generation || work_pairs_.size() != q.size() + 1)) {
+    // New lists (a build re-sorts the grains, a checkpoint load replaces them): the last
+    // pass's contacts no longer match the grains; split by the lists alone until it ran.
+    contacts_.assign(q.size(), 0);
+    weigh_pairs();
+    weigh_gather();
+    weighed_generation_ = list.generation;
+  }
 
   // The hot loops read the arrays through restrict pointers taken once per thread: through
   // the std::vector members the compiler must reload every array's address after each store
@@ -199,6 +236,7 @@ void System::compute_forces(double kick_h) {
     double* __restrict ty = q.ty.data();
     double* __restrict tz = q.tz.data();
     ContactBatch batch;  // this thread's, on its stack (about 30 KB)
+    std::size_t flushed = 0;  // contacts evaluated so far (to count each grain's)
     auto flush = [&] {
       worst = std::max(worst, eval_batch(kern, law, dt, hist, batch));
       for (std::size_t e = 0; e < batch.n; ++e) {
@@ -214,10 +252,13 @@ void System::compute_forces(double kick_h) {
         pair_tj[slot] = Vec3{batch.tjx[e], batch.tjy[e], batch.tjz[e]};
         if (spring_out) hist[k].xi = Vec3{batch.xix[e], batch.xiy[e], batch.xiz[e]};
       }
+      flushed += batch.n;
       batch.n = 0;
     };
-    const Block block = my_block(list.start);  // grains of about equal work (block_edge)
+    std::uint32_t* __restrict contacts_of = split ? contacts_.data() : nullptr;
+    const Block block = my_block(work_pairs_, q.size());  // grains of about equal work (block_edge)
     for (std::size_t i = block.lo; i < block.hi; ++i) {
+      const std::size_t batched = batch.n + flushed;
       fx[i] = fy[i] = fz[i] = 0.0;
       tx[i] = ty[i] = tz[i] = 0.0;
       const bool act_i = active[i] != 0;
@@ -262,9 +303,12 @@ void System::compute_forces(double kick_h) {
         batch.xiz[e] = hist[k].xi.z;
         if (batch.n == ContactBatch::kCapacity) flush();
       }
+      if (split) contacts_of[i] = static_cast<std::uint32_t>(batch.n + flushed - batched);
     }
     flush();
   }
+  // The next step's pass 1 is split by these contacts, its gather by the walls as listed.
+  if (split) weigh_pairs();
 
   // Pass 2: per grain in fixed order: reactions from pairs where it is j, walls, gravity.
   const std::vector<Wall>& wall_list = walls;
@@ -283,7 +327,7 @@ void System::compute_forces(double kick_h) {
     double* __restrict tx = q.tx.data();
     double* __restrict ty = q.ty.data();
     double* __restrict tz = q.tz.data();
-    const Block block = my_block(list.rstart);  // work here grows with the pairs where i is j
+    const Block block = my_block(work_gather_, q.size());  // reaction slots and walls (weigh_gather)
     for (std::size_t i = block.lo; i < block.hi; ++i) {
       if (!active[i]) continue;
       Vec3 f{fx[i], fy[i], fz[i]};

@@ -66,8 +66,11 @@ struct NeighborList {
   void build(Particles& p, const std::vector<Wall>& walls, double skin, const Periodic& per,
              const Bounds& bounds, int threads);
   /// Derives rpos from rpair, the pairs' effective masses, and sizes the pair scratch (after
-  /// build or a checkpoint load).
+  /// build or a checkpoint load); counts a new generation of the lists.
   void prepare_scratch(const Particles& p);
+  /// Counts the lists built or loaded (prepare_scratch): what depends on them can tell when
+  /// they changed.
+  std::uint64_t generation = 0;
   /// Largest squared displacement since the last build.
   [[nodiscard]] double max_displacement2(const Particles& p, int threads) const;
   [[nodiscard]] std::size_t pairs() const { return partner.size(); }

@@ -48,9 +48,10 @@ Block my_block(const std::vector<std::uint64_t>& work, std::size_t n) {
 }
 
 // Relative costs of the force passes' parts, in units of one listed pair that is not in
-// contact (from the instruction counts of the passes, callgrind on the hopper): a contact
-// (collected, evaluated, scattered) about 4, a grain's own work 2; in the gather a grain
-// (walls aside, kick included) about 3 reaction slots, a listed wall about 12.
+// contact (from the instruction counts of the passes, callgrind on the hopper): a pair that
+// touches (collected, evaluated, scattered) about 4, i.e. 3 on top of its listing; a grain's
+// own work 2; in the gather a grain (walls aside, kick included) about 3 reaction slots, a
+// listed wall about 12.
 constexpr std::uint64_t kPairWork = 1, kContactWork = 3, kGrainWork = 2;
 constexpr std::uint64_t kGatherGrainWork = 3, kWallWork = 12;
 

@@ -85,6 +85,7 @@ TEST(Case, SameInputsAndSeedGiveBitIdenticalResultsOnOneAndTwoThreads) {
 TEST(Case, TheSimdContactKernelGivesTheScalarLawsResultBitForBit) {
   // The linear law runs in SIMD lanes across contacts (contact_batch.hpp); DOSEKIT_DEM_SIMD=off
   // evaluates each contact with the scalar ContactModel::eval. A whole discharge must agree.
+  ::unsetenv("DOSEKIT_DEM_SIMD");  // a cap set by whoever runs the tests would hide the kernel
   dem::CaseConfig c = small_silo();
   c.particles = 150;
   c.t_max_s = 0.03;

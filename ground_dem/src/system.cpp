@@ -85,9 +85,10 @@ void System::weigh_pairs() {
   if (contacts_.size() != n) contacts_.assign(n, 0);
   work_pairs_.resize(n + 1);
   work_pairs_[0] = 0;
+  const bool listed = nl.start.size() == n + 1;  // else no list yet: grains alone
   for (std::size_t i = 0; i < n; ++i) {
-    const std::uint64_t listed = nl.start.size() == n + 1 ? nl.start[i + 1] - nl.start[i] : 0;
-    work_pairs_[i + 1] = work_pairs_[i] + kGrainWork + kPairWork * listed + kContactWork * contacts_[i];
+    const std::uint64_t pairs = listed ? nl.start[i + 1] - nl.start[i] : 0;
+    work_pairs_[i + 1] = work_pairs_[i] + kGrainWork + kPairWork * pairs + kContactWork * contacts_[i];
   }
 }
 

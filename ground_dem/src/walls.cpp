@@ -78,9 +78,11 @@ bool Wall::closest_point(Vec3 p, Vec3& c) const {
     case Kind::polygon: {
       const Vec3 q = p - h * normal;
       const std::size_t n = vertices.size();
+      // Edge k runs from vertex k to vertex next(k) (without `% n`, an integer division).
+      const auto next = [n](std::size_t k) { return k + 1 < n ? k + 1 : 0; };
       bool inside = true;
       for (std::size_t k = 0; k < n && inside; ++k) {
-        const Vec3 a = vertices[k], b = vertices[(k + 1) % n];
+        const Vec3 a = vertices[k], b = vertices[next(k)];
         inside = dot(cross(b - a, q - a), normal) >= 0.0;
       }
       if (inside) {
@@ -89,7 +91,7 @@ bool Wall::closest_point(Vec3 p, Vec3& c) const {
       }
       double best = -1.0;
       for (std::size_t k = 0; k < n; ++k) {
-        const Vec3 e = closest_on_segment(q, vertices[k], vertices[(k + 1) % n]);
+        const Vec3 e = closest_on_segment(q, vertices[k], vertices[next(k)]);
         const Vec3 d = p - e;
         const double d2 = dot(d, d);
         if (best < 0.0 || d2 < best) {

@@ -148,7 +148,7 @@ double linear_sse2(const ContactModel& law, double dt, ContactBatch& b) {
 #endif
 
 // Any law: ContactModel::eval per contact, the history updated in place.
-double generic(const ContactModel& law, double dt, ContactHistory* hist, ContactBatch& b) {
+double generic(const ContactModel& law, double dt, PairHistory hist, ContactBatch& b) {
   const bool need_r_eff = law.hertz || law.rolling.mu_r > 0.0;
   double worst = 0.0;
   for (std::size_t e = 0; e < b.n; ++e) {
@@ -162,8 +162,11 @@ double generic(const ContactModel& law, double dt, ContactHistory* hist, Contact
     const Vec3 v_rel{b.vx[e], b.vy[e], b.vz[e]};
     const Vec3 w_i{b.wix[e], b.wiy[e], b.wiz[e]};
     const Vec3 w_j{b.wjx[e], b.wjy[e], b.wjz[e]};
-    const ContactOut o =
-        law.eval(nrm, overlap, r_i, r_j, b.m_eff[e], r_eff, v_rel, w_i, w_j, dt, hist[b.k[e]]);
+    const std::uint32_t k = b.k[e];
+    ContactHistory h{hist.xi[k], hist.m_roll[k]};
+    const ContactOut o = law.eval(nrm, overlap, r_i, r_j, b.m_eff[e], r_eff, v_rel, w_i, w_j, dt, h);
+    hist.xi[k] = h.xi;
+    hist.m_roll[k] = h.m_roll;
     b.fx[e] = o.f.x;
     b.fy[e] = o.f.y;
     b.fz[e] = o.f.z;
@@ -229,7 +232,7 @@ const char* batch_kernel_name(BatchKernel k) {
   return "?";
 }
 
-double eval_batch(BatchKernel kern, const ContactModel& law, double dt, ContactHistory* hist,
+double eval_batch(BatchKernel kern, const ContactModel& law, double dt, PairHistory hist,
                   ContactBatch& b) {
   switch (kern) {
     case BatchKernel::generic: return generic(law, dt, hist, b);

@@ -66,10 +66,11 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
   // 2. The old lists, kept to carry the history of live contacts over (step 6); taken only
   // now, past the check above, so that a refused build leaves the lists as they were.
   std::vector<std::uint32_t> old_start, old_partner;
-  std::vector<ContactHistory> old_hist;
+  std::vector<Vec3> old_xi, old_m_roll;
   old_start.swap(start);
   old_partner.swap(partner);
-  old_hist.swap(hist);
+  old_xi.swap(xi);
+  old_m_roll.swap(m_roll);
 
   // 3. Cell of each active grain; counting sort (stable) into cell order.
   const std::size_t n_old = p.size();
@@ -185,7 +186,8 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
   // 6. Restore history of surviving contacts: a new pair (i, j) was the old pair of the
   // grains' old indices order[i], order[j] (each old list is sorted, so a binary search finds
   // it); the spring is antisymmetric, so it flips sign when the grains traded the i side.
-  hist.assign(partner.size(), ContactHistory{});
+  xi.assign(partner.size(), Vec3{});
+  m_roll.assign(partner.size(), Vec3{});
   const std::size_t n_listed_old = old_start.empty() ? 0 : old_start.size() - 1;
   if (!old_partner.empty()) {
 #pragma omp parallel for num_threads(threads) schedule(static)
@@ -199,15 +201,16 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
         const auto last = old_partner.begin() + old_start[a + 1];
         const auto it = std::lower_bound(first, last, b);
         if (it == last || *it != b) continue;
-        const ContactHistory& h = old_hist[static_cast<std::size_t>(it - old_partner.begin())];
+        const auto old_k = static_cast<std::size_t>(it - old_partner.begin());
+        const ContactHistory h{old_xi[old_k], old_m_roll[old_k]};
         if (!nonzero(h)) continue;
-        hist[k] = oi == a ? h : ContactHistory{-h.xi, -h.m_roll};
+        set_history(k, oi == a ? h : ContactHistory{-h.xi, -h.m_roll});
       }
     }
   }
   prepare_scratch(p);
   touching.assign(partner.size(), 0);
-  for (std::size_t k = 0; k < hist.size(); ++k) touching[k] = nonzero(hist[k]) ? 1 : 0;
+  for (std::size_t k = 0; k < xi.size(); ++k) touching[k] = nonzero(history(k)) ? 1 : 0;
 
   // 7. Walls within reach of each grain; free the wall slots of walls out of reach.
   wstart.assign(n + 1, 0);
@@ -240,9 +243,13 @@ void NeighborList::prepare_scratch(const Particles& p) {
   rpos.assign(rpair.size(), 0);
   for (std::size_t k = 0; k < rpair.size(); ++k) rpos[rpair[k]] = static_cast<std::uint32_t>(k);
   m_eff.assign(partner.size(), 0.0);
-  for (std::size_t i = 0; i + 1 < start.size(); ++i) {
+  const std::size_t n = start.empty() ? 0 : start.size() - 1;
+  rmin.resize(n);
+  for (std::size_t j = 0; j < n; ++j) rmin[j] = static_cast<std::uint32_t>(j);
+  for (std::size_t i = 0; i < n; ++i) {
     for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
       const std::uint32_t j = partner[k];
+      if (rmin[j] == j) rmin[j] = static_cast<std::uint32_t>(i);  // i ascending, i < j: the first
       const double m_i = p.m[i], m_j = p.m[j];
       m_eff[k] = p.inv_m[i] == 0.0 ? m_j : p.inv_m[j] == 0.0 ? m_i : m_i * m_j / (m_i + m_j);
     }

@@ -151,6 +151,13 @@ struct Writer {
     if (!v.empty()) f.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
   }
   void str(const std::string& s) { vec(std::vector<char>(s.begin(), s.end())); }
+  // The contact history as one array of ContactHistory (spring, rolling torque) per pair: the
+  // format from before the list kept the two apart.
+  void history(const NeighborList& nl) {
+    std::vector<ContactHistory> h(nl.xi.size());
+    for (std::size_t k = 0; k < h.size(); ++k) h[k] = nl.history(k);
+    vec(h);
+  }
 };
 struct Reader {
   std::istream& f;
@@ -174,6 +181,13 @@ struct Reader {
     vec(v);
     return {v.begin(), v.end()};
   }
+  void history(NeighborList& nl) {
+    std::vector<ContactHistory> h;
+    vec(h);
+    nl.xi.resize(h.size());
+    nl.m_roll.resize(h.size());
+    for (std::size_t k = 0; k < h.size(); ++k) nl.set_history(k, h[k]);
+  }
 };
 
 // P, NL: Particles / NeighborList, const when writing.
@@ -191,7 +205,7 @@ template <class IO, class NL>
 void list_io(IO& io, NL& nl) {
   io.vec(nl.start);
   io.vec(nl.partner);
-  io.vec(nl.hist);
+  io.history(nl);
   io.vec(nl.rstart);
   io.vec(nl.rpair);
   io.vec(nl.wstart);

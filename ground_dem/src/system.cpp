@@ -50,8 +50,9 @@ Block my_block(const std::vector<std::uint64_t>& work, std::size_t n) {
 // Relative costs of the force passes' parts, in units of one listed pair that is not in
 // contact (from the instruction counts of the passes, callgrind on the hopper): a pair that
 // touches (collected, evaluated, scattered) about 4, i.e. 3 on top of its listing; a grain's
-// own work 2; in the gather a grain (walls aside, kick included) about 3 reaction slots, a
-// listed wall about 12.
+// own work 2; in the gather a grain (its reactions read from the accumulators, the kick; walls
+// aside) about 3, a listed wall about 12. (The few grains near a block edge that sum their
+// reactions from the slots in the gather are not weighed apart.)
 constexpr std::uint64_t kPairWork = 1, kContactWork = 3, kGrainWork = 2;
 constexpr std::uint64_t kGatherGrainWork = 3, kWallWork = 12;
 
@@ -96,11 +97,10 @@ void System::weigh_gather() {
   const std::size_t n = p.size();
   work_gather_.resize(n + 1);
   work_gather_[0] = 0;
-  const bool listed = nl.rstart.size() == n + 1 && nl.wstart.size() == n + 1;
+  const bool listed = nl.wstart.size() == n + 1;
   for (std::size_t i = 0; i < n; ++i) {
-    const std::uint64_t slots = listed ? nl.rstart[i + 1] - nl.rstart[i] : 0;
     const std::uint64_t w = listed ? nl.wstart[i + 1] - nl.wstart[i] : 0;
-    work_gather_[i + 1] = work_gather_[i] + kGatherGrainWork + slots + kWallWork * w;
+    work_gather_[i + 1] = work_gather_[i] + kGatherGrainWork + kWallWork * w;
   }
 }
 
@@ -206,10 +206,15 @@ void System::compute_forces(double kick_h) {
   // Pass 1: each pair once (i's own pairs are contiguous). The touching pairs of a run of
   // grains are collected into a batch with their inputs, the contact law evaluated on the
   // batch (SIMD across contacts for the linear law: contact_batch.hpp), and the results
-  // scattered: the force on i summed in pair order, the reaction and j's torque parked in the
-  // pair's slot for pass 2. Bit-identical to evaluating each pair in place.
+  // scattered: the force on i summed in pair order; the reaction on j and j's torque summed in
+  // pair order into j's accumulator where this thread holds all of j's pairs (every pair on
+  // one thread; on more, all but the grains near a block edge), else parked in the pair's
+  // slot for pass 2 to sum in the same order. Bit-identical to evaluating each pair in place.
   const BatchKernel kern = batch_kernel_for(law);
   const bool spring_out = kern != BatchKernel::generic;  // SIMD kernels return the spring
+  for (auto* v : {&rfx_, &rfy_, &rfz_, &rtx_, &rty_, &rtz_}) v->resize(q.size());
+  pass_edges_.assign(static_cast<std::size_t>(prm.threads) + 1, q.size());
+  pass_edges_[0] = 0;
 #pragma omp parallel num_threads(prm.threads) reduction(max : worst)
   {
     const double* __restrict x = q.x.data();
@@ -226,9 +231,11 @@ void System::compute_forces(double kick_h) {
     const std::uint32_t* __restrict start = list.start.data();
     const std::uint32_t* __restrict partner = list.partner.data();
     const std::uint32_t* __restrict rpos = list.rpos.data();
+    const std::uint32_t* __restrict rmin = list.rmin.data();
     const double* __restrict m_eff = list.m_eff.data();
     std::uint8_t* __restrict touching = list.touching.data();
-    ContactHistory* __restrict hist = list.hist.data();
+    Vec3* __restrict spring = list.xi.data();
+    const PairHistory hist{spring, list.m_roll.data()};
     Vec3* __restrict pair_f = list.pair_f.data();
     Vec3* __restrict pair_tj = list.pair_tj.data();
     double* __restrict fx = q.fx.data();
@@ -237,6 +244,17 @@ void System::compute_forces(double kick_h) {
     double* __restrict tx = q.tx.data();
     double* __restrict ty = q.ty.data();
     double* __restrict tz = q.tz.data();
+    double* __restrict rfx = rfx_.data();
+    double* __restrict rfy = rfy_.data();
+    double* __restrict rfz = rfz_.data();
+    double* __restrict rtx = rtx_.data();
+    double* __restrict rty = rty_.data();
+    double* __restrict rtz = rtz_.data();
+    const Block block = my_block(work_pairs_, q.size());  // grains of about equal work (block_edge)
+    pass_edges_[static_cast<std::size_t>(omp_get_thread_num()) + 1] = block.hi;  // pass 2 reads
+    for (std::size_t i = block.lo; i < block.hi; ++i) {
+      rfx[i] = rfy[i] = rfz[i] = rtx[i] = rty[i] = rtz[i] = 0.0;
+    }
     ContactBatch batch;  // this thread's, on its stack (about 30 KB)
     std::size_t flushed = 0;  // contacts evaluated so far (to count each grain's)
     auto flush = [&] {
@@ -249,16 +267,25 @@ void System::compute_forces(double kick_h) {
         tx[i] += batch.tix[e];
         ty[i] += batch.tiy[e];
         tz[i] += batch.tiz[e];
-        const std::uint32_t slot = rpos[k];  // j's gather reads these in sequence
-        pair_f[slot] = Vec3{batch.fx[e], batch.fy[e], batch.fz[e]};
-        pair_tj[slot] = Vec3{batch.tjx[e], batch.tjy[e], batch.tjz[e]};
-        if (spring_out) hist[k].xi = Vec3{batch.xix[e], batch.xiy[e], batch.xiz[e]};
+        const std::uint32_t j = partner[k];
+        if (j < block.hi && rmin[j] >= block.lo) {  // all of j's pairs are this thread's
+          rfx[j] -= batch.fx[e];
+          rfy[j] -= batch.fy[e];
+          rfz[j] -= batch.fz[e];
+          rtx[j] += batch.tjx[e];
+          rty[j] += batch.tjy[e];
+          rtz[j] += batch.tjz[e];
+        } else {
+          const std::uint32_t slot = rpos[k];  // j's gather reads these in sequence
+          pair_f[slot] = Vec3{batch.fx[e], batch.fy[e], batch.fz[e]};
+          pair_tj[slot] = Vec3{batch.tjx[e], batch.tjy[e], batch.tjz[e]};
+        }
+        if (spring_out) spring[k] = Vec3{batch.xix[e], batch.xiy[e], batch.xiz[e]};
       }
       flushed += batch.n;
       batch.n = 0;
     };
     std::uint32_t* __restrict contacts_of = split ? contacts_.data() : nullptr;
-    const Block block = my_block(work_pairs_, q.size());  // grains of about equal work (block_edge)
     for (std::size_t i = block.lo; i < block.hi; ++i) {
       const std::size_t batched = batch.n + flushed;
       fx[i] = fy[i] = fz[i] = 0.0;
@@ -275,7 +302,8 @@ void System::compute_forces(double kick_h) {
         const double d2 = dot(d, d);
         if (d2 >= r_sum * r_sum || !act_i || !active[j]) {
           if (touching[k]) {  // contact just ended: forget its history
-            hist[k] = ContactHistory{};
+            spring[k] = Vec3{};
+            hist.m_roll[k] = Vec3{};
             touching[k] = 0;
           }
           continue;
@@ -300,9 +328,9 @@ void System::compute_forces(double kick_h) {
         batch.wjx[e] = pwx[j];
         batch.wjy[e] = pwy[j];
         batch.wjz[e] = pwz[j];
-        batch.xix[e] = hist[k].xi.x;
-        batch.xiy[e] = hist[k].xi.y;
-        batch.xiz[e] = hist[k].xi.z;
+        batch.xix[e] = spring[k].x;
+        batch.xiy[e] = spring[k].y;
+        batch.xiz[e] = spring[k].z;
         if (batch.n == ContactBatch::kCapacity) flush();
       }
       if (split) contacts_of[i] = static_cast<std::uint32_t>(batch.n + flushed - batched);
@@ -312,8 +340,11 @@ void System::compute_forces(double kick_h) {
   // The next step's pass 1 is split by these contacts, its gather by the walls as listed.
   if (split) weigh_pairs();
 
-  // Pass 2: per grain in fixed order: reactions from pairs where it is j, walls, gravity.
+  // Pass 2: per grain in fixed order: its pairs as i, plus the reactions from the pairs
+  // where it is j (summed by pass 1, or here from the slots: the same sum), walls, gravity.
   const std::vector<Wall>& wall_list = walls;
+  const std::vector<std::size_t>& edges = pass_edges_;
+  const bool all_direct = edges.size() == 2;  // one block held every pair
 #pragma omp parallel num_threads(prm.threads) reduction(max : worst)
   {
     const std::uint8_t* __restrict active = q.active.data();
@@ -323,22 +354,39 @@ void System::compute_forces(double kick_h) {
     const Vec3* __restrict pair_f = list.pair_f.data();
     const Vec3* __restrict pair_tj = list.pair_tj.data();
     const std::uint32_t* __restrict wstart = list.wstart.data();
+    const std::uint32_t* __restrict rmin = list.rmin.data();
+    const double* __restrict rfx = rfx_.data();
+    const double* __restrict rfy = rfy_.data();
+    const double* __restrict rfz = rfz_.data();
+    const double* __restrict rtx = rtx_.data();
+    const double* __restrict rty = rty_.data();
+    const double* __restrict rtz = rtz_.data();
     double* __restrict fx = q.fx.data();
     double* __restrict fy = q.fy.data();
     double* __restrict fz = q.fz.data();
     double* __restrict tx = q.tx.data();
     double* __restrict ty = q.ty.data();
     double* __restrict tz = q.tz.data();
-    const Block block = my_block(work_gather_, q.size());  // reaction slots and walls (weigh_gather)
+    const Block block = my_block(work_gather_, q.size());  // grains and walls (weigh_gather)
     for (std::size_t i = block.lo; i < block.hi; ++i) {
       if (!active[i]) continue;
-      Vec3 f{fx[i], fy[i], fz[i]};
-      Vec3 t{tx[i], ty[i], tz[i]};
-      for (std::uint32_t k = rstart[i]; k < rstart[i + 1]; ++k) {
-        if (!touching[rpair[k]]) continue;
-        f = f - pair_f[k];
-        t = t + pair_tj[k];
+      bool direct = all_direct;
+      if (!direct) {  // pass 1's block of i: rmin[i] in it means pass 1 summed i's reactions
+        const auto b = std::upper_bound(edges.begin(), edges.end(), i) - 1;
+        direct = rmin[i] >= *b;
       }
+      Vec3 r{rfx[i], rfy[i], rfz[i]};
+      Vec3 rt{rtx[i], rty[i], rtz[i]};
+      if (!direct) {
+        r = rt = Vec3{};
+        for (std::uint32_t k = rstart[i]; k < rstart[i + 1]; ++k) {
+          if (!touching[rpair[k]]) continue;
+          r = r - pair_f[k];
+          rt = rt + pair_tj[k];
+        }
+      }
+      Vec3 f = Vec3{fx[i], fy[i], fz[i]} + r;
+      Vec3 t = Vec3{tx[i], ty[i], tz[i]} + rt;
       const Vec3 x_i{q.x[i], q.y[i], q.z[i]};
       const double r_i = q.r[i];
       WallSlot* slots = &q.walls[i * kWallSlots];

@@ -75,8 +75,11 @@ void expect_kernel_equals_eval(dem::BatchKernel kern, const dem::ContactModel& l
                                const std::vector<Contact>& cs) {
   const double dt = 2e-6;
   const bool need_r_eff = law.hertz || law.rolling.mu_r > 0.0;
-  std::vector<dem::ContactHistory> hist(cs.size());
-  for (std::size_t e = 0; e < cs.size(); ++e) hist[e] = cs[e].h;
+  std::vector<dem::Vec3> xi(cs.size()), m_roll(cs.size());
+  for (std::size_t e = 0; e < cs.size(); ++e) {
+    xi[e] = cs[e].h.xi;
+    m_roll[e] = cs[e].h.m_roll;
+  }
   std::size_t slides = 0;
   for (std::size_t first = 0; first < cs.size(); first += dem::ContactBatch::kCapacity) {
     dem::ContactBatch b;
@@ -105,7 +108,7 @@ void expect_kernel_equals_eval(dem::BatchKernel kern, const dem::ContactModel& l
       b.xiy[e] = c.h.xi.y;
       b.xiz[e] = c.h.xi.z;
     }
-    const double worst = dem::eval_batch(kern, law, dt, hist.data(), b);
+    const double worst = dem::eval_batch(kern, law, dt, {xi.data(), m_roll.data()}, b);
     double worst_ref = 0.0;
     for (std::size_t e = 0; e < b.n; ++e) {
       // The reference: what the pair pass computed for the contact in place.
@@ -121,7 +124,7 @@ void expect_kernel_equals_eval(dem::BatchKernel kern, const dem::ContactModel& l
       const dem::ContactOut o =
           law.eval(nrm, overlap, c.r_i, c.r_j, c.m_eff, r_eff, c.v_rel, c.w_i, c.w_j, dt, h);
       const dem::Vec3 xi_new = kern == dem::BatchKernel::generic
-                                   ? hist[first + e].xi
+                                   ? xi[first + e]
                                    : dem::Vec3{b.xix[e], b.xiy[e], b.xiz[e]};
       const double got[] = {b.fx[e],  b.fy[e],  b.fz[e],  b.tix[e], b.tiy[e], b.tiz[e],
                             b.tjx[e], b.tjy[e], b.tjz[e], xi_new.x, xi_new.y, xi_new.z};
@@ -133,9 +136,9 @@ void expect_kernel_equals_eval(dem::BatchKernel kern, const dem::ContactModel& l
             << " (f, t_i, t_j, xi): " << got[q] << " vs " << want[q];
       }
       if (kern == dem::BatchKernel::generic) {
-        EXPECT_EQ(bits(hist[first + e].m_roll.x), bits(h.m_roll.x));
-        EXPECT_EQ(bits(hist[first + e].m_roll.y), bits(h.m_roll.y));
-        EXPECT_EQ(bits(hist[first + e].m_roll.z), bits(h.m_roll.z));
+        EXPECT_EQ(bits(m_roll[first + e].x), bits(h.m_roll.x));
+        EXPECT_EQ(bits(m_roll[first + e].y), bits(h.m_roll.y));
+        EXPECT_EQ(bits(m_roll[first + e].z), bits(h.m_roll.z));
       }
       const dem::Vec3 f_t = o.f - (dem::dot(o.f, nrm)) * nrm;
       if (dem::norm(f_t) >= 0.999999 * law.tangential.mu * std::abs(dem::dot(o.f, nrm) + law.cohesion_n)) {

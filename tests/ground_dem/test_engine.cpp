@@ -114,15 +114,15 @@ TEST(NeighborList, ContactHistorySurvivesARebuildThatReordersGrains) {
   nl.build(p, {}, 1e-4, {}, b, 1);
   ASSERT_EQ(nl.pairs(), 1U);
   ASSERT_EQ(p.id[0], 0U);
-  nl.hist[0].xi = {1e-6, 2e-6, 3e-6};
+  nl.xi[0] = {1e-6, 2e-6, 3e-6};
   std::swap(p.x[0], p.x[1]);  // the grains trade places: the sort puts id 1 first
   nl.build(p, {}, 1e-4, {}, b, 1);
   ASSERT_EQ(nl.pairs(), 1U);
   EXPECT_EQ(p.id[0], 1U);
   // The spring is antisymmetric in (i, j): seen from the new first grain it flips sign.
-  EXPECT_EQ(nl.hist[0].xi.x, -1e-6);
-  EXPECT_EQ(nl.hist[0].xi.y, -2e-6);
-  EXPECT_EQ(nl.hist[0].xi.z, -3e-6);
+  EXPECT_EQ(nl.xi[0].x, -1e-6);
+  EXPECT_EQ(nl.xi[0].y, -2e-6);
+  EXPECT_EQ(nl.xi[0].z, -3e-6);
 }
 
 TEST(NeighborList, ContactHistorySurvivesGrainsLeavingAndArriving) {
@@ -153,10 +153,10 @@ TEST(NeighborList, ContactHistorySurvivesGrainsLeavingAndArriving) {
   const int k01 = find(0, 1), k23 = find(2, 3);
   ASSERT_NE(k01, 0);
   ASSERT_NE(k23, 0);
-  nl.hist[static_cast<std::size_t>(std::abs(k01) - 1)].xi = {4e-6, 5e-6, 6e-6};
+  nl.xi[static_cast<std::size_t>(std::abs(k01) - 1)] = {4e-6, 5e-6, 6e-6};
   // Spring of the 2-3 pair as seen from grain 2.
   const dem::Vec3 xi23{1e-6, -2e-6, 3e-6};
-  nl.hist[static_cast<std::size_t>(std::abs(k23) - 1)].xi = k23 > 0 ? xi23 : -xi23;
+  nl.xi[static_cast<std::size_t>(std::abs(k23) - 1)] = k23 > 0 ? xi23 : -xi23;
 
   p.active[0] = 0;  // grain 0 left
   p.add(0.0071, 0.001, 0.001, 5e-4, 2900.0);  // id 4, next to 2
@@ -173,13 +173,13 @@ TEST(NeighborList, ContactHistorySurvivesGrainsLeavingAndArriving) {
   ASSERT_NE(s24, 0);
   ASSERT_NE(s45, 0);
   ASSERT_NE(s56, 0);
-  const dem::ContactHistory& h23 = nl.hist[static_cast<std::size_t>(std::abs(s23) - 1)];
+  const dem::ContactHistory h23 = nl.history(static_cast<std::size_t>(std::abs(s23) - 1));
   const dem::Vec3 want = s23 > 0 ? xi23 : -xi23;
   EXPECT_EQ(h23.xi.x, want.x);
   EXPECT_EQ(h23.xi.y, want.y);
   EXPECT_EQ(h23.xi.z, want.z);
   for (const int s : {s24, s45, s56}) {
-    const dem::ContactHistory& h = nl.hist[static_cast<std::size_t>(std::abs(s) - 1)];
+    const dem::ContactHistory h = nl.history(static_cast<std::size_t>(std::abs(s) - 1));
     EXPECT_EQ(h.xi.x, 0.0);
     EXPECT_EQ(h.xi.y, 0.0);
     EXPECT_EQ(h.xi.z, 0.0);
@@ -198,12 +198,12 @@ TEST(NeighborList, ARefusedBuildLeavesTheListAndItsHistory) {
   per.x = dem::PeriodicAxis{true, 0.0, 0.01};
   nl.build(p, {}, 1e-4, per, b, 1);
   ASSERT_EQ(nl.pairs(), 1U);
-  nl.hist[0].xi = {1e-6, 2e-6, 3e-6};
+  nl.xi[0] = {1e-6, 2e-6, 3e-6};
   per.x = dem::PeriodicAxis{true, 0.0, 0.003};  // under 3 cells of 1.1 mm: refused
   EXPECT_THROW(nl.build(p, {}, 1e-4, per, b, 1), std::invalid_argument);
   ASSERT_EQ(nl.pairs(), 1U);
-  EXPECT_EQ(nl.hist[0].xi.x, 1e-6);
-  EXPECT_EQ(nl.hist[0].xi.z, 3e-6);
+  EXPECT_EQ(nl.xi[0].x, 1e-6);
+  EXPECT_EQ(nl.xi[0].z, 3e-6);
 }
 
 TEST(Walls, ClosestPointsOfPlanePolygonAndHoledFloor) {

@@ -45,7 +45,15 @@ struct Bounds {
 struct NeighborList {
   std::vector<std::uint32_t> start;    ///< size N+1: pairs of i are [start[i], start[i+1])
   std::vector<std::uint32_t> partner;  ///< j of each pair
-  std::vector<ContactHistory> hist;    ///< per pair
+  // Contact history per pair (ContactHistory's two parts, apart: the pair pass of the linear
+  // law streams the springs only, and half the bytes of a pair's history go unread).
+  std::vector<Vec3> xi;                ///< per pair: tangential spring (m)
+  std::vector<Vec3> m_roll;            ///< per pair: rolling torque on grain i (N m)
+  [[nodiscard]] ContactHistory history(std::size_t k) const { return {xi[k], m_roll[k]}; }
+  void set_history(std::size_t k, const ContactHistory& h) {
+    xi[k] = h.xi;
+    m_roll[k] = h.m_roll;
+  }
   std::vector<std::uint32_t> rstart;   ///< size N+1: reverse CSR
   std::vector<std::uint32_t> rpair;    ///< pair indices where the grain is j, ascending
   std::vector<std::uint32_t> wstart;   ///< size N+1: walls near each grain
@@ -55,6 +63,10 @@ struct NeighborList {
   // position in the reverse list (rpos), so that the per-grain gather reads them in sequence.
   std::vector<Vec3> pair_f, pair_tj;
   std::vector<std::uint32_t> rpos;     ///< per pair: its index in rpair (rpair[rpos[k]] == k)
+  /// Per grain: the smallest i of the pairs where it is j (the grain itself when there are
+  /// none). A thread whose block of grains holds j and rmin[j] holds all of j's reactions and
+  /// sums them straight into j's accumulator; otherwise they go through the slots above.
+  std::vector<std::uint32_t> rmin;
   std::vector<std::uint8_t> touching;  ///< per pair: in contact at the last force pass
   /// Per pair: effective mass m_i m_j / (m_i + m_j); a frozen grain (inv_m = 0) counts as
   /// infinitely heavy, so m* is the other grain's mass.
@@ -65,7 +77,7 @@ struct NeighborList {
   /// are not listed (they never interact). `threads` >= 1.
   void build(Particles& p, const std::vector<Wall>& walls, double skin, const Periodic& per,
              const Bounds& bounds, int threads);
-  /// Derives rpos from rpair, the pairs' effective masses, and sizes the pair scratch (after
+  /// Derives rpos from rpair, rmin, the pairs' effective masses, and sizes the pair scratch (after
   /// build or a checkpoint load); counts a new generation of the lists.
   void prepare_scratch(const Particles& p);
   /// Counts the lists built or loaded (prepare_scratch): what depends on them can tell when

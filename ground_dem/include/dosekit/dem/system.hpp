@@ -56,13 +56,18 @@ class System {
   void compute_forces(double kick_h);
   /// Cumulative work per grain that splits the force passes into the threads' blocks (the
   /// split changes which thread computes a grain, never a result): the pair pass by listed
-  /// pairs and the contacts of the last pass, the gather by reaction slots and listed walls.
+  /// pairs and the contacts of the last pass, the gather by grains and listed walls.
   void weigh_pairs();
   void weigh_gather();
   std::vector<std::uint32_t> contacts_;     ///< per grain: its contacts as i, at the last pass
   std::vector<std::uint64_t> work_pairs_;   ///< n + 1, cumulative
   std::vector<std::uint64_t> work_gather_;  ///< n + 1, cumulative
   std::uint64_t weighed_generation_ = ~std::uint64_t{0};  ///< nl.generation the split is for
+  /// Reactions on each grain (minus the forces on the i of its pairs, the torques on it as j)
+  /// summed in pair order by the pair pass where one thread holds all of them (rmin), and
+  /// the first grain of each thread's block in the last pair pass (size team + 1).
+  std::vector<double> rfx_, rfy_, rfz_, rtx_, rty_, rtz_;
+  std::vector<std::size_t> pass_edges_;
 };
 
 /// The grains and the neighbour list with its contact history, raw: the state part of a run's

@@ -58,11 +58,18 @@ enum class BatchKernel {
 /// Whether this CPU can run kernel `k` (generic and sse2 always; on x86-64 only).
 [[nodiscard]] bool batch_kernel_available(BatchKernel k);
 
+/// The per-pair history arrays (NeighborList::xi, NeighborList::m_roll), indexed by pair.
+struct PairHistory {
+  Vec3* xi = nullptr;
+  Vec3* m_roll = nullptr;
+};
+
 /// Evaluates the law on the batch's b.n contacts with kernel `kern` (which must cover the law
 /// and be available): fills the outputs, updates the history (`hist`, per pair: in place for
-/// `generic`; into b.xi* for the SIMD kernels, which the caller stores back), and returns the
-/// largest overlap / smaller diameter of the batch (0 for an empty one).
-double eval_batch(BatchKernel kern, const ContactModel& law, double dt, ContactHistory* hist,
+/// `generic`; into b.xi* for the SIMD kernels, which the caller stores back, and which never
+/// read or write m_roll: their law has no rolling resistance), and returns the largest
+/// overlap / smaller diameter of the batch (0 for an empty one).
+double eval_batch(BatchKernel kern, const ContactModel& law, double dt, PairHistory hist,
                   ContactBatch& b);
 
 }  // namespace dosekit::dem

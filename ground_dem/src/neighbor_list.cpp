@@ -65,8 +65,12 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
 
   // 2. The old lists, kept to carry the history of live contacts over (step 6); taken only
   // now, past the check above, so that a refused build leaves the lists as they were.
-  std::vector<std::uint32_t> old_start, old_partner;
-  std::vector<Vec3> old_xi, old_m_roll;
+  // (The previous lists are kept between builds for their buffers' capacity: swapping them
+  // in, rather than fresh vectors, saves allocating and faulting in some MB per build.)
+  std::vector<std::uint32_t>& old_start = prev_start_;
+  std::vector<std::uint32_t>& old_partner = prev_partner_;
+  std::vector<Vec3>& old_xi = prev_xi_;
+  std::vector<Vec3>& old_m_roll = prev_m_roll_;
   old_start.swap(start);
   old_partner.swap(partner);
   old_xi.swap(xi);
@@ -98,7 +102,7 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
     for (std::size_t k = 0; k < n; ++k) new_cell[k] = cell[order[k]];
     cell.swap(new_cell);
   }
-  p.reorder(order);
+  p.reorder(order, threads);
 
   // 4. Half list: j > i within r_i + r_j + skin, from the 27 surrounding cells.
   start.assign(n + 1, 0);
@@ -151,7 +155,9 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
   // its own buffer (ascending within a grain's list: a fixed order, and the next build's
   // history search needs it), then the buffers are copied into place. (Counting first and
   // visiting again to fill, as this once did, doubled the cost of the distance tests.)
-  std::vector<std::vector<std::uint32_t>> found(static_cast<std::size_t>(threads));
+  std::vector<std::vector<std::uint32_t>>& found = found_;  // kept for capacity, as above
+  found.resize(static_cast<std::size_t>(threads));
+  for (auto& f : found) f.clear();
 #pragma omp parallel num_threads(threads)
   {
     const auto team = static_cast<std::size_t>(omp_get_num_threads());
@@ -254,8 +260,10 @@ void NeighborList::prepare_scratch(const Particles& p) {
       m_eff[k] = p.inv_m[i] == 0.0 ? m_j : p.inv_m[j] == 0.0 ? m_i : m_i * m_j / (m_i + m_j);
     }
   }
-  pair_f.assign(partner.size(), Vec3{});
-  pair_tj.assign(partner.size(), Vec3{});
+  // The pair pass writes a pair's slots in the same step as the gather reads them, for the
+  // same contacts (System::compute_forces): they are sized, not cleared.
+  pair_f.resize(partner.size());
+  pair_tj.resize(partner.size());
 }
 
 double NeighborList::max_displacement2(const Particles& p, int threads) const {

@@ -2,6 +2,8 @@
 
 #include <numbers>
 
+#include <omp.h>
+
 namespace dosekit::dem {
 
 void Particles::add(double px, double py, double pz, double radius, double density) {
@@ -26,26 +28,33 @@ void Particles::freeze(std::size_t i) {
 }
 
 namespace {
+// v[k] <- v[order[k]] through `scratch`, which leaves holding v's old buffer: one scratch
+// buffer serves every array of a grain field in turn, so a re-sort allocates (and the kernel
+// zero-fills) nothing once the buffers have their size.
 template <class T>
-void permute(std::vector<T>& v, const std::vector<std::uint32_t>& order) {
-  std::vector<T> out(order.size());
-  for (std::size_t k = 0; k < order.size(); ++k) out[k] = v[order[k]];
-  v.swap(out);
+void permute(std::vector<T>& v, const std::vector<std::uint32_t>& order, std::size_t per_grain,
+             std::vector<T>& scratch, int threads) {
+  scratch.resize(order.size() * per_grain);
+  const long long n = static_cast<long long>(order.size());
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (long long kk = 0; kk < n; ++kk) {
+    const auto k = static_cast<std::size_t>(kk);
+    for (std::size_t s = 0; s < per_grain; ++s) scratch[k * per_grain + s] = v[order[k] * per_grain + s];
+  }
+  v.swap(scratch);
 }
 }  // namespace
 
-void Particles::reorder(const std::vector<std::uint32_t>& order) {
+void Particles::reorder(const std::vector<std::uint32_t>& order, int threads) {
   for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz, &r, &m,
                   &inv_m, &inv_i}) {
-    permute(*v, order);
+    permute(*v, order, 1, scratch_, threads);
   }
-  permute(id, order);
-  permute(active, order);
-  std::vector<WallSlot> out(order.size() * kWallSlots);
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    for (std::size_t s = 0; s < kWallSlots; ++s) out[k * kWallSlots + s] = walls[order[k] * kWallSlots + s];
-  }
-  walls.swap(out);
+  std::vector<std::uint32_t> scratch_id;
+  permute(id, order, 1, scratch_id, threads);
+  std::vector<std::uint8_t> scratch_active;
+  permute(active, order, 1, scratch_active, threads);
+  permute(walls, order, kWallSlots, scratch_walls_, threads);
 }
 
 }  // namespace dosekit::dem

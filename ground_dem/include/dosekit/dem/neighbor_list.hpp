@@ -86,6 +86,11 @@ struct NeighborList {
   /// Largest squared displacement since the last build.
   [[nodiscard]] double max_displacement2(const Particles& p, int threads) const;
   [[nodiscard]] std::size_t pairs() const { return partner.size(); }
+
+  // build's buffers, kept between builds for their capacity (not state: never saved).
+  std::vector<std::uint32_t> prev_start_, prev_partner_;
+  std::vector<Vec3> prev_xi_, prev_m_roll_;
+  std::vector<std::vector<std::uint32_t>> found_;
 };
 
 }  // namespace dosekit::dem

@@ -42,7 +42,10 @@ struct Particles {
   /// heavy in its contacts; pairs of two frozen grains are not listed.
   void freeze(std::size_t i);
   /// Keeps the grains `order[k]` (old indices) in that order; drops the others.
-  void reorder(const std::vector<std::uint32_t>& order);
+  void reorder(const std::vector<std::uint32_t>& order, int threads = 1);
+  /// reorder's buffers, kept between calls for their capacity (not state: never saved).
+  std::vector<double> scratch_;
+  std::vector<WallSlot> scratch_walls_;
 };
 
 }  // namespace dosekit::dem

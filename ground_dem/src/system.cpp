@@ -51,8 +51,9 @@ Block my_block(const std::vector<std::uint64_t>& work, std::size_t n) {
 // contact (from the instruction counts of the passes, callgrind on the hopper): a pair that
 // touches (collected, evaluated, scattered) about 4, i.e. 3 on top of its listing; a grain's
 // own work 2; in the gather a grain (its reactions read from the accumulators, the kick; walls
-// aside) about 3, a listed wall about 12. (The few grains near a block edge that sum their
-// reactions from the slots in the gather are not weighed apart.)
+// aside) about 3, a listed wall about 12. (The grains near a block edge that sum their
+// reactions from the slots in the gather, about 7 % of the chute's on 2 threads, are not
+// weighed apart: doing so was tried and gained nothing measurable.)
 constexpr std::uint64_t kPairWork = 1, kContactWork = 3, kGrainWork = 2;
 constexpr std::uint64_t kGatherGrainWork = 3, kWallWork = 12;
 

@@ -59,8 +59,10 @@ struct NeighborList {
   std::vector<std::uint32_t> wstart;   ///< size N+1: walls near each grain
   std::vector<std::uint16_t> wlist;
   std::vector<double> x0, y0, z0;      ///< positions at the last build
-  // Scratch for the pair pass: force on i and torque on j of each pair, stored at the pair's
-  // position in the reverse list (rpos), so that the per-grain gather reads them in sequence.
+  // Scratch for the pair pass: force on i and torque on j of a contact whose j the pass cannot
+  // sum straight (see rmin), stored at the pair's position in the reverse list (rpos), so that
+  // the per-grain gather reads them in sequence. Written and read in the same step, for the
+  // same contacts: sized at a build, never cleared.
   std::vector<Vec3> pair_f, pair_tj;
   std::vector<std::uint32_t> rpos;     ///< per pair: its index in rpair (rpair[rpos[k]] == k)
   /// Per grain: the smallest i of the pairs where it is j (the grain itself when there are

@@ -37,6 +37,14 @@ std::size_t block_edge(const std::vector<std::uint64_t>& work, std::size_t b, st
 
 struct Block {
   std::size_t lo, hi;
+  /// Whether the pair pass's thread with this block evaluates every pair where grain j is
+  /// the j (pairs are listed by i < j, the smallest such i is rmin[j]): then it sums j's
+  /// reactions straight into j's accumulator, else they go through the pairs' slots. The
+  /// pair pass asks it of each contact's j; the gather of each grain, with the grain's block
+  /// in the pair pass: the same test, so that both agree on every grain.
+  [[nodiscard]] bool holds_all(const std::uint32_t* rmin, std::size_t j) const {
+    return j < hi && rmin[j] >= lo;
+  }
 };
 /// The calling thread's block of block_edge's split of the n grains (inside a parallel
 /// region; a team of one takes them all, and `work` is not read).
@@ -269,7 +277,7 @@ void System::compute_forces(double kick_h) {
         ty[i] += batch.tiy[e];
         tz[i] += batch.tiz[e];
         const std::uint32_t j = partner[k];
-        if (j < block.hi && rmin[j] >= block.lo) {  // all of j's pairs are this thread's
+        if (block.holds_all(rmin, j)) {  // all of j's pairs are this thread's
           rfx[j] -= batch.fx[e];
           rfy[j] -= batch.fy[e];
           rfz[j] -= batch.fz[e];
@@ -372,9 +380,9 @@ void System::compute_forces(double kick_h) {
     for (std::size_t i = block.lo; i < block.hi; ++i) {
       if (!active[i]) continue;
       bool direct = all_direct;
-      if (!direct) {  // pass 1's block of i: rmin[i] in it means pass 1 summed i's reactions
+      if (!direct) {  // i's block in pass 1 (the last edge <= i), asked what pass 1 asked
         const auto b = std::upper_bound(edges.begin(), edges.end(), i) - 1;
-        direct = rmin[i] >= *b;
+        direct = Block{*b, *(b + 1)}.holds_all(rmin, i);
       }
       Vec3 r{rfx[i], rfy[i], rfz[i]};
       Vec3 rt{rtx[i], rty[i], rtz[i]};

@@ -55,15 +55,20 @@ Block my_block(const std::vector<std::uint64_t>& work, std::size_t n) {
   return {block_edge(work, me, team), block_edge(work, me + 1, team)};
 }
 
-// Relative costs of the force passes' parts, in units of one listed pair that is not in
+// Relative costs of the pair pass's parts, in units of one listed pair that is not in
 // contact (from the instruction counts of the passes, callgrind on the hopper): a pair that
 // touches (collected, evaluated, scattered) about 4, i.e. 3 on top of its listing; a grain's
-// own work 2; in the gather a grain (its reactions read from the accumulators, the kick; walls
-// aside) about 3, a listed wall about 12. (The grains near a block edge that sum their
-// reactions from the slots in the gather, about 7 % of the chute's on 2 threads, are not
-// weighed apart: doing so was tried and gained nothing measurable.)
+// own work 2.
 constexpr std::uint64_t kPairWork = 1, kContactWork = 3, kGrainWork = 2;
-constexpr std::uint64_t kGatherGrainWork = 3, kWallWork = 12;
+
+// The passes whose grains are independent of each other (the integration, the gather) hand
+// out chunks of this many grains to whichever thread is free: their results do not depend
+// on which thread does a grain, and the two vCPUs of a guest do not run at one speed, which a
+// fixed split cannot follow (measured: dynamic against the weighted split, same process,
+// alternate steps, 2 threads: integration 0.86-0.97, gather 0.87-0.90 of the time). 512 grains
+// keep the dispatch (one atomic step per chunk) negligible and give the 12,000-grain hopper
+// 24 chunks to share.
+constexpr int kChunk = 512;
 
 }  // namespace
 
@@ -102,17 +107,6 @@ void System::weigh_pairs() {
   }
 }
 
-void System::weigh_gather() {
-  const std::size_t n = p.size();
-  work_gather_.resize(n + 1);
-  work_gather_[0] = 0;
-  const bool listed = nl.wstart.size() == n + 1;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint64_t w = listed ? nl.wstart[i + 1] - nl.wstart[i] : 0;
-    work_gather_[i + 1] = work_gather_[i] + kGatherGrainWork + kWallWork * w;
-  }
-}
-
 void System::step() {
   const double dt = prm.dt_s;
   const double h = 0.5 * dt;
@@ -120,7 +114,7 @@ void System::step() {
   Particles& q = p;
   for (auto* v : {&q.pvx, &q.pvy, &q.pvz, &q.pwx, &q.pwy, &q.pwz}) v->resize(p.size());
   // One pass: first half kick, drift, displacement since the last build (over every grain, as
-  // the rebuild test always was) and the velocities predicted to the force time.
+  // the rebuild test always was) and the velocities predicted to the force time; in chunks.
   double disp2 = 0.0;
   const NeighborList& list = nl;
 #pragma omp parallel num_threads(prm.threads) reduction(max : disp2)
@@ -153,7 +147,7 @@ void System::step() {
     const double* __restrict y0 = list.y0.data();
     const double* __restrict z0 = list.z0.data();
     const std::uint8_t* __restrict active = q.active.data();
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, kChunk)
     for (long long ii = 0; ii < n; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       if (active[i]) {
@@ -204,7 +198,6 @@ void System::compute_forces(double kick_h) {
     // pass's contacts no longer match the grains; split by the lists alone until it ran.
     contacts_.assign(q.size(), 0);
     weigh_pairs();
-    weigh_gather();
     weighed_generation_ = list.generation;
   }
 
@@ -346,11 +339,12 @@ void System::compute_forces(double kick_h) {
     }
     flush();
   }
-  // The next step's pass 1 is split by these contacts, its gather by the walls as listed.
+  // The next step's pass 1 is split by these contacts.
   if (split) weigh_pairs();
 
-  // Pass 2: per grain in fixed order: its pairs as i, plus the reactions from the pairs
-  // where it is j (summed by pass 1, or here from the slots: the same sum), walls, gravity.
+  // Pass 2, per grain (in chunks, to whichever thread is free: kChunk): its pairs as i, plus
+  // the reactions from the pairs where it is j (summed by pass 1, or here from the slots: the
+  // same sum), walls, gravity, the kick.
   const std::vector<Wall>& wall_list = walls;
   const std::vector<std::size_t>& edges = pass_edges_;
   const bool all_direct = edges.size() == 2;  // one block held every pair
@@ -376,8 +370,10 @@ void System::compute_forces(double kick_h) {
     double* __restrict tx = q.tx.data();
     double* __restrict ty = q.ty.data();
     double* __restrict tz = q.tz.data();
-    const Block block = my_block(work_gather_, q.size());  // grains and walls (weigh_gather)
-    for (std::size_t i = block.lo; i < block.hi; ++i) {
+    const long long n_grains = static_cast<long long>(q.size());
+#pragma omp for schedule(dynamic, kChunk)
+    for (long long ii = 0; ii < n_grains; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
       if (!active[i]) continue;
       bool direct = all_direct;
       if (!direct) {  // i's block in pass 1 (the last edge <= i), asked what pass 1 asked

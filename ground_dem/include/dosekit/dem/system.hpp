@@ -54,14 +54,12 @@ class System {
   /// Forces and torques at the current positions; kick_h != 0 also applies the second half
   /// kick v += kick_h F/m (and the rotational one) to each grain once its forces are final.
   void compute_forces(double kick_h);
-  /// Cumulative work per grain that splits the force passes into the threads' blocks (the
-  /// split changes which thread computes a grain, never a result): the pair pass by listed
-  /// pairs and the contacts of the last pass, the gather by grains and listed walls.
+  /// Cumulative work per grain that splits the pair pass into the threads' blocks (the split
+  /// changes which thread computes a grain, never a result): by listed pairs and the contacts
+  /// of the last pass.
   void weigh_pairs();
-  void weigh_gather();
   std::vector<std::uint32_t> contacts_;     ///< per grain: its contacts as i, at the last pass
   std::vector<std::uint64_t> work_pairs_;   ///< n + 1, cumulative
-  std::vector<std::uint64_t> work_gather_;  ///< n + 1, cumulative
   std::uint64_t weighed_generation_ = ~std::uint64_t{0};  ///< nl.generation the split is for
   /// Reactions on each grain (minus the forces on the i of its pairs, the torques on it as j)
   /// summed in pair order by the pair pass where one thread holds all of them (rmin), and

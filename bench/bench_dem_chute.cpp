@@ -25,7 +25,10 @@
 // usage: bench_dem_chute [steps=1000] [threads=1,2] [warmup=40000] [grains=32000] [STATE]
 //                        [STATE.csv]
 // The warm-up runs once (on the largest thread count); every thread count then times `steps`
-// steps from that same state. With STATE (a file name): if the file exists the warmed state
+// steps from that same state. threads = A/B (e.g. 1/2) instead runs `steps` steps once,
+// alternating blocks of 50 steps between A and B threads, and prints each count's rate and
+// their ratio: the results do not depend on the thread count, so this is one run, and the
+// machine's drift in speed (minutes long on a shared guest) falls on both counts alike. With STATE (a file name): if the file exists the warmed state
 // is read from it and the warm-up skipped, otherwise it is written there after the warm-up,
 // so that repeated timings need not pay for the warm-up (~6 min for 32,000 grains on 2 cores).
 // With STATE.csv the warmed state is also written as text (`x,y,z,vx,vy,vz,wx,wy,wz,d,frozen`,
@@ -162,14 +165,23 @@ int main(int argc, char** argv) {
     for (std::string item; std::getline(list, item, ',');)
       thread_counts.push_back(std::atoi(item.c_str()));
   }
+  const std::string threads_arg = argc > 2 ? argv[2] : "1,2";
+  const bool alternate = threads_arg.find('/') != std::string::npos;
+  if (alternate) {
+    thread_counts.clear();
+    std::stringstream list(threads_arg);
+    for (std::string item; std::getline(list, item, '/');)
+      thread_counts.push_back(std::atoi(item.c_str()));
+  }
   const long long warmup = argc > 3 ? std::atoll(argv[3]) : 40000;
   const long long grains = argc > 4 ? std::atoll(argv[4]) : 32000;
   const bool bad_threads =
-      thread_counts.empty() ||
+      thread_counts.empty() || (alternate && thread_counts.size() != 2) ||
       std::any_of(thread_counts.begin(), thread_counts.end(), [](int t) { return t < 1; });
   if (steps < 1 || warmup < 0 || grains < 1000 || bad_threads) {
     std::fprintf(stderr,
-                 "usage: bench_dem_chute [steps>=1] [threads=1,2] [warmup>=0] [grains>=1000]\n");
+                 "usage: bench_dem_chute [steps>=1] [threads=1,2 or A/B] [warmup>=0] "
+                 "[grains>=1000]\n");
     return 2;
   }
   const std::string state = argc > 5 ? argv[5] : "";
@@ -210,6 +222,29 @@ int main(int argc, char** argv) {
               most, before.pairs_per_grain, before.contacts_per_grain,
               vx / static_cast<double>(mobile));
   std::fflush(stdout);
+  if (alternate) {
+    dem::System s = warm;
+    constexpr long long kBlock = 50;
+    double wall[2] = {0.0, 0.0};
+    long long done[2] = {0, 0};
+    for (long long k = 0; k < steps; k += kBlock) {
+      const int b = static_cast<int>((k / kBlock) % 2);
+      s.prm.threads = thread_counts[static_cast<std::size_t>(b)];
+      const long long m = std::min(kBlock, steps - k);
+      const auto t0 = std::chrono::steady_clock::now();
+      for (long long j = 0; j < m; ++j) s.step();
+      wall[b] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      done[b] += m;
+    }
+    const double n = static_cast<double>(s.p.size());
+    const double rate_a = done[0] > 0 ? n * static_cast<double>(done[0]) / wall[0] : 0.0;
+    const double rate_b = done[1] > 0 ? n * static_cast<double>(done[1]) / wall[1] : 0.0;
+    std::printf("dosekit chute: %zu grains, %lld steps alternating in blocks of %lld: %d threads "
+                "%.4g particle-steps/s (%lld steps), %d threads %.4g (%lld steps), ratio %.3f\n",
+                s.p.size(), steps, kBlock, thread_counts[0], rate_a, done[0], thread_counts[1],
+                rate_b, done[1], rate_a > 0.0 ? rate_b / rate_a : 0.0);
+    return 0;
+  }
   double one = 0.0;
   for (int threads : thread_counts) {
     dem::System s = warm;  // the same state for every thread count

@@ -25,10 +25,11 @@
 // usage: bench_dem_chute [steps=1000] [threads=1,2] [warmup=40000] [grains=32000] [STATE]
 //                        [STATE.csv]
 // The warm-up runs once (on the largest thread count); every thread count then times `steps`
-// steps from that same state. threads = A/B (e.g. 1/2) instead runs `steps` steps once,
-// alternating blocks of 50 steps between A and B threads, and prints each count's rate and
-// their ratio: the results do not depend on the thread count, so this is one run, and the
-// machine's drift in speed (minutes long on a shared guest) falls on both counts alike. With STATE (a file name): if the file exists the warmed state
+// steps from that same state. threads = A/B (e.g. 1/2) instead runs `steps` (>= 100) steps
+// once, alternating blocks of 50 steps between A and B threads, and prints each count's rate
+// and their ratio: the results do not depend on the thread count, so this is one run, and
+// the machine's drift in speed (minutes long on a shared guest) falls on both counts alike.
+// With STATE (a file name): if the file exists the warmed state
 // is read from it and the warm-up skipped, otherwise it is written there after the warm-up,
 // so that repeated timings need not pay for the warm-up (~6 min for 32,000 grains on 2 cores).
 // With STATE.csv the warmed state is also written as text (`x,y,z,vx,vy,vz,wx,wy,wz,d,frozen`,
@@ -176,12 +177,12 @@ int main(int argc, char** argv) {
   const long long warmup = argc > 3 ? std::atoll(argv[3]) : 40000;
   const long long grains = argc > 4 ? std::atoll(argv[4]) : 32000;
   const bool bad_threads =
-      thread_counts.empty() || (alternate && thread_counts.size() != 2) ||
+      thread_counts.empty() || (alternate && (thread_counts.size() != 2 || steps < 100)) ||
       std::any_of(thread_counts.begin(), thread_counts.end(), [](int t) { return t < 1; });
   if (steps < 1 || warmup < 0 || grains < 1000 || bad_threads) {
     std::fprintf(stderr,
-                 "usage: bench_dem_chute [steps>=1] [threads=1,2 or A/B] [warmup>=0] "
-                 "[grains>=1000]\n");
+                 "usage: bench_dem_chute [steps>=1] [threads=1,2 or A/B, steps>=100] "
+                 "[warmup>=0] [grains>=1000]\n");
     return 2;
   }
   const std::string state = argc > 5 ? argv[5] : "";

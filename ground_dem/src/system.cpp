@@ -21,16 +21,16 @@ inline void predict_velocity(Particles& q, std::size_t i, double h) {
   q.pwz[i] = q.wz[i] + h * q.tz[i] * q.inv_i[i];
 }
 
-// First grain of block b of `blocks` when the grains [0, n) are cut into contiguous blocks of
-// about equal work; `work` is cumulative (n + 1 entries, work[0] = 0, strictly increasing: each
-// grain weighs at least 1). A chute's or hopper's bottom is denser than its top, with more
-// contacts and more walls: equal grain counts would leave one thread waiting at the end of
-// each force pass.
-std::size_t block_edge(const std::vector<std::uint64_t>& work, std::size_t b, std::size_t blocks) {
+// First grain of the block that starts at fraction `from` (0 <= from <= 1) of the work when the
+// grains [0, n) are cut into contiguous blocks; `work` is cumulative (n + 1 entries, work[0] =
+// 0, strictly increasing: each grain weighs at least 1). A chute's or hopper's bottom is
+// denser than its top, with more contacts: equal grain counts would leave one thread waiting
+// at the end of the pass.
+std::size_t work_edge(const std::vector<std::uint64_t>& work, double from) {
   if (work.size() < 2) return 0;  // no grains to share
   const std::size_t n = work.size() - 1;
-  if (b >= blocks) return n;
-  const std::uint64_t target = work[n] * b / blocks;
+  if (from >= 1.0) return n;
+  const auto target = static_cast<std::uint64_t>(static_cast<double>(work[n]) * std::max(from, 0.0));
   // Smallest i with work[i] >= target.
   return static_cast<std::size_t>(std::lower_bound(work.begin(), work.end(), target) - work.begin());
 }
@@ -46,13 +46,18 @@ struct Block {
     return j < hi && rmin[j] >= lo;
   }
 };
-/// The calling thread's block of block_edge's split of the n grains (inside a parallel
-/// region; a team of one takes them all, and `work` is not read).
-Block my_block(const std::vector<std::uint64_t>& work, std::size_t n) {
+/// The calling thread's block of the n grains (inside a parallel region): thread t takes the
+/// work from cum[t] to cum[t + 1] (fractions, cum[0] = 0, cum[team] = 1), or an equal part of
+/// it when cum is not for this team; a team of one takes them all, and `work` is not read.
+Block my_block(const std::vector<std::uint64_t>& work, const std::vector<double>& cum,
+               std::size_t n) {
   const auto team = static_cast<std::size_t>(omp_get_num_threads());
   if (team == 1) return {0, n};
   const auto me = static_cast<std::size_t>(omp_get_thread_num());
-  return {block_edge(work, me, team), block_edge(work, me + 1, team)};
+  const bool shared = cum.size() == team + 1;
+  const double from = shared ? cum[me] : static_cast<double>(me) / static_cast<double>(team);
+  const double to = shared ? cum[me + 1] : static_cast<double>(me + 1) / static_cast<double>(team);
+  return {work_edge(work, from), me + 1 == team ? n : work_edge(work, to)};
 }
 
 // Relative costs of the pair pass's parts, in units of one listed pair that is not in
@@ -105,6 +110,40 @@ void System::weigh_pairs() {
     const std::uint64_t pairs = listed ? nl.start[i + 1] - nl.start[i] : 0;
     work_pairs_[i + 1] = work_pairs_[i] + kGrainWork + kPairWork * pairs + kContactWork * contacts_[i];
   }
+}
+
+void System::share_work() {
+  const auto team = static_cast<std::size_t>(prm.threads);
+  if (work_share_.size() != team) work_share_.assign(team, 1.0 / static_cast<double>(team));
+  share_cum_.resize(team + 1);
+  share_cum_[0] = 0.0;
+  for (std::size_t t = 0; t < team; ++t) share_cum_[t + 1] = share_cum_[t] + work_share_[t];
+  share_cum_[team] = 1.0;
+}
+
+void System::learn_speeds() {
+  // Each thread's speed in the last pass (work units per second of its busy time); a thread
+  // that had no work or no measurable time teaches nothing. The shares follow the speeds
+  // with a smoothing of 1/4 per step (a moment's stall moves them little), and none falls
+  // below a quarter of an equal part.
+  const std::size_t team = work_share_.size();
+  if (pass_busy_.size() != team || pass_edges_.size() != team + 1) return;
+  std::vector<double>& rate = speed_scratch_;
+  rate.assign(team, 0.0);
+  double total = 0.0;
+  for (std::size_t t = 0; t < team; ++t) {
+    const std::uint64_t w = work_pairs_[pass_edges_[t + 1]] - work_pairs_[pass_edges_[t]];
+    if (w == 0 || !(pass_busy_[t] > 0.0)) return;
+    rate[t] = static_cast<double>(w) / pass_busy_[t];
+    total += rate[t];
+  }
+  const double floor = 0.25 / static_cast<double>(team);
+  double sum = 0.0;
+  for (std::size_t t = 0; t < team; ++t) {
+    work_share_[t] = std::max(floor, 0.75 * work_share_[t] + 0.25 * rate[t] / total);
+    sum += work_share_[t];
+  }
+  for (double& share : work_share_) share /= sum;
 }
 
 void System::step() {
@@ -217,6 +256,8 @@ void System::compute_forces(double kick_h) {
   for (auto* v : {&rfx_, &rfy_, &rfz_, &rtx_, &rty_, &rtz_}) v->resize(q.size());
   pass_edges_.assign(static_cast<std::size_t>(prm.threads) + 1, q.size());
   pass_edges_[0] = 0;
+  if (split) share_work();
+  pass_busy_.assign(static_cast<std::size_t>(prm.threads), 0.0);
 #pragma omp parallel num_threads(prm.threads) reduction(max : worst)
   {
     const double* __restrict x = q.x.data();
@@ -252,7 +293,8 @@ void System::compute_forces(double kick_h) {
     double* __restrict rtx = rtx_.data();
     double* __restrict rty = rty_.data();
     double* __restrict rtz = rtz_.data();
-    const Block block = my_block(work_pairs_, q.size());  // grains of about equal work (block_edge)
+    const double busy_from = omp_get_wtime();
+    const Block block = my_block(work_pairs_, share_cum_, q.size());  // share_work
     pass_edges_[static_cast<std::size_t>(omp_get_thread_num()) + 1] = block.hi;  // pass 2 reads
     for (std::size_t i = block.lo; i < block.hi; ++i) {
       rfx[i] = rfy[i] = rfz[i] = rtx[i] = rty[i] = rtz[i] = 0.0;
@@ -338,9 +380,13 @@ void System::compute_forces(double kick_h) {
       if (split) contacts_of[i] = static_cast<std::uint32_t>(batch.n + flushed - batched);
     }
     flush();
+    pass_busy_[static_cast<std::size_t>(omp_get_thread_num())] = omp_get_wtime() - busy_from;
   }
-  // The next step's pass 1 is split by these contacts.
-  if (split) weigh_pairs();
+  // The next step's pass 1 is split by these contacts, in shares by the threads' speeds.
+  if (split) {
+    learn_speeds();
+    weigh_pairs();
+  }
 
   // Pass 2, per grain (in chunks, to whichever thread is free: kChunk): its pairs as i, plus
   // the reactions from the pairs where it is j (summed by pass 1, or here from the slots: the

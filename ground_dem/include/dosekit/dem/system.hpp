@@ -58,6 +58,14 @@ class System {
   /// changes which thread computes a grain, never a result): by listed pairs and the contacts
   /// of the last pass.
   void weigh_pairs();
+  /// The threads' shares of that work (fractions summing to 1; equal at first): share_work
+  /// turns them into the blocks' edges (share_cum_) for the next pass, learn_speeds moves
+  /// them towards each thread's measured speed in the last one (pass_busy_), so that a
+  /// slower vCPU, or a block the weights misjudge, gets less. Which thread computes a grain
+  /// never changes a result, so neither does this.
+  void share_work();
+  void learn_speeds();
+  std::vector<double> work_share_, share_cum_, pass_busy_, speed_scratch_;
   std::vector<std::uint32_t> contacts_;     ///< per grain: its contacts as i, at the last pass
   std::vector<std::uint64_t> work_pairs_;   ///< n + 1, cumulative
   std::uint64_t weighed_generation_ = ~std::uint64_t{0};  ///< nl.generation the split is for

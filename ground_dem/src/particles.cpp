@@ -50,10 +50,8 @@ void Particles::reorder(const std::vector<std::uint32_t>& order, int threads) {
                   &inv_m, &inv_i}) {
     permute(*v, order, 1, scratch_, threads);
   }
-  std::vector<std::uint32_t> scratch_id;
-  permute(id, order, 1, scratch_id, threads);
-  std::vector<std::uint8_t> scratch_active;
-  permute(active, order, 1, scratch_active, threads);
+  permute(id, order, 1, scratch_id_, threads);
+  permute(active, order, 1, scratch_active_, threads);
   permute(walls, order, kWallSlots, scratch_walls_, threads);
 }
 

@@ -45,6 +45,8 @@ struct Particles {
   void reorder(const std::vector<std::uint32_t>& order, int threads = 1);
   /// reorder's buffers, kept between calls for their capacity (not state: never saved).
   std::vector<double> scratch_;
+  std::vector<std::uint32_t> scratch_id_;
+  std::vector<std::uint8_t> scratch_active_;
   std::vector<WallSlot> scratch_walls_;
 };
 

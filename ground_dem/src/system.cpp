@@ -13,12 +13,9 @@ namespace {
 
 // Velocities a half kick h ahead, where the velocity-dependent forces (dashpots) are evaluated.
 inline void predict_velocity(Particles& q, std::size_t i, double h) {
-  q.pvx[i] = q.vx[i] + h * q.fx[i] * q.inv_m[i];
-  q.pvy[i] = q.vy[i] + h * q.fy[i] * q.inv_m[i];
-  q.pvz[i] = q.vz[i] + h * q.fz[i] * q.inv_m[i];
-  q.pwx[i] = q.wx[i] + h * q.tx[i] * q.inv_i[i];
-  q.pwy[i] = q.wy[i] + h * q.ty[i] * q.inv_i[i];
-  q.pwz[i] = q.wz[i] + h * q.tz[i] * q.inv_i[i];
+  q.pv[i] = {q.vx[i] + h * q.fx[i] * q.inv_m[i], q.vy[i] + h * q.fy[i] * q.inv_m[i],
+             q.vz[i] + h * q.fz[i] * q.inv_m[i], q.wx[i] + h * q.tx[i] * q.inv_i[i],
+             q.wy[i] + h * q.ty[i] * q.inv_i[i], q.wz[i] + h * q.tz[i] * q.inv_i[i]};
 }
 
 // First grain of the block that starts at fraction `from` (0 <= from <= 1) of the work when the
@@ -86,7 +83,7 @@ void System::setup() {
 void System::predict_velocities(double h) {
   Particles& q = p;
   const std::size_t n = q.size();
-  for (auto* v : {&q.pvx, &q.pvy, &q.pvz, &q.pwx, &q.pwy, &q.pwz}) v->resize(n);
+  q.pv.resize(n);
   const long long nn = static_cast<long long>(n);
 #pragma omp parallel for num_threads(prm.threads) schedule(static)
   for (long long ii = 0; ii < nn; ++ii) {
@@ -151,7 +148,7 @@ void System::step() {
   const double h = 0.5 * dt;
   const long long n = static_cast<long long>(p.size());
   Particles& q = p;
-  for (auto* v : {&q.pvx, &q.pvy, &q.pvz, &q.pwx, &q.pwy, &q.pwz}) v->resize(p.size());
+  q.pv.resize(p.size());
   // One pass: first half kick, drift, displacement since the last build (over every grain, as
   // the rebuild test always was) and the velocities predicted to the force time; in chunks.
   double disp2 = 0.0;
@@ -168,12 +165,7 @@ void System::step() {
     double* __restrict wx = q.wx.data();
     double* __restrict wy = q.wy.data();
     double* __restrict wz = q.wz.data();
-    double* __restrict pvx = q.pvx.data();
-    double* __restrict pvy = q.pvy.data();
-    double* __restrict pvz = q.pvz.data();
-    double* __restrict pwx = q.pwx.data();
-    double* __restrict pwy = q.pwy.data();
-    double* __restrict pwz = q.pwz.data();
+    Particles::Predicted* __restrict pv = q.pv.data();
     const double* __restrict fx = q.fx.data();
     const double* __restrict fy = q.fy.data();
     const double* __restrict fz = q.fz.data();
@@ -203,12 +195,9 @@ void System::step() {
       const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
       disp2 = std::max(disp2, dx * dx + dy * dy + dz * dz);
       // Velocities a half kick ahead (predict_velocity, written out on the raw arrays).
-      pvx[i] = vx[i] + h * fx[i] * inv_m[i];
-      pvy[i] = vy[i] + h * fy[i] * inv_m[i];
-      pvz[i] = vz[i] + h * fz[i] * inv_m[i];
-      pwx[i] = wx[i] + h * tx[i] * inv_i[i];
-      pwy[i] = wy[i] + h * ty[i] * inv_i[i];
-      pwz[i] = wz[i] + h * tz[i] * inv_i[i];
+      pv[i] = {vx[i] + h * fx[i] * inv_m[i], vy[i] + h * fy[i] * inv_m[i],
+               vz[i] + h * fz[i] * inv_m[i], wx[i] + h * tx[i] * inv_i[i],
+               wy[i] + h * ty[i] * inv_i[i], wz[i] + h * tz[i] * inv_i[i]};
     }
   }
   const double half_skin = 0.5 * prm.skin_m;
@@ -253,7 +242,7 @@ void System::compute_forces(double kick_h) {
   // slot for pass 2 to sum in the same order. Bit-identical to evaluating each pair in place.
   const BatchKernel kern = batch_kernel_for(law);
   const bool spring_out = kern != BatchKernel::generic;  // SIMD kernels return the spring
-  for (auto* v : {&rfx_, &rfy_, &rfz_, &rtx_, &rty_, &rtz_}) v->resize(q.size());
+  reaction_.resize(q.size());
   pass_edges_.assign(static_cast<std::size_t>(prm.threads) + 1, q.size());
   pass_edges_[0] = 0;
   if (split) share_work();
@@ -264,12 +253,7 @@ void System::compute_forces(double kick_h) {
     const double* __restrict y = q.y.data();
     const double* __restrict z = q.z.data();
     const double* __restrict rad = q.r.data();
-    const double* __restrict pvx = q.pvx.data();
-    const double* __restrict pvy = q.pvy.data();
-    const double* __restrict pvz = q.pvz.data();
-    const double* __restrict pwx = q.pwx.data();
-    const double* __restrict pwy = q.pwy.data();
-    const double* __restrict pwz = q.pwz.data();
+    const Particles::Predicted* __restrict pv = q.pv.data();
     const std::uint8_t* __restrict active = q.active.data();
     const std::uint32_t* __restrict start = list.start.data();
     const std::uint32_t* __restrict partner = list.partner.data();
@@ -287,18 +271,11 @@ void System::compute_forces(double kick_h) {
     double* __restrict tx = q.tx.data();
     double* __restrict ty = q.ty.data();
     double* __restrict tz = q.tz.data();
-    double* __restrict rfx = rfx_.data();
-    double* __restrict rfy = rfy_.data();
-    double* __restrict rfz = rfz_.data();
-    double* __restrict rtx = rtx_.data();
-    double* __restrict rty = rty_.data();
-    double* __restrict rtz = rtz_.data();
+    Reaction* __restrict reaction = reaction_.data();
     const double busy_from = omp_get_wtime();
     const Block block = my_block(work_pairs_, share_cum_, q.size());  // share_work
     pass_edges_[static_cast<std::size_t>(omp_get_thread_num()) + 1] = block.hi;  // pass 2 reads
-    for (std::size_t i = block.lo; i < block.hi; ++i) {
-      rfx[i] = rfy[i] = rfz[i] = rtx[i] = rty[i] = rtz[i] = 0.0;
-    }
+    for (std::size_t i = block.lo; i < block.hi; ++i) reaction[i] = Reaction{};
     ContactBatch batch;  // this thread's, on its stack (about 30 KB)
     std::size_t flushed = 0;  // contacts evaluated so far (to count each grain's)
     auto flush = [&] {
@@ -313,12 +290,13 @@ void System::compute_forces(double kick_h) {
         tz[i] += batch.tiz[e];
         const std::uint32_t j = partner[k];
         if (block.holds_all(rmin, j)) {  // all of j's pairs are this thread's
-          rfx[j] -= batch.fx[e];
-          rfy[j] -= batch.fy[e];
-          rfz[j] -= batch.fz[e];
-          rtx[j] += batch.tjx[e];
-          rty[j] += batch.tjy[e];
-          rtz[j] += batch.tjz[e];
+          Reaction& rj = reaction[j];
+          rj.fx -= batch.fx[e];
+          rj.fy -= batch.fy[e];
+          rj.fz -= batch.fz[e];
+          rj.tx += batch.tjx[e];
+          rj.ty += batch.tjy[e];
+          rj.tz += batch.tjz[e];
         } else {
           const std::uint32_t slot = rpos[k];  // j's gather reads these in sequence
           pair_f[slot] = Vec3{batch.fx[e], batch.fy[e], batch.fz[e]};
@@ -363,15 +341,17 @@ void System::compute_forces(double kick_h) {
         batch.r_i[e] = r_i;
         batch.r_j[e] = rad[j];
         batch.m_eff[e] = m_eff[k];  // set at the build (a frozen grain counts as infinitely heavy)
-        batch.vx[e] = pvx[i] - pvx[j];
-        batch.vy[e] = pvy[i] - pvy[j];
-        batch.vz[e] = pvz[i] - pvz[j];
-        batch.wix[e] = pwx[i];
-        batch.wiy[e] = pwy[i];
-        batch.wiz[e] = pwz[i];
-        batch.wjx[e] = pwx[j];
-        batch.wjy[e] = pwy[j];
-        batch.wjz[e] = pwz[j];
+        const Particles::Predicted& u_i = pv[i];
+        const Particles::Predicted& u_j = pv[j];
+        batch.vx[e] = u_i.vx - u_j.vx;
+        batch.vy[e] = u_i.vy - u_j.vy;
+        batch.vz[e] = u_i.vz - u_j.vz;
+        batch.wix[e] = u_i.wx;
+        batch.wiy[e] = u_i.wy;
+        batch.wiz[e] = u_i.wz;
+        batch.wjx[e] = u_j.wx;
+        batch.wjy[e] = u_j.wy;
+        batch.wjz[e] = u_j.wz;
         batch.xix[e] = spring[k].x;
         batch.xiy[e] = spring[k].y;
         batch.xiz[e] = spring[k].z;
@@ -404,12 +384,7 @@ void System::compute_forces(double kick_h) {
     const Vec3* __restrict pair_tj = list.pair_tj.data();
     const std::uint32_t* __restrict wstart = list.wstart.data();
     const std::uint32_t* __restrict rmin = list.rmin.data();
-    const double* __restrict rfx = rfx_.data();
-    const double* __restrict rfy = rfy_.data();
-    const double* __restrict rfz = rfz_.data();
-    const double* __restrict rtx = rtx_.data();
-    const double* __restrict rty = rty_.data();
-    const double* __restrict rtz = rtz_.data();
+    const Reaction* __restrict reaction = reaction_.data();
     double* __restrict fx = q.fx.data();
     double* __restrict fy = q.fy.data();
     double* __restrict fz = q.fz.data();
@@ -426,8 +401,8 @@ void System::compute_forces(double kick_h) {
         const auto b = std::upper_bound(edges.begin(), edges.end(), i) - 1;
         direct = Block{*b, *(b + 1)}.holds_all(rmin, i);
       }
-      Vec3 r{rfx[i], rfy[i], rfz[i]};
-      Vec3 rt{rtx[i], rty[i], rtz[i]};
+      Vec3 r{reaction[i].fx, reaction[i].fy, reaction[i].fz};
+      Vec3 rt{reaction[i].tx, reaction[i].ty, reaction[i].tz};
       if (!direct) {
         r = rt = Vec3{};
         for (std::uint32_t k = rstart[i]; k < rstart[i + 1]; ++k) {
@@ -469,8 +444,8 @@ void System::compute_forces(double kick_h) {
         worst = std::max(worst, overlap / (2.0 * r_i));
         ContactHistory h{{slot->xi[0], slot->xi[1], slot->xi[2]},
                          {slot->m_roll[0], slot->m_roll[1], slot->m_roll[2]}};
-        const Vec3 v_i{q.pvx[i], q.pvy[i], q.pvz[i]};
-        const Vec3 w_i{q.pwx[i], q.pwy[i], q.pwz[i]};
+        const Vec3 v_i{q.pv[i].vx, q.pv[i].vy, q.pv[i].vz};
+        const Vec3 w_i{q.pv[i].wx, q.pv[i].wy, q.pv[i].wz};
         const ContactOut o = wlaw.eval(nrm, overlap, r_i, 0.0, q.m[i], r_i, v_i, w_i, Vec3{}, dt, h);
         slot->xi[0] = h.xi.x;
         slot->xi[1] = h.xi.y;

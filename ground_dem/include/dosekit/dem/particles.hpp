@@ -28,9 +28,13 @@ struct Particles {
   std::vector<std::uint32_t> id;   ///< insertion order, stable across re-sorting, never reused
   std::vector<std::uint8_t> active;  ///< 0 once the grain has left (compacted at the next rebuild)
   std::vector<WallSlot> walls;     ///< kWallSlots per grain
-  // Scratch, refilled each step: velocities predicted at the force time, v(n+1/2) + dt/2 a(n),
-  // so that the dashpots see a second-order velocity (not a half-step-old one).
-  std::vector<double> pvx, pvy, pvz, pwx, pwy, pwz;
+  /// Velocities predicted at the force time, v(n+1/2) + dt/2 a(n), so that the dashpots see a
+  /// second-order velocity (not a half-step-old one). Scratch, refilled each step; one record
+  /// per grain, as the pair pass reads all six of a partner's at once (one cache line, not six).
+  struct Predicted {
+    double vx, vy, vz, wx, wy, wz;
+  };
+  std::vector<Predicted> pv;
   /// The id the next added grain gets: one past the largest ever given (grains dropped at a
   /// rebuild do not free theirs).
   std::uint32_t next_id = 0;

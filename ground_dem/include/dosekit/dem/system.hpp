@@ -70,9 +70,13 @@ class System {
   std::vector<std::uint64_t> work_pairs_;   ///< n + 1, cumulative
   std::uint64_t weighed_generation_ = ~std::uint64_t{0};  ///< nl.generation the split is for
   /// Reactions on each grain (minus the forces on the i of its pairs, the torques on it as j)
-  /// summed in pair order by the pair pass where one thread holds all of them (rmin), and
-  /// the first grain of each thread's block in the last pair pass (size team + 1).
-  std::vector<double> rfx_, rfy_, rfz_, rtx_, rty_, rtz_;
+  /// summed in pair order by the pair pass where one thread holds all of them (rmin); one
+  /// record per grain, as a contact adds to all six of its j's at once.
+  struct Reaction {
+    double fx, fy, fz, tx, ty, tz;
+  };
+  std::vector<Reaction> reaction_;
+  /// The first grain of each thread's block in the last pair pass (size team + 1).
   std::vector<std::size_t> pass_edges_;
 };
 

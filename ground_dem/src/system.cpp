@@ -63,14 +63,20 @@ Block my_block(const std::vector<std::uint64_t>& work, const std::vector<double>
 // own work 2.
 constexpr std::uint64_t kPairWork = 1, kContactWork = 3, kGrainWork = 2;
 
-// The passes whose grains are independent of each other (the integration, the gather) hand
-// out chunks of this many grains to whichever thread is free: their results do not depend
-// on which thread does a grain, and the two vCPUs of a guest do not run at one speed, which a
-// fixed split cannot follow (measured: dynamic against the weighted split, same process,
-// alternate steps, 2 threads: integration 0.86-0.97, gather 0.87-0.90 of the time). 512 grains
-// keep the dispatch (one atomic step per chunk) negligible and give the 12,000-grain hopper
-// 24 chunks to share.
-constexpr int kChunk = 512;
+// The passes whose grains are independent of each other (the integration, the gather) give
+// each thread the grains it had in the last pair pass: a grain's arrays then stay in one
+// core's caches through the step. Where the two cores do not share a last-level cache (an
+// AMD EPYC guest, docs/performance.md) handing out chunks to whichever thread is free made
+// every grain's lines cross between them each step: 2 threads ran at 1.17-1.27x one thread
+// on the chute, 1.48x with these blocks. Their results do not depend on the split.
+// The calling thread's grains in the last pair pass (edges: the first grain of each thread's
+// block, team + 1 entries), or an equal part of the n grains when there is none for this team.
+Block owned(const std::vector<std::size_t>& edges, std::size_t n) {
+  const auto team = static_cast<std::size_t>(omp_get_num_threads());
+  const auto me = static_cast<std::size_t>(omp_get_thread_num());
+  if (edges.size() == team + 1 && edges[team] == n) return {edges[me], edges[me + 1]};
+  return {n * me / team, n * (me + 1) / team};
+}
 
 }  // namespace
 
@@ -150,7 +156,8 @@ void System::step() {
   Particles& q = p;
   q.pv.resize(p.size());
   // One pass: first half kick, drift, displacement since the last build (over every grain, as
-  // the rebuild test always was) and the velocities predicted to the force time; in chunks.
+  // the rebuild test always was) and the velocities predicted to the force time; each thread
+  // its grains of the last pair pass (owned).
   double disp2 = 0.0;
   const NeighborList& list = nl;
 #pragma omp parallel num_threads(prm.threads) reduction(max : disp2)
@@ -178,9 +185,8 @@ void System::step() {
     const double* __restrict y0 = list.y0.data();
     const double* __restrict z0 = list.z0.data();
     const std::uint8_t* __restrict active = q.active.data();
-#pragma omp for schedule(dynamic, kChunk)
-    for (long long ii = 0; ii < n; ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
+    const Block own = owned(pass_edges_, static_cast<std::size_t>(n));
+    for (std::size_t i = own.lo; i < own.hi; ++i) {
       if (active[i]) {
         vx[i] += h * fx[i] * inv_m[i];
         vy[i] += h * fy[i] * inv_m[i];
@@ -368,7 +374,7 @@ void System::compute_forces(double kick_h) {
     weigh_pairs();
   }
 
-  // Pass 2, per grain (in chunks, to whichever thread is free: kChunk): its pairs as i, plus
+  // Pass 2, per grain (each thread the grains of its block in pass 1: owned): its pairs as i, plus
   // the reactions from the pairs where it is j (summed by pass 1, or here from the slots: the
   // same sum), walls, gravity, the kick.
   const std::vector<Wall>& wall_list = walls;
@@ -392,9 +398,8 @@ void System::compute_forces(double kick_h) {
     double* __restrict ty = q.ty.data();
     double* __restrict tz = q.tz.data();
     const long long n_grains = static_cast<long long>(q.size());
-#pragma omp for schedule(dynamic, kChunk)
-    for (long long ii = 0; ii < n_grains; ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
+    const Block own = owned(edges, static_cast<std::size_t>(n_grains));
+    for (std::size_t i = own.lo; i < own.hi; ++i) {
       if (!active[i]) continue;
       bool direct = all_direct;
       if (!direct) {  // i's block in pass 1 (the last edge <= i), asked what pass 1 asked

@@ -343,6 +343,8 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
       stop = "killed";
       break;
     }
+    s.prm.watch_exits = st.phase == 1;  // the step lists the grains that left (s.exits())
+    s.prm.exit_z_m = e.sc.z_remove;
     s.step();
     st.particle_steps += static_cast<double>(st.n_active);
     if (st.phase == 0) {
@@ -373,15 +375,8 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
       }
     } else {
       bool any = false;
-      const Bounds& b = s.prm.bounds;
-      for (std::size_t i = 0; i < s.p.size(); ++i) {
-        if (!s.p.active[i]) continue;
+      for (const std::uint32_t i : s.exits()) {  // through the outlet, or out of the box
         const bool left = s.p.z[i] < e.sc.z_remove;
-        const Periodic& per = s.prm.periodic;
-        const bool escaped = (!per.x.on && (s.p.x[i] < b.lo.x || s.p.x[i] > b.hi.x)) ||
-                             (!per.y.on && (s.p.y[i] < b.lo.y || s.p.y[i] > b.hi.y)) ||
-                             s.p.z[i] > b.hi.z;
-        if (!left && !escaped) continue;
         s.p.active[i] = 0;
         --st.n_active;
         if (left) {

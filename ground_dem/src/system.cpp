@@ -394,6 +394,10 @@ void System::compute_forces(double kick_h) {
   // same sum), walls, gravity, the kick.
   const std::vector<Wall>& wall_list = walls;
   const std::vector<std::size_t>& edges = pass_edges_;
+  exits_of_.resize(static_cast<std::size_t>(prm.threads));
+  const bool watch = prm.watch_exits;
+  const Bounds box = prm.bounds;
+  const bool side_x = !prm.periodic.x.on, side_y = !prm.periodic.y.on;
   const bool all_direct = edges.size() == 2;  // one block held every pair
 #pragma omp parallel num_threads(prm.threads) reduction(max : worst)
   {
@@ -413,6 +417,8 @@ void System::compute_forces(double kick_h) {
     double* __restrict ty = q.ty.data();
     double* __restrict tz = q.tz.data();
     const long long n_grains = static_cast<long long>(q.size());
+    std::vector<std::uint32_t>& my_exits = exits_of_[static_cast<std::size_t>(omp_get_thread_num())];
+    my_exits.clear();
     const Block own = owned(edges, static_cast<std::size_t>(n_grains));
     for (std::size_t i = own.lo; i < own.hi; ++i) {
       if (!active[i]) continue;
@@ -434,6 +440,11 @@ void System::compute_forces(double kick_h) {
       Vec3 f = Vec3{fx[i], fy[i], fz[i]} + r;
       Vec3 t = Vec3{tx[i], ty[i], tz[i]} + rt;
       const Vec3 x_i{q.x[i], q.y[i], q.z[i]};
+      if (watch && (x_i.z < prm.exit_z_m || x_i.z > box.hi.z ||
+                    (side_x && (x_i.x < box.lo.x || x_i.x > box.hi.x)) ||
+                    (side_y && (x_i.y < box.lo.y || x_i.y > box.hi.y)))) {
+        my_exits.push_back(static_cast<std::uint32_t>(i));
+      }
       const double r_i = q.r[i];
       WallSlot* slots = &q.walls[i * kWallSlots];
       for (std::uint32_t k = wstart[i]; k < wstart[i + 1]; ++k) {
@@ -494,6 +505,8 @@ void System::compute_forces(double kick_h) {
     }
   }
   worst_overlap_rel = worst;
+  exits_.clear();  // the threads' blocks are in index order
+  for (const auto& mine : exits_of_) exits_.insert(exits_.end(), mine.begin(), mine.end());
 }
 
 double System::kinetic_energy() const {

@@ -2,9 +2,12 @@
 // grain stopped by rolling resistance (ground_dem engine, System driven directly).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <numbers>
+#include <vector>
 
 #include "dosekit/dem/contact/normal_linear.hpp"
 #include "dosekit/dem/system.hpp"
@@ -255,5 +258,42 @@ TEST(ContactPeriodic, GrainsMeetThroughBothPeriodicBoundaries) {
     EXPECT_LT(s.p.x[i], L);
     EXPECT_GE(s.p.y[i], 0.0);
     EXPECT_LT(s.p.y[i], L);
+  }
+}
+
+// The step lists the grains that left the domain (System::exits): through the outlet height,
+// past a side that is not periodic, above the top; not past a periodic side; in index order,
+// the same on 1 and 2 threads; nothing while prm.watch_exits is off.
+TEST(System, ExitsAreTheGrainsThroughTheOutletOrOutOfTheBox) {
+  for (int threads : {1, 2}) {
+    dem::System s = make_system(linear_law(0.5, 0.6), {0, 0, 0});
+    s.prm.threads = threads;
+    const double lo = -0.02, hi = 0.02, exit_z = -0.015, near = 2.0e-6, v = 10.0;
+    s.prm.periodic.y = dem::PeriodicAxis{true, lo, hi};
+    s.prm.exit_z_m = exit_z;
+    s.p.add(0, 0, 0, 0.5 * kD, kRho);                        // 0: stays
+    s.p.add(0, 0.005, exit_z + near, 0.5 * kD, kRho);        // 1: down through the outlet
+    s.p.add(hi - near, -0.005, 0, 0.5 * kD, kRho);           // 2: out past the side x = hi
+    s.p.add(-0.005, hi - near, 0.005, 0.5 * kD, kRho);       // 3: past y = hi, periodic: stays
+    s.p.add(0.005, 0.005, hi - near, 0.5 * kD, kRho);        // 4: out over the top
+    s.p.add(0.01, -0.01, exit_z + 2e-3, 0.5 * kD, kRho);     // 5: above the outlet: stays
+    s.p.vz[1] = -v;
+    s.p.vx[2] = v;
+    s.p.vy[3] = v;
+    s.p.vz[4] = v;
+    s.setup();
+    s.step();
+    EXPECT_TRUE(s.exits().empty()) << "watch_exits off";
+    s.prm.watch_exits = true;
+    s.step();
+    std::vector<std::uint32_t> ids;
+    for (std::size_t k = 0; k < s.exits().size(); ++k) {
+      if (k > 0) {
+        EXPECT_LT(s.exits()[k - 1], s.exits()[k]) << "index order";
+      }
+      ids.push_back(s.p.id[s.exits()[k]]);
+    }
+    std::sort(ids.begin(), ids.end());
+    EXPECT_EQ(ids, (std::vector<std::uint32_t>{1, 2, 4})) << threads << " threads";
   }
 }

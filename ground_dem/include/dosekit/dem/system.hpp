@@ -24,6 +24,11 @@ struct SystemParams {
   Periodic periodic;
   Bounds bounds{{-1, -1, -1}, {1, 1, 1}};
   int threads = 1;
+  /// When set, each step lists the active grains that have left (System::exits): below
+  /// exit_z (through the outlet), above the top of `bounds`, or out past a side of it that is
+  /// not periodic.
+  bool watch_exits = false;
+  double exit_z_m = 0.0;
 };
 
 class System {
@@ -48,6 +53,12 @@ class System {
   void rebuild();
   /// Translational + rotational kinetic energy of the active grains (J), summed in index order.
   [[nodiscard]] double kinetic_energy() const;
+  /// The active grains out of the domain after the last step (prm.watch_exits), in index
+  /// order; the caller deactivates them. Found by the force pass, each thread over its own
+  /// grains: a serial test of every grain's position after each step would draw every line
+  /// the other threads wrote over to the calling core (measured on an AMD EPYC guest: the
+  /// 2-thread hopper at 1.2-1.4e7 particle-steps/s with that loop, 1.6e7 with the gate shut).
+  [[nodiscard]] const std::vector<std::uint32_t>& exits() const { return exits_; }
 
  private:
   void predict_velocities(double half_dt);
@@ -78,6 +89,8 @@ class System {
   std::vector<Reaction> reaction_;
   /// The first grain of each thread's block in the last pair pass (size team + 1).
   std::vector<std::size_t> pass_edges_;
+  std::vector<std::vector<std::uint32_t>> exits_of_;  ///< per thread, its grains' exits
+  std::vector<std::uint32_t> exits_;
 };
 
 /// The grains and the neighbour list with its contact history, raw: the state part of a run's

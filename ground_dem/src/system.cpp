@@ -65,10 +65,10 @@ constexpr std::uint64_t kPairWork = 1, kContactWork = 3, kGrainWork = 2;
 
 // The passes whose grains are independent of each other (the integration, the gather) give
 // each thread the grains it had in the last pair pass: a grain's arrays then stay in one
-// core's caches through the step. Where the two cores do not share a last-level cache (an
-// AMD EPYC guest, docs/performance.md) handing out chunks to whichever thread is free made
-// every grain's lines cross between them each step: 2 threads ran at 1.17-1.27x one thread
-// on the chute, 1.48x with these blocks. Their results do not depend on the split.
+// core's caches through the step. Handing out chunks to whichever thread is free instead made
+// a grain's lines move between the cores each step: on an AMD EPYC guest (docs/performance.md)
+// 2 threads ran the chute at 1.17-1.27x one thread that way, 1.48x with these blocks. Their
+// results do not depend on the split.
 // The calling thread's grains in the last pair pass (edges: the first grain of each thread's
 // block, team + 1 entries), or an equal part of the n grains when there is none for this team.
 Block owned(const std::vector<std::size_t>& edges, std::size_t n) {

@@ -128,6 +128,15 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
     const int nx_count = cells_along(cx, nx, wrap_x, xs);
     const int ny_count = cells_along(cy, ny, wrap_y, ys);
     const bool frozen_i = p.inv_m[i] == 0.0;
+    // The arrays through plain pointers, i's coordinates in registers: through the vectors
+    // the compiler reloads them after every emit (a store it cannot prove leaves them alone).
+    const double* __restrict px = p.x.data();
+    const double* __restrict py = p.y.data();
+    const double* __restrict pz = p.z.data();
+    const double* __restrict pr = p.r.data();
+    const double* __restrict pinv_m = p.inv_m.data();
+    const std::uint32_t* __restrict cstart = cell_start.data();
+    const double x_i = px[i], y_i = py[i], z_i = pz[i], r_i = pr[i];
     for (int zz = std::max(0, cz - 1); zz <= std::min(nz - 1, cz + 1); ++zz) {
       for (int ky = 0; ky < ny_count; ++ky) {
         for (int kx = 0; kx < nx_count; ++kx) {
@@ -135,15 +144,16 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
           // The grains are in cell order, so j > i means a later cell, or i's own cell after
           // i: an earlier cell holds only j < i (that pair is listed from j's side).
           if (cc < c) continue;
-          const std::uint32_t j0 = cc == c ? static_cast<std::uint32_t>(i) + 1 : cell_start[cc];
-          for (std::uint32_t j = j0; j < cell_start[cc + 1]; ++j) {
-            if (frozen_i && p.inv_m[j] == 0.0) continue;  // two frozen grains never interact
-            double dxv = p.x[i] - p.x[j];
+          const std::uint32_t j0 = cc == c ? static_cast<std::uint32_t>(i) + 1 : cstart[cc];
+          const std::uint32_t j1 = cstart[cc + 1];
+          for (std::uint32_t j = j0; j < j1; ++j) {
+            if (frozen_i && pinv_m[j] == 0.0) continue;  // two frozen grains never interact
+            double dxv = x_i - px[j];
             if (wrap_x) dxv = min_image(dxv, Lx);
-            double dyv = p.y[i] - p.y[j];
+            double dyv = y_i - py[j];
             if (wrap_y) dyv = min_image(dyv, Ly);
-            const double dz = p.z[i] - p.z[j];
-            const double rc = p.r[i] + p.r[j] + skin;
+            const double dz = z_i - pz[j];
+            const double rc = r_i + pr[j] + skin;  // (r_i + r_j) + skin, as always
             if (dxv * dxv + dyv * dyv + dz * dz < rc * rc) emit(j);
           }
         }

@@ -30,7 +30,8 @@ struct Particles {
   std::vector<WallSlot> walls;     ///< kWallSlots per grain
   /// Velocities predicted at the force time, v(n+1/2) + dt/2 a(n), so that the dashpots see a
   /// second-order velocity (not a half-step-old one). Scratch, refilled each step; one record
-  /// per grain, as the pair pass reads all six of a partner's at once (one cache line, not six).
+  /// per grain, as the pair pass reads all six of a partner's at once (one or two cache lines,
+  /// not six).
   struct Predicted {
     double vx, vy, vz, wx, wy, wz;
   };

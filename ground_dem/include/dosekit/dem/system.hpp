@@ -25,7 +25,7 @@ struct SystemParams {
   Bounds bounds{{-1, -1, -1}, {1, 1, 1}};
   int threads = 1;
   /// When set, each step lists the active grains that have left (System::exits): below
-  /// exit_z (through the outlet), above the top of `bounds`, or out past a side of it that is
+  /// exit_z_m (through the outlet), above the top of `bounds`, or out past a side of it that is
   /// not periodic.
   bool watch_exits = false;
   double exit_z_m = 0.0;

@@ -338,13 +338,13 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
   if (vtk_every > 0) std::filesystem::create_directories(c.out_dir + "/vtk");
   std::string stop = "t_max";
   bool done = false;
+  s.prm.exit_z_m = e.sc.z_remove;  // the outlet, for s.exits() once the gate is open
   while (!done) {
     if (kill > 0 && s.steps >= kill) {
       stop = "killed";
       break;
     }
     s.prm.watch_exits = st.phase == 1;  // the step lists the grains that left (s.exits())
-    s.prm.exit_z_m = e.sc.z_remove;
     s.step();
     st.particle_steps += static_cast<double>(st.n_active);
     if (st.phase == 0) {

@@ -259,11 +259,13 @@ void NeighborList::prepare_scratch(const Particles& p) {
   rpos.assign(rpair.size(), 0);
   for (std::size_t k = 0; k < rpair.size(); ++k) rpos[rpair[k]] = static_cast<std::uint32_t>(k);
   m_eff.assign(partner.size(), 0.0);
+  owner.resize(partner.size());
   const std::size_t n = start.empty() ? 0 : start.size() - 1;
   rmin.resize(n);
   for (std::size_t j = 0; j < n; ++j) rmin[j] = static_cast<std::uint32_t>(j);
   for (std::size_t i = 0; i < n; ++i) {
     for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
+      owner[k] = static_cast<std::uint32_t>(i);
       const std::uint32_t j = partner[k];
       if (rmin[j] == j) rmin[j] = static_cast<std::uint32_t>(i);  // i ascending, i < j: the first
       const double m_i = p.m[i], m_j = p.m[j];

@@ -263,6 +263,7 @@ void System::compute_forces(double kick_h) {
     const std::uint8_t* __restrict active = q.active.data();
     const std::uint32_t* __restrict start = list.start.data();
     const std::uint32_t* __restrict partner = list.partner.data();
+    const std::uint32_t* __restrict owner = list.owner.data();
     const std::uint32_t* __restrict rpos = list.rpos.data();
     const std::uint32_t* __restrict rmin = list.rmin.data();
     const double* __restrict m_eff = list.m_eff.data();
@@ -281,9 +282,8 @@ void System::compute_forces(double kick_h) {
     const double busy_from = omp_get_wtime();
     const Block block = my_block(work_pairs_, share_cum_, q.size());  // share_work
     pass_edges_[static_cast<std::size_t>(omp_get_thread_num()) + 1] = block.hi;  // pass 2 reads
-    for (std::size_t i = block.lo; i < block.hi; ++i) reaction[i] = Reaction{};
     ContactBatch batch;  // this thread's, on its stack (about 30 KB)
-    std::size_t flushed = 0;  // contacts evaluated so far (to count each grain's)
+    std::uint32_t* __restrict contacts_of = split ? contacts_.data() : nullptr;
     auto flush = [&] {
       worst = std::max(worst, eval_batch(kern, law, dt, hist, batch));
       for (std::size_t e = 0; e < batch.n; ++e) {
@@ -310,75 +310,78 @@ void System::compute_forces(double kick_h) {
         }
         if (spring_out) spring[k] = Vec3{batch.xix[e], batch.xiy[e], batch.xiz[e]};
       }
-      flushed += batch.n;
+      if (contacts_of != nullptr) {
+        for (std::size_t e = 0; e < batch.n; ++e) ++contacts_of[batch.i[e]];
+      }
       batch.n = 0;
     };
-    std::uint32_t* __restrict contacts_of = split ? contacts_.data() : nullptr;
+    // The block's grains start from zero: their forces and reactions are summed in pair order
+    // from here, their contacts counted for the next split.
     for (std::size_t i = block.lo; i < block.hi; ++i) {
-      const std::size_t batched = batch.n + flushed;
+      reaction[i] = Reaction{};
       fx[i] = fy[i] = fz[i] = 0.0;
       tx[i] = ty[i] = tz[i] = 0.0;
-      const bool act_i = active[i] != 0;
-      const double xi = x[i], yi = y[i], zi = z[i];
-      const double r_i = rad[i];
-      // The pairs of i in runs that fit the batch. First every pair's separation is written
-      // at the batch's next free place, which advances only where the pair touches: no branch
-      // on the test, which on a hopper's bed is true for ~40 % of the listed pairs and was
-      // mispredicted often (branch-free: hopper 1.19x one thread, chute unchanged); then the
-      // contacts among them get the rest of their inputs.
-      for (std::uint32_t k = start[i], k_end = start[i + 1]; k < k_end;) {
-        if (batch.n == ContactBatch::kCapacity) flush();
-        const std::size_t first = batch.n;
-        const std::uint32_t run_end = static_cast<std::uint32_t>(
-            std::min<std::size_t>(k_end, k + (ContactBatch::kCapacity - first)));
-        std::size_t e = first;
-        for (; k < run_end; ++k) {
-          const std::uint32_t j = partner[k];
-          Vec3 d{xi - x[j], yi - y[j], zi - z[j]};
-          if (wrap_x) d.x = min_image(d.x, Lx);
-          if (wrap_y) d.y = min_image(d.y, Ly);
-          const double r_sum = r_i + rad[j];
-          const double d2 = dot(d, d);
-          const bool touch = (d2 < r_sum * r_sum) & act_i & (active[j] != 0);
-          if (touching[k] != static_cast<std::uint8_t>(touch)) {  // rare: a contact starts or ends
-            if (!touch) {  // it ended: forget its history
-              spring[k] = Vec3{};
-              hist.m_roll[k] = Vec3{};
-            }
-            touching[k] = static_cast<std::uint8_t>(touch);
+      if (split) contacts_of[i] = 0;
+    }
+    // The block's pairs as one flat run (each grain's pairs are contiguous, the grains in
+    // order; a pair's i from list.owner), cut only where the batch fills: loops per grain over
+    // its 3-7 pairs ended in a mispredicted branch per grain, twice (the test, the contacts'
+    // inputs); flat, one thread: chute 1.21x, hopper 1.11x. First every pair's separation is
+    // written at the batch's next free place, which advances only where the pair touches: no
+    // branch on the test, which on a hopper's bed is true for ~40 % of the listed pairs and
+    // was mispredicted often (branch-free: hopper 1.19x one thread, chute unchanged); then
+    // the contacts among them get the rest of their inputs.
+    for (std::uint32_t k = start[block.lo], k_end = start[block.hi]; k < k_end;) {
+      if (batch.n == ContactBatch::kCapacity) flush();
+      const std::size_t first = batch.n;
+      const std::uint32_t run_end = static_cast<std::uint32_t>(
+          std::min<std::size_t>(k_end, k + (ContactBatch::kCapacity - first)));
+      std::size_t e = first;
+      for (; k < run_end; ++k) {
+        const std::uint32_t i = owner[k], j = partner[k];
+        Vec3 d{x[i] - x[j], y[i] - y[j], z[i] - z[j]};
+        if (wrap_x) d.x = min_image(d.x, Lx);
+        if (wrap_y) d.y = min_image(d.y, Ly);
+        const double r_sum = rad[i] + rad[j];
+        const double d2 = dot(d, d);
+        const bool touch = (d2 < r_sum * r_sum) & (active[i] != 0) & (active[j] != 0);
+        if (touching[k] != static_cast<std::uint8_t>(touch)) {  // rare: a contact starts or ends
+          if (!touch) {  // it ended: forget its history
+            spring[k] = Vec3{};
+            hist.m_roll[k] = Vec3{};
           }
-          batch.k[e] = k;
-          batch.dx[e] = d.x;
-          batch.dy[e] = d.y;
-          batch.dz[e] = d.z;
-          batch.d2[e] = d2;
-          e += touch ? 1U : 0U;
+          touching[k] = static_cast<std::uint8_t>(touch);
         }
-        const Particles::Predicted& u_i = pv[i];
-        for (std::size_t c = first; c < e; ++c) {
-          const std::uint32_t kc = batch.k[c];
-          const std::uint32_t j = partner[kc];
-          const Particles::Predicted& u_j = pv[j];
-          batch.i[c] = static_cast<std::uint32_t>(i);
-          batch.r_i[c] = r_i;
-          batch.r_j[c] = rad[j];
-          batch.m_eff[c] = m_eff[kc];  // from the build (a frozen grain: infinitely heavy)
-          batch.vx[c] = u_i.vx - u_j.vx;
-          batch.vy[c] = u_i.vy - u_j.vy;
-          batch.vz[c] = u_i.vz - u_j.vz;
-          batch.wix[c] = u_i.wx;
-          batch.wiy[c] = u_i.wy;
-          batch.wiz[c] = u_i.wz;
-          batch.wjx[c] = u_j.wx;
-          batch.wjy[c] = u_j.wy;
-          batch.wjz[c] = u_j.wz;
-          batch.xix[c] = spring[kc].x;
-          batch.xiy[c] = spring[kc].y;
-          batch.xiz[c] = spring[kc].z;
-        }
-        batch.n = e;
+        batch.k[e] = k;
+        batch.i[e] = i;
+        batch.dx[e] = d.x;
+        batch.dy[e] = d.y;
+        batch.dz[e] = d.z;
+        batch.d2[e] = d2;
+        e += touch ? 1U : 0U;
       }
-      if (split) contacts_of[i] = static_cast<std::uint32_t>(batch.n + flushed - batched);
+      for (std::size_t c = first; c < e; ++c) {
+        const std::uint32_t kc = batch.k[c];
+        const std::uint32_t i = batch.i[c], j = partner[kc];
+        const Particles::Predicted& u_i = pv[i];
+        const Particles::Predicted& u_j = pv[j];
+        batch.r_i[c] = rad[i];
+        batch.r_j[c] = rad[j];
+        batch.m_eff[c] = m_eff[kc];  // from the build (a frozen grain: infinitely heavy)
+        batch.vx[c] = u_i.vx - u_j.vx;
+        batch.vy[c] = u_i.vy - u_j.vy;
+        batch.vz[c] = u_i.vz - u_j.vz;
+        batch.wix[c] = u_i.wx;
+        batch.wiy[c] = u_i.wy;
+        batch.wiz[c] = u_i.wz;
+        batch.wjx[c] = u_j.wx;
+        batch.wjy[c] = u_j.wy;
+        batch.wjz[c] = u_j.wz;
+        batch.xix[c] = spring[kc].x;
+        batch.xiy[c] = spring[kc].y;
+        batch.xiz[c] = spring[kc].z;
+      }
+      batch.n = e;
     }
     flush();
     pass_busy_[static_cast<std::size_t>(omp_get_thread_num())] = omp_get_wtime() - busy_from;

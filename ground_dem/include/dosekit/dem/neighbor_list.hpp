@@ -45,6 +45,9 @@ struct Bounds {
 struct NeighborList {
   std::vector<std::uint32_t> start;    ///< size N+1: pairs of i are [start[i], start[i+1])
   std::vector<std::uint32_t> partner;  ///< j of each pair
+  /// i of each pair (derived from start by prepare_scratch): the pair pass walks a block's
+  /// pairs as one flat run, not grain by grain.
+  std::vector<std::uint32_t> owner;
   // Contact history per pair (ContactHistory's two parts, apart: the pair pass of the linear
   // law streams the springs only, and half the bytes of a pair's history go unread).
   std::vector<Vec3> xi;                ///< per pair: tangential spring (m)
@@ -79,7 +82,7 @@ struct NeighborList {
   /// are not listed (they never interact). `threads` >= 1.
   void build(Particles& p, const std::vector<Wall>& walls, double skin, const Periodic& per,
              const Bounds& bounds, int threads);
-  /// Derives rpos from rpair, rmin, the pairs' effective masses, and sizes the pair scratch (after
+  /// Derives rpos from rpair, owner, rmin, the pairs' effective masses, and sizes the pair scratch (after
   /// build or a checkpoint load); counts a new generation of the lists.
   void prepare_scratch(const Particles& p);
   /// Counts the lists built or loaded (prepare_scratch): what depends on them can tell when

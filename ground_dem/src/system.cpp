@@ -248,6 +248,7 @@ void System::compute_forces(double kick_h) {
   // slot for pass 2 to sum in the same order. Bit-identical to evaluating each pair in place.
   const BatchKernel kern = batch_kernel_for(law);
   const bool spring_out = kern != BatchKernel::generic;  // SIMD kernels return the spring
+  action_.resize(q.size());  // new entries zero, as the gather leaves them (see action_)
   reaction_.resize(q.size());
   pass_edges_.assign(static_cast<std::size_t>(prm.threads) + 1, q.size());
   pass_edges_[0] = 0;
@@ -272,12 +273,7 @@ void System::compute_forces(double kick_h) {
     const PairHistory hist{spring, list.m_roll.data()};
     Vec3* __restrict pair_f = list.pair_f.data();
     Vec3* __restrict pair_tj = list.pair_tj.data();
-    double* __restrict fx = q.fx.data();
-    double* __restrict fy = q.fy.data();
-    double* __restrict fz = q.fz.data();
-    double* __restrict tx = q.tx.data();
-    double* __restrict ty = q.ty.data();
-    double* __restrict tz = q.tz.data();
+    Reaction* __restrict action = action_.data();
     Reaction* __restrict reaction = reaction_.data();
     const double busy_from = omp_get_wtime();
     const Block block = my_block(work_pairs_, share_cum_, q.size());  // share_work
@@ -288,12 +284,13 @@ void System::compute_forces(double kick_h) {
       worst = std::max(worst, eval_batch(kern, law, dt, hist, batch));
       for (std::size_t e = 0; e < batch.n; ++e) {
         const std::uint32_t i = batch.i[e], k = batch.k[e];
-        fx[i] += batch.fx[e];  // in pair order, from the 0 set at the grain's visit
-        fy[i] += batch.fy[e];
-        fz[i] += batch.fz[e];
-        tx[i] += batch.tix[e];
-        ty[i] += batch.tiy[e];
-        tz[i] += batch.tiz[e];
+        Reaction& ai = action[i];  // in pair order, from the 0 the last gather left
+        ai.fx += batch.fx[e];
+        ai.fy += batch.fy[e];
+        ai.fz += batch.fz[e];
+        ai.tx += batch.tix[e];
+        ai.ty += batch.tiy[e];
+        ai.tz += batch.tiz[e];
         const std::uint32_t j = partner[k];
         if (block.holds_all(rmin, j)) {  // all of j's pairs are this thread's
           Reaction& rj = reaction[j];
@@ -315,13 +312,10 @@ void System::compute_forces(double kick_h) {
       }
       batch.n = 0;
     };
-    // The block's grains start from zero: their forces and reactions are summed in pair order
-    // from here, their contacts counted for the next split.
-    for (std::size_t i = block.lo; i < block.hi; ++i) {
-      reaction[i] = Reaction{};
-      fx[i] = fy[i] = fz[i] = 0.0;
-      tx[i] = ty[i] = tz[i] = 0.0;
-      if (split) contacts_of[i] = 0;
+    // The block's grains' contacts, counted for the next split. (Their sums, action and
+    // reaction, start from the zeros the last gather left.)
+    if (split) {
+      for (std::size_t i = block.lo; i < block.hi; ++i) contacts_of[i] = 0;
     }
     // The block's pairs as one flat run (each grain's pairs are contiguous, the grains in
     // order; a pair's i from list.owner), cut only where the batch fills: loops per grain over
@@ -412,7 +406,8 @@ void System::compute_forces(double kick_h) {
     const Vec3* __restrict pair_tj = list.pair_tj.data();
     const std::uint32_t* __restrict wstart = list.wstart.data();
     const std::uint32_t* __restrict rmin = list.rmin.data();
-    const Reaction* __restrict reaction = reaction_.data();
+    Reaction* __restrict action = action_.data();
+    Reaction* __restrict reaction = reaction_.data();
     double* __restrict fx = q.fx.data();
     double* __restrict fy = q.fy.data();
     double* __restrict fz = q.fz.data();
@@ -424,7 +419,11 @@ void System::compute_forces(double kick_h) {
     my_exits.clear();
     const Block own = owned(edges, static_cast<std::size_t>(n_grains));
     for (std::size_t i = own.lo; i < own.hi; ++i) {
-      if (!active[i]) continue;
+      if (!active[i]) {  // no contacts: no force
+        fx[i] = fy[i] = fz[i] = 0.0;
+        tx[i] = ty[i] = tz[i] = 0.0;
+        continue;
+      }
       bool direct = all_direct;
       if (!direct) {  // i's block in pass 1 (the last edge <= i), asked what pass 1 asked
         const auto b = std::upper_bound(edges.begin(), edges.end(), i) - 1;
@@ -440,8 +439,9 @@ void System::compute_forces(double kick_h) {
           rt = rt + pair_tj[k];
         }
       }
-      Vec3 f = Vec3{fx[i], fy[i], fz[i]} + r;
-      Vec3 t = Vec3{tx[i], ty[i], tz[i]} + rt;
+      Vec3 f = Vec3{action[i].fx, action[i].fy, action[i].fz} + r;
+      Vec3 t = Vec3{action[i].tx, action[i].ty, action[i].tz} + rt;
+      action[i] = reaction[i] = Reaction{};  // zero for the next pair pass
       const Vec3 x_i{q.x[i], q.y[i], q.z[i]};
       if (watch && (x_i.z < prm.exit_z_m || x_i.z > box.hi.z ||
                     (side_x && (x_i.x < box.lo.x || x_i.x > box.hi.x)) ||

@@ -87,6 +87,11 @@ class System {
     double fx, fy, fz, tx, ty, tz;
   };
   std::vector<Reaction> reaction_;
+  /// The forces and torques on each grain from the pairs where it is i, summed in pair order
+  /// by the pair pass. The gather adds the two, and leaves both zero for the next pass: no
+  /// clearing pass (which cost ~2 % of a chute step), and zeros whatever a re-sort permutes
+  /// or drops. Scratch: not saved, a copy or a load starts from zeros.
+  std::vector<Reaction> action_;
   /// The first grain of each thread's block in the last pair pass (size team + 1).
   std::vector<std::size_t> pass_edges_;
   std::vector<std::vector<std::uint32_t>> exits_of_;  ///< per thread, its grains' exits

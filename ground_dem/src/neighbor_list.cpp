@@ -119,17 +119,38 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
     }
     return k;
   };
-  auto visit = [&](std::size_t i, auto&& emit) {
+  // The runs of neighbour cells along x that lie next to each other in memory: one, or two
+  // where a periodic x wraps ({nx-1} and {0, 1}, say), as [first, last] cell pairs.
+  auto runs_along_x = [&](int cx, int out[4]) {
+    if (wrap_x && nx >= 3 && (cx == 0 || cx == nx - 1)) {
+      if (cx == 0) {
+        out[0] = 0, out[1] = 1, out[2] = nx - 1, out[3] = nx - 1;
+      } else {
+        out[0] = 0, out[1] = 0, out[2] = nx - 2, out[3] = nx - 1;
+      }
+      return 2;
+    }
+    out[0] = std::max(0, cx - 1);
+    out[1] = std::min(nx - 1, cx + 1);
+    return 1;
+  };
+  // Appends to `out` the grains j > i within r_i + r_j + skin of grain i (not two frozen
+  // ones), from the 27 cells around i's, in ascending cell order along each run. The grains
+  // are in cell order, so a run of cells along x is a run of grains, and j > i is the part
+  // of it after i. Each candidate is written at the end of `out`, which advances only where
+  // it is a partner: no branch on the test, nor a loop per cell (1-2 grains each), whose
+  // ends were mispredicted.
+  auto visit = [&](std::size_t i, std::vector<std::uint32_t>& out) {
     const std::uint32_t c = cell[i];
     const int cx = static_cast<int>(c % static_cast<std::uint32_t>(nx));
     const int cy = static_cast<int>((c / static_cast<std::uint32_t>(nx)) % static_cast<std::uint32_t>(ny));
     const int cz = static_cast<int>(c / static_cast<std::uint32_t>(nx * ny));
-    int xs[3], ys[3];
-    const int nx_count = cells_along(cx, nx, wrap_x, xs);
+    int ys[3], xr[4];
     const int ny_count = cells_along(cy, ny, wrap_y, ys);
+    const int x_runs = runs_along_x(cx, xr);
     const bool frozen_i = p.inv_m[i] == 0.0;
     // The arrays through plain pointers, i's coordinates in registers: through the vectors
-    // the compiler reloads them after every emit (a store it cannot prove leaves them alone).
+    // the compiler reloads them after every store.
     const double* __restrict px = p.x.data();
     const double* __restrict py = p.y.data();
     const double* __restrict pz = p.z.data();
@@ -139,23 +160,29 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
     const double x_i = px[i], y_i = py[i], z_i = pz[i], r_i = pr[i];
     for (int zz = std::max(0, cz - 1); zz <= std::min(nz - 1, cz + 1); ++zz) {
       for (int ky = 0; ky < ny_count; ++ky) {
-        for (int kx = 0; kx < nx_count; ++kx) {
-          const std::size_t cc = (static_cast<std::size_t>(zz) * static_cast<std::size_t>(ny) + static_cast<std::size_t>(ys[ky])) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(xs[kx]);
-          // The grains are in cell order, so j > i means a later cell, or i's own cell after
-          // i: an earlier cell holds only j < i (that pair is listed from j's side).
-          if (cc < c) continue;
-          const std::uint32_t j0 = cc == c ? static_cast<std::uint32_t>(i) + 1 : cstart[cc];
-          const std::uint32_t j1 = cstart[cc + 1];
+        const std::size_t row = (static_cast<std::size_t>(zz) * static_cast<std::size_t>(ny) +
+                                 static_cast<std::size_t>(ys[ky])) * static_cast<std::size_t>(nx);
+        for (int run = 0; run < x_runs; ++run) {
+          const std::uint32_t j0 = std::max(static_cast<std::uint32_t>(i) + 1,
+                                            cstart[row + static_cast<std::size_t>(xr[2 * run])]);
+          const std::uint32_t j1 = cstart[row + static_cast<std::size_t>(xr[2 * run + 1]) + 1];
+          if (j0 >= j1) continue;
+          std::size_t m = out.size();
+          out.resize(m + (j1 - j0));  // room for every candidate; cut back below
+          std::uint32_t* __restrict slot = out.data();
           for (std::uint32_t j = j0; j < j1; ++j) {
-            if (frozen_i && pinv_m[j] == 0.0) continue;  // two frozen grains never interact
             double dxv = x_i - px[j];
             if (wrap_x) dxv = min_image(dxv, Lx);
             double dyv = y_i - py[j];
             if (wrap_y) dyv = min_image(dyv, Ly);
             const double dz = z_i - pz[j];
             const double rc = r_i + pr[j] + skin;  // (r_i + r_j) + skin, as always
-            if (dxv * dxv + dyv * dyv + dz * dz < rc * rc) emit(j);
+            const bool near = dxv * dxv + dyv * dyv + dz * dz < rc * rc;
+            const bool both_frozen = frozen_i & (pinv_m[j] == 0.0);  // never interact
+            slot[m] = j;
+            m += (near & !both_frozen) ? 1U : 0U;
           }
+          out.resize(m);
         }
       }
     }
@@ -176,7 +203,7 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
     std::vector<std::uint32_t>& mine = found[me];
     for (std::size_t i = first_i; i < end_i; ++i) {
       const std::size_t first = mine.size();
-      visit(i, [&](std::uint32_t j) { mine.push_back(j); });
+      visit(i, mine);
       std::sort(mine.begin() + static_cast<std::ptrdiff_t>(first), mine.end());
       start[i + 1] = static_cast<std::uint32_t>(mine.size() - first);
     }

@@ -61,6 +61,12 @@ Block my_block(const std::vector<std::uint64_t>& work, const std::vector<double>
 // contact (from the instruction counts of the passes, callgrind on the hopper): a pair that
 // touches (collected, evaluated, scattered) about 4, i.e. 3 on top of its listing; a grain's
 // own work 2.
+// How far ahead in the list the pair pass prefetches the pairs' springs (in pairs, one
+// prefetch every second pair: a line holds 2.7 springs). Only the contacts' springs are read,
+// a quarter of the chute's listed pairs, in ascending order but with gaps the hardware's
+// prefetcher does not follow: chute, 1 thread, 1.032x (5 pairs; 32, 64, 256 ahead: 1.035-1.041);
+// the hopper, with 40 % in contact, 0.997. Prefetching m* as well: no gain.
+constexpr std::uint32_t kSpringAhead = 128;
 constexpr std::uint64_t kPairWork = 1, kContactWork = 3, kGrainWork = 2;
 
 // The passes whose grains are independent of each other (the integration, the gather) give
@@ -333,6 +339,10 @@ void System::compute_forces(double kick_h) {
       std::size_t e = first;
       for (; k < run_end; ++k) {
         const std::uint32_t i = owner[k], j = partner[k];
+        if ((k & 1U) == 0) {  // an address, not a pointer into the array: it may lie past its end
+          __builtin_prefetch(reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(spring + k) +
+                                                           kSpringAhead * sizeof(Vec3)));
+        }
         Vec3 d{x[i] - x[j], y[i] - y[j], z[i] - z[j]};
         if (wrap_x) d.x = min_image(d.x, Lx);
         if (wrap_y) d.y = min_image(d.y, Ly);

@@ -61,13 +61,14 @@ Block my_block(const std::vector<std::uint64_t>& work, const std::vector<double>
 // contact (from the instruction counts of the passes, callgrind on the hopper): a pair that
 // touches (collected, evaluated, scattered) about 4, i.e. 3 on top of its listing; a grain's
 // own work 2.
+constexpr std::uint64_t kPairWork = 1, kContactWork = 3, kGrainWork = 2;
+
 // How far ahead in the list the pair pass prefetches the pairs' springs (in pairs, one
 // prefetch every second pair: a line holds 2.7 springs). Only the contacts' springs are read,
 // a quarter of the chute's listed pairs, in ascending order but with gaps the hardware's
 // prefetcher does not follow: chute, 1 thread, 1.032x (5 pairs; 32, 64, 256 ahead: 1.035-1.041);
 // the hopper, with 40 % in contact, 0.997. Prefetching m* as well: no gain.
 constexpr std::uint32_t kSpringAhead = 128;
-constexpr std::uint64_t kPairWork = 1, kContactWork = 3, kGrainWork = 2;
 
 // The passes whose grains are independent of each other (the integration, the gather) give
 // each thread the grains it had in the last pair pass: a grain's arrays then stay in one

@@ -297,3 +297,106 @@ TEST(System, ExitsAreTheGrainsThroughTheOutletOrOutOfTheBox) {
     EXPECT_EQ(ids, (std::vector<std::uint32_t>{1, 2, 4})) << threads << " threads";
   }
 }
+
+namespace {
+
+// The forces of a random, overlapping cloud of grains (periodic along y) summed pair by pair
+// with ContactModel::eval, as a reference for the pair pass's batches, flat walk and scatter.
+struct Reference {
+  std::vector<dem::Vec3> f, t;
+};
+Reference brute_force(const dem::System& s, dem::Vec3 g) {
+  const dem::Particles& p = s.p;
+  const std::size_t n = p.size();
+  Reference ref{std::vector<dem::Vec3>(n), std::vector<dem::Vec3>(n)};
+  const double Ly = s.prm.periodic.y.length();
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      dem::Vec3 d{p.x[i] - p.x[j], dem::min_image(p.y[i] - p.y[j], Ly), p.z[i] - p.z[j]};
+      const double r_sum = p.r[i] + p.r[j];
+      const double d2 = dem::dot(d, d);
+      if (!(d2 < r_sum * r_sum)) continue;
+      const double dist = std::sqrt(d2);
+      const double m_eff = p.m[i] * p.m[j] / (p.m[i] + p.m[j]);
+      dem::ContactHistory h{};
+      const dem::ContactOut o = s.prm.pair.eval(
+          (1.0 / dist) * d, r_sum - dist, p.r[i], p.r[j], m_eff, 0.0,
+          dem::Vec3{p.vx[i] - p.vx[j], p.vy[i] - p.vy[j], p.vz[i] - p.vz[j]},
+          dem::Vec3{p.wx[i], p.wy[i], p.wz[i]}, dem::Vec3{p.wx[j], p.wy[j], p.wz[j]}, s.prm.dt_s, h);
+      ref.f[i] = ref.f[i] + o.f;
+      ref.t[i] = ref.t[i] + o.t_i;
+      ref.f[j] = ref.f[j] - o.f;
+      ref.t[j] = ref.t[j] + o.t_j;
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) ref.f[i] = ref.f[i] + p.m[i] * g;
+  return ref;
+}
+
+dem::System overlapping_cloud(int threads, bool moving) {
+  const dem::Vec3 g{0, 0, -9.81};
+  dem::System s = make_system(linear_law(0.5, 0.6), g);
+  s.prm.threads = threads;
+  const double half = 0.004;  // a 8 mm box: 600 grains of ~1 mm overlap everywhere
+  s.prm.periodic.y = dem::PeriodicAxis{true, -half, half};
+  std::uint64_t state = 12345;
+  auto uniform = [&](double lo, double hi) {  // a fixed LCG: the same cloud everywhere
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return lo + (hi - lo) * static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  for (int k = 0; k < 600; ++k) {
+    s.p.add(uniform(-half, half), uniform(-half, half), uniform(-half, half),
+            0.5 * kD * uniform(0.8, 1.2), kRho);
+    if (moving) {
+      const std::size_t i = s.p.size() - 1;
+      s.p.vx[i] = uniform(-0.1, 0.1);
+      s.p.vy[i] = uniform(-0.1, 0.1);
+      s.p.vz[i] = uniform(-0.1, 0.1);
+      s.p.wx[i] = uniform(-100, 100);
+      s.p.wy[i] = uniform(-100, 100);
+      s.p.wz[i] = uniform(-100, 100);
+    }
+  }
+  return s;
+}
+
+// Largest |a - b| over all grains and components, relative to the largest |b|.
+double worst_rel(const std::vector<double>& ax, const std::vector<double>& ay,
+                 const std::vector<double>& az, const std::vector<dem::Vec3>& b) {
+  double diff = 0.0, scale = 0.0;
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    diff = std::max({diff, std::abs(ax[i] - b[i].x), std::abs(ay[i] - b[i].y), std::abs(az[i] - b[i].z)});
+    scale = std::max({scale, std::abs(b[i].x), std::abs(b[i].y), std::abs(b[i].z)});
+  }
+  return diff / scale;
+}
+
+}  // namespace
+
+TEST(System, PairPassForcesEqualThePairByPairSumOfTheContactLaw) {
+  for (int threads : {1, 2}) {
+    dem::System s = overlapping_cloud(threads, true);
+    s.setup();  // builds the lists (re-sorting the grains), then the forces at rest in time
+    std::size_t contacts = 0;
+    for (std::uint8_t c : s.nl.touching) contacts += c;
+    ASSERT_GT(contacts, 1000U) << "a dense cloud";
+    const Reference ref = brute_force(s, {0, 0, -9.81});
+    EXPECT_LT(worst_rel(s.p.fx, s.p.fy, s.p.fz, ref.f), 1e-12) << threads << " threads";
+    EXPECT_LT(worst_rel(s.p.tx, s.p.ty, s.p.tz, ref.t), 1e-12) << threads << " threads";
+  }
+}
+
+TEST(System, ASecondForcePassStartsFromZeroSums) {
+  // At rest the springs stay zero, so forces from the same positions must come out the same
+  // again: sums carried over from the first pass would double them.
+  for (int threads : {1, 2}) {
+    dem::System s = overlapping_cloud(threads, false);
+    s.setup();
+    const std::vector<double> fz1 = s.p.fz, tx1 = s.p.tx;
+    s.setup();  // the same grains and lists: a second pass over them
+    EXPECT_EQ(s.p.fz, fz1) << threads << " threads";
+    EXPECT_EQ(s.p.tx, tx1) << threads << " threads";
+    const Reference ref = brute_force(s, {0, 0, -9.81});
+    EXPECT_LT(worst_rel(s.p.fx, s.p.fy, s.p.fz, ref.f), 1e-12) << threads << " threads";
+  }
+}

@@ -156,6 +156,47 @@ void System::learn_speeds() {
   for (double& share : work_share_) share /= sum;
 }
 
+void System::split_grains() {
+  const std::size_t team = static_cast<std::size_t>(prm.threads);
+  const std::size_t n = p.size();
+  grain_edges_ = pass_edges_;
+  if (team < 2 || pass_edges_.size() != team + 1 || grain_share_.size() != team) return;
+  std::vector<std::size_t> learned(team + 1, n);
+  learned[0] = 0;
+  double cum = 0.0;
+  bool far = false;
+  for (std::size_t t = 0; t + 1 < team; ++t) {
+    cum += grain_share_[t];
+    learned[t + 1] = std::min(n, static_cast<std::size_t>(cum * static_cast<double>(n)));
+    const double off = std::abs(static_cast<double>(learned[t + 1]) - static_cast<double>(pass_edges_[t + 1]));
+    far = far || off > 0.05 * static_cast<double>(n);
+  }
+  for (std::size_t t = 1; t <= team; ++t) learned[t] = std::max(learned[t], learned[t - 1]);
+  if (far) grain_edges_ = learned;
+}
+
+void System::learn_grain_speeds() {
+  const std::size_t team = static_cast<std::size_t>(prm.threads);
+  if (grain_share_.size() != team) grain_share_.assign(team, 1.0 / static_cast<double>(team));
+  if (team < 2 || grain_busy_.size() != team || grain_edges_.size() != team + 1) return;
+  std::vector<double>& rate = speed_scratch_;
+  rate.assign(team, 0.0);
+  double total = 0.0;
+  for (std::size_t t = 0; t < team; ++t) {
+    const auto grains = static_cast<double>(grain_edges_[t + 1] - grain_edges_[t]);
+    if (grains == 0.0 || !(grain_busy_[t] > 0.0)) return;
+    rate[t] = grains / grain_busy_[t];
+    total += rate[t];
+  }
+  double sum = 0.0;
+  for (std::size_t t = 0; t < team; ++t) {
+    grain_share_[t] = std::max(0.25 / static_cast<double>(team),
+                               0.75 * grain_share_[t] + 0.25 * rate[t] / total);
+    sum += grain_share_[t];
+  }
+  for (double& share : grain_share_) share /= sum;
+}
+
 void System::step() {
   const double dt = prm.dt_s;
   const double h = 0.5 * dt;
@@ -192,7 +233,7 @@ void System::step() {
     const double* __restrict y0 = list.y0.data();
     const double* __restrict z0 = list.z0.data();
     const std::uint8_t* __restrict active = q.active.data();
-    const Block own = owned(pass_edges_, static_cast<std::size_t>(n));
+    const Block own = owned(grain_edges_, static_cast<std::size_t>(n));
     for (std::size_t i = own.lo; i < own.hi; ++i) {
       if (active[i]) {
         vx[i] += h * fx[i] * inv_m[i];
@@ -407,8 +448,12 @@ void System::compute_forces(double kick_h) {
   const Bounds box = prm.bounds;
   const bool side_x = !prm.periodic.x.on, side_y = !prm.periodic.y.on;
   const bool all_direct = edges.size() == 2;  // one block held every pair
+  split_grains();
+  const std::vector<std::size_t>& grain_edges = grain_edges_;
+  grain_busy_.assign(static_cast<std::size_t>(prm.threads), 0.0);
 #pragma omp parallel num_threads(prm.threads) reduction(max : worst)
   {
+    const double busy_from = omp_get_wtime();
     const std::uint8_t* __restrict active = q.active.data();
     const std::uint32_t* __restrict rstart = list.rstart.data();
     const std::uint32_t* __restrict rpair = list.rpair.data();
@@ -428,7 +473,7 @@ void System::compute_forces(double kick_h) {
     const long long n_grains = static_cast<long long>(q.size());
     std::vector<std::uint32_t>& my_exits = exits_of_[static_cast<std::size_t>(omp_get_thread_num())];
     my_exits.clear();
-    const Block own = owned(edges, static_cast<std::size_t>(n_grains));
+    const Block own = owned(grain_edges, static_cast<std::size_t>(n_grains));
     for (std::size_t i = own.lo; i < own.hi; ++i) {
       if (!active[i]) {  // no contacts: no force
         fx[i] = fy[i] = fz[i] = 0.0;
@@ -517,7 +562,9 @@ void System::compute_forces(double kick_h) {
         q.wz[i] += kick_h * t.z * q.inv_i[i];
       }
     }
+    grain_busy_[static_cast<std::size_t>(omp_get_thread_num())] = omp_get_wtime() - busy_from;
   }
+  if (split) learn_grain_speeds();
   worst_overlap_rel = worst;
   exits_.clear();  // the threads' blocks are in index order
   for (const auto& mine : exits_of_) exits_.insert(exits_.end(), mine.begin(), mine.end());

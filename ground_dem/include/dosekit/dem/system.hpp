@@ -76,6 +76,15 @@ class System {
   /// never changes a result, so neither does this.
   void share_work();
   void learn_speeds();
+  /// The blocks of the per-grain passes (the integration, the gather): the pair pass's, so
+  /// that a grain's lines stay on one core, unless the threads' measured speeds in the gather
+  /// (grains per second of busy time, smoothed by 1/4 a step) put an edge more than 5 % of the
+  /// grains away, as on a chute, whose dilute top weighs little in the pair pass: then those.
+  /// Which thread takes a grain never changes a result.
+  void split_grains();
+  void learn_grain_speeds();
+  std::vector<double> grain_share_, grain_busy_;
+  std::vector<std::size_t> grain_edges_;
   std::vector<double> work_share_, share_cum_, pass_busy_, speed_scratch_;
   std::vector<std::uint32_t> contacts_;     ///< per grain: its contacts as i, at the last pass
   std::vector<std::uint64_t> work_pairs_;   ///< n + 1, cumulative

@@ -71,13 +71,14 @@ constexpr std::uint64_t kPairWork = 1, kContactWork = 3, kGrainWork = 2;
 constexpr std::uint32_t kSpringAhead = 128;
 
 // The passes whose grains are independent of each other (the integration, the gather) give
-// each thread the grains it had in the last pair pass: a grain's arrays then stay in one
-// core's caches through the step. Handing out chunks to whichever thread is free instead made
-// a grain's lines move between the cores each step: on an AMD EPYC guest (docs/performance.md)
-// 2 threads ran the chute at 1.17-1.27x one thread that way, 1.48x with these blocks. Their
-// results do not depend on the split.
-// The calling thread's grains in the last pair pass (edges: the first grain of each thread's
-// block, team + 1 entries), or an equal part of the n grains when there is none for this team.
+// each thread a contiguous block: the grains it had in the last pair pass, where the measured
+// speeds allow (System::split_grains), so that a grain's arrays stay in one core's caches
+// through the step. Handing out chunks to whichever thread is free instead made a grain's
+// lines move between the cores each step: on an AMD EPYC guest (docs/performance.md) 2
+// threads ran the chute at 1.17-1.27x one thread that way, 1.48x with blocks. Their results
+// do not depend on the split.
+// The calling thread's block (edges: the first grain of each thread's block, team + 1
+// entries), or an equal part of the n grains when the edges are not for this team.
 Block owned(const std::vector<std::size_t>& edges, std::size_t n) {
   const auto team = static_cast<std::size_t>(omp_get_num_threads());
   const auto me = static_cast<std::size_t>(omp_get_thread_num());
@@ -205,7 +206,7 @@ void System::step() {
   q.pv.resize(p.size());
   // One pass: first half kick, drift, displacement since the last build (over every grain, as
   // the rebuild test always was) and the velocities predicted to the force time; each thread
-  // its grains of the last pair pass (owned).
+  // its block of the last gather (split_grains, owned).
   double disp2 = 0.0;
   const NeighborList& list = nl;
 #pragma omp parallel num_threads(prm.threads) reduction(max : disp2)
@@ -438,7 +439,7 @@ void System::compute_forces(double kick_h) {
     weigh_pairs();
   }
 
-  // Pass 2, per grain (each thread the grains of its block in pass 1: owned): its pairs as i, plus
+  // Pass 2, per grain (each thread a block: split_grains, owned): its pairs as i, plus
   // the reactions from the pairs where it is j (summed by pass 1, or here from the slots: the
   // same sum), walls, gravity, the kick.
   const std::vector<Wall>& wall_list = walls;

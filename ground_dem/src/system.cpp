@@ -400,7 +400,6 @@ void System::compute_forces(double kick_h) {
           touching[k] = static_cast<std::uint8_t>(touch);
         }
         batch.k[e] = k;
-        batch.i[e] = i;
         batch.dx[e] = d.x;
         batch.dy[e] = d.y;
         batch.dz[e] = d.z;
@@ -409,7 +408,8 @@ void System::compute_forces(double kick_h) {
       }
       for (std::size_t c = first; c < e; ++c) {
         const std::uint32_t kc = batch.k[c];
-        const std::uint32_t i = batch.i[c], j = partner[kc];
+        const std::uint32_t i = owner[kc], j = partner[kc];  // (i written per listed pair above
+        batch.i[c] = i;                                        // cost the chute 3 %)
         const Particles::Predicted& u_i = pv[i];
         const Particles::Predicted& u_j = pv[j];
         batch.r_i[c] = rad[i];

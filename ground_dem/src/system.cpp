@@ -86,6 +86,30 @@ Block owned(const std::vector<std::size_t>& edges, std::size_t n) {
   return {n * me / team, n * (me + 1) / team};
 }
 
+// Moves the threads' shares (fractions summing to 1) towards their measured speeds in the
+// last pass, amount[t] / busy[t] (work units, or grains, per second of busy time), smoothed by
+// 1/4 a step (a moment's stall moves them little); none falls below a quarter of an equal
+// part. A thread that had nothing to do or no measurable time teaches nothing: the shares
+// stay. `rate` is scratch.
+void follow_speeds(std::vector<double>& share, const std::vector<double>& amount,
+                   const std::vector<double>& busy, std::vector<double>& rate) {
+  const std::size_t team = share.size();
+  rate.assign(team, 0.0);
+  double total = 0.0;
+  for (std::size_t t = 0; t < team; ++t) {
+    if (amount[t] == 0.0 || !(busy[t] > 0.0)) return;
+    rate[t] = amount[t] / busy[t];
+    total += rate[t];
+  }
+  const double floor = 0.25 / static_cast<double>(team);
+  double sum = 0.0;
+  for (std::size_t t = 0; t < team; ++t) {
+    share[t] = std::max(floor, 0.75 * share[t] + 0.25 * rate[t] / total);
+    sum += share[t];
+  }
+  for (double& x : share) x /= sum;
+}
+
 }  // namespace
 
 void System::setup() {
@@ -133,69 +157,47 @@ void System::share_work() {
 }
 
 void System::learn_speeds() {
-  // Each thread's speed in the last pass (work units per second of its busy time); a thread
-  // that had no work or no measurable time teaches nothing. The shares follow the speeds
-  // with a smoothing of 1/4 per step (a moment's stall moves them little), and none falls
-  // below a quarter of an equal part.
   const std::size_t team = work_share_.size();
   if (pass_busy_.size() != team || pass_edges_.size() != team + 1) return;
-  std::vector<double>& rate = speed_scratch_;
-  rate.assign(team, 0.0);
-  double total = 0.0;
+  amount_scratch_.resize(team);
   for (std::size_t t = 0; t < team; ++t) {
-    const std::uint64_t w = work_pairs_[pass_edges_[t + 1]] - work_pairs_[pass_edges_[t]];
-    if (w == 0 || !(pass_busy_[t] > 0.0)) return;
-    rate[t] = static_cast<double>(w) / pass_busy_[t];
-    total += rate[t];
+    amount_scratch_[t] = static_cast<double>(work_pairs_[pass_edges_[t + 1]] - work_pairs_[pass_edges_[t]]);
   }
-  const double floor = 0.25 / static_cast<double>(team);
-  double sum = 0.0;
-  for (std::size_t t = 0; t < team; ++t) {
-    work_share_[t] = std::max(floor, 0.75 * work_share_[t] + 0.25 * rate[t] / total);
-    sum += work_share_[t];
-  }
-  for (double& share : work_share_) share /= sum;
+  follow_speeds(work_share_, amount_scratch_, pass_busy_, speed_scratch_);
 }
 
 void System::split_grains() {
   const std::size_t team = static_cast<std::size_t>(prm.threads);
   const std::size_t n = p.size();
-  grain_edges_ = pass_edges_;
-  if (team < 2 || pass_edges_.size() != team + 1 || grain_share_.size() != team) return;
-  std::vector<std::size_t> learned(team + 1, n);
-  learned[0] = 0;
+  const bool learnt = team >= 2 && pass_edges_.size() == team + 1 && grain_share_.size() == team;
+  if (!learnt) {
+    grain_edges_ = pass_edges_;
+    return;
+  }
+  // The edges the shares give, and whether one lies outside the dead band.
+  grain_edges_.assign(team + 1, n);
+  grain_edges_[0] = 0;
   double cum = 0.0;
   bool far = false;
   for (std::size_t t = 0; t + 1 < team; ++t) {
     cum += grain_share_[t];
-    learned[t + 1] = std::min(n, static_cast<std::size_t>(cum * static_cast<double>(n)));
-    const double off = std::abs(static_cast<double>(learned[t + 1]) - static_cast<double>(pass_edges_[t + 1]));
+    const std::size_t edge = std::max(grain_edges_[t], std::min(n, static_cast<std::size_t>(cum * static_cast<double>(n))));
+    grain_edges_[t + 1] = edge;
+    const double off = std::abs(static_cast<double>(edge) - static_cast<double>(pass_edges_[t + 1]));
     far = far || off > 0.05 * static_cast<double>(n);
   }
-  for (std::size_t t = 1; t <= team; ++t) learned[t] = std::max(learned[t], learned[t - 1]);
-  if (far) grain_edges_ = learned;
+  if (!far) grain_edges_ = pass_edges_;
 }
 
 void System::learn_grain_speeds() {
   const std::size_t team = static_cast<std::size_t>(prm.threads);
   if (grain_share_.size() != team) grain_share_.assign(team, 1.0 / static_cast<double>(team));
   if (team < 2 || grain_busy_.size() != team || grain_edges_.size() != team + 1) return;
-  std::vector<double>& rate = speed_scratch_;
-  rate.assign(team, 0.0);
-  double total = 0.0;
+  amount_scratch_.resize(team);
   for (std::size_t t = 0; t < team; ++t) {
-    const auto grains = static_cast<double>(grain_edges_[t + 1] - grain_edges_[t]);
-    if (grains == 0.0 || !(grain_busy_[t] > 0.0)) return;
-    rate[t] = grains / grain_busy_[t];
-    total += rate[t];
+    amount_scratch_[t] = static_cast<double>(grain_edges_[t + 1] - grain_edges_[t]);
   }
-  double sum = 0.0;
-  for (std::size_t t = 0; t < team; ++t) {
-    grain_share_[t] = std::max(0.25 / static_cast<double>(team),
-                               0.75 * grain_share_[t] + 0.25 * rate[t] / total);
-    sum += grain_share_[t];
-  }
-  for (double& share : grain_share_) share /= sum;
+  follow_speeds(grain_share_, amount_scratch_, grain_busy_, speed_scratch_);
 }
 
 void System::step() {

@@ -85,7 +85,7 @@ class System {
   void learn_grain_speeds();
   std::vector<double> grain_share_, grain_busy_;
   std::vector<std::size_t> grain_edges_;
-  std::vector<double> work_share_, share_cum_, pass_busy_, speed_scratch_;
+  std::vector<double> work_share_, share_cum_, pass_busy_, speed_scratch_, amount_scratch_;
   std::vector<std::uint32_t> contacts_;     ///< per grain: its contacts as i, at the last pass
   std::vector<std::uint64_t> work_pairs_;   ///< n + 1, cumulative
   std::uint64_t weighed_generation_ = ~std::uint64_t{0};  ///< nl.generation the split is for

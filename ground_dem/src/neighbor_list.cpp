@@ -16,6 +16,22 @@ bool nonzero(const ContactHistory& h) {
          h.m_roll.y != 0.0 || h.m_roll.z != 0.0;
 }
 
+// Sizes a per-pair array to n, with a quarter to spare when it must grow. The pair count of a
+// flowing bed drifts up and down between builds: an array that grew to each new maximum exactly
+// was reallocated at each, and its fresh pages faulted in (on the chute, 1.6 ms of a 31 ms
+// build for the scratch arrays alone, on 2 threads). Then fills it with `value`, or leaves
+// what it held where every entry is written anyway.
+template <class T>
+void fit(std::vector<T>& v, std::size_t n) {
+  if (n > v.capacity()) v.reserve(n + n / 4);
+  v.resize(n);
+}
+template <class T>
+void fit(std::vector<T>& v, std::size_t n, const T& value) {
+  fit(v, n);
+  std::fill(v.begin(), v.end(), value);
+}
+
 struct Grid {
   double lo[3];
   double inv_c[3];
@@ -187,7 +203,6 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
       }
     }
   };
-  const long long nn = static_cast<long long>(n);
   // One visit per grain: each thread lists the partners of a contiguous block of grains into
   // its own buffer (ascending within a grain's list: a fixed order, and the next build's
   // history search needs it), then the buffers are copied into place. (Counting first and
@@ -211,7 +226,7 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
 #pragma omp single
     {
       for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
-      partner.resize(start[n]);
+      fit(partner, start[n]);
     }
     std::copy(mine.begin(), mine.end(), partner.begin() + start[first_i]);
   }
@@ -220,39 +235,50 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
   rstart.assign(n + 1, 0);
   for (std::uint32_t j : partner) ++rstart[j + 1];
   for (std::size_t i = 0; i < n; ++i) rstart[i + 1] += rstart[i];
-  rpair.assign(partner.size(), 0);
+  fit(rpair, partner.size(), std::uint32_t{0});
   {
     std::vector<std::uint32_t> fill(rstart.begin(), rstart.end() - 1);
     for (std::size_t k = 0; k < partner.size(); ++k) rpair[fill[partner[k]]++] = static_cast<std::uint32_t>(k);
   }
 
-  // 6. Restore history of surviving contacts: a new pair (i, j) was the old pair of the
-  // grains' old indices order[i], order[j] (each old list is sorted, so a binary search finds
-  // it); the spring is antisymmetric, so it flips sign when the grains traded the i side.
-  xi.assign(partner.size(), Vec3{});
-  m_roll.assign(partner.size(), Vec3{});
+  // 6. Restore history of surviving contacts: an old pair (a, b) with history is the new pair
+  // of the grains' new indices (a grain dropped at the sort has none: its contacts end). Each
+  // new list is sorted, so a binary search finds it; the spring is antisymmetric, so it flips
+  // sign when the grains traded the i side. Only the old pairs with history are looked up (a
+  // quarter of a chute's listed pairs), not every new pair; old pairs map to distinct new ones,
+  // so the threads write apart.
+  fit(xi, partner.size(), Vec3{});
+  fit(m_roll, partner.size(), Vec3{});
   const std::size_t n_listed_old = old_start.empty() ? 0 : old_start.size() - 1;
   if (!old_partner.empty()) {
+    constexpr std::uint32_t kDropped = ~std::uint32_t{0};
+    std::vector<std::uint32_t>& new_index = new_index_;  // kept for capacity, as above
+    new_index.assign(n_old, kDropped);
+    for (std::size_t k = 0; k < n; ++k) new_index[order[k]] = static_cast<std::uint32_t>(k);
+    const long long n_old_listed = static_cast<long long>(std::min(n_listed_old, n_old));
 #pragma omp parallel for num_threads(threads) schedule(static)
-    for (long long ii = 0; ii < nn; ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
-      for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
-        const std::uint32_t oi = order[i], oj = order[partner[k]];
-        const std::uint32_t a = std::min(oi, oj), b = std::max(oi, oj);
-        if (a >= n_listed_old) continue;  // added since the last build
-        const auto first = old_partner.begin() + old_start[a];
-        const auto last = old_partner.begin() + old_start[a + 1];
-        const auto it = std::lower_bound(first, last, b);
-        if (it == last || *it != b) continue;
-        const auto old_k = static_cast<std::size_t>(it - old_partner.begin());
+    for (long long aa = 0; aa < n_old_listed; ++aa) {
+      const auto a = static_cast<std::size_t>(aa);
+      const std::uint32_t na = new_index[a];
+      if (na == kDropped) continue;
+      for (std::uint32_t old_k = old_start[a]; old_k < old_start[a + 1]; ++old_k) {
         const ContactHistory h{old_xi[old_k], old_m_roll[old_k]};
         if (!nonzero(h)) continue;
-        set_history(k, oi == a ? h : ContactHistory{-h.xi, -h.m_roll});
+        const std::uint32_t b = old_partner[old_k];
+        const std::uint32_t nb = b < n_old ? new_index[b] : kDropped;
+        if (nb == kDropped) continue;
+        const std::uint32_t i = std::min(na, nb), j = std::max(na, nb);
+        const auto first = partner.begin() + start[i];
+        const auto last = partner.begin() + start[i + 1];
+        const auto it = std::lower_bound(first, last, j);
+        if (it == last || *it != j) continue;  // out of reach now
+        const auto k = static_cast<std::size_t>(it - partner.begin());
+        set_history(k, i == na ? h : ContactHistory{-h.xi, -h.m_roll});
       }
     }
   }
-  prepare_scratch(p);
-  touching.assign(partner.size(), 0);
+  prepare_scratch(p, threads);
+  fit(touching, partner.size(), std::uint8_t{0});
   for (std::size_t k = 0; k < xi.size(); ++k) touching[k] = nonzero(history(k)) ? 1 : 0;
 
   // 7. Walls within reach of each grain; free the wall slots of walls out of reach.
@@ -281,28 +307,45 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
   z0 = p.z;
 }
 
-void NeighborList::prepare_scratch(const Particles& p) {
+void NeighborList::prepare_scratch(const Particles& p, int threads) {
   ++generation;
-  rpos.assign(rpair.size(), 0);
-  for (std::size_t k = 0; k < rpair.size(); ++k) rpos[rpair[k]] = static_cast<std::uint32_t>(k);
-  m_eff.assign(partner.size(), 0.0);
-  owner.resize(partner.size());
   const std::size_t n = start.empty() ? 0 : start.size() - 1;
+  const long long n_pairs = static_cast<long long>(partner.size());
+  const long long n_grains = static_cast<long long>(n);
+  fit(rpos, rpair.size());  // each entry written below (rpair is a permutation of the pairs)
+  fit(m_eff, partner.size());
+  fit(owner, partner.size());
   rmin.resize(n);
-  for (std::size_t j = 0; j < n; ++j) rmin[j] = static_cast<std::uint32_t>(j);
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
-      owner[k] = static_cast<std::uint32_t>(i);
-      const std::uint32_t j = partner[k];
-      if (rmin[j] == j) rmin[j] = static_cast<std::uint32_t>(i);  // i ascending, i < j: the first
-      const double m_i = p.m[i], m_j = p.m[j];
-      m_eff[k] = p.inv_m[i] == 0.0 ? m_j : p.inv_m[j] == 0.0 ? m_i : m_i * m_j / (m_i + m_j);
+#pragma omp parallel num_threads(threads)
+  {
+#pragma omp for schedule(static) nowait
+    for (long long kk = 0; kk < n_pairs; ++kk) {
+      const auto k = static_cast<std::size_t>(kk);
+      rpos[rpair[k]] = static_cast<std::uint32_t>(k);
+    }
+#pragma omp for schedule(static)
+    for (long long ii = 0; ii < n_grains; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
+        owner[k] = static_cast<std::uint32_t>(i);
+        const std::uint32_t j = partner[k];
+        const double m_i = p.m[i], m_j = p.m[j];
+        m_eff[k] = p.inv_m[i] == 0.0 ? m_j : p.inv_m[j] == 0.0 ? m_i : m_i * m_j / (m_i + m_j);
+      }
+    }
+    // (the loop above ends in a barrier: every owner is written) The reverse list is in
+    // ascending pair order and the pairs in ascending i, so j's first reverse pair has the
+    // smallest i.
+#pragma omp for schedule(static)
+    for (long long jj = 0; jj < n_grains; ++jj) {
+      const auto j = static_cast<std::size_t>(jj);
+      rmin[j] = rstart[j] < rstart[j + 1] ? owner[rpair[rstart[j]]] : static_cast<std::uint32_t>(j);
     }
   }
   // The pair pass writes a pair's slots in the same step as the gather reads them, for the
   // same contacts (System::compute_forces): they are sized, not cleared.
-  pair_f.resize(partner.size());
-  pair_tj.resize(partner.size());
+  fit(pair_f, partner.size());
+  fit(pair_tj, partner.size());
 }
 
 double NeighborList::max_displacement2(const Particles& p, int threads) const {

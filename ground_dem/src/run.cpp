@@ -227,7 +227,7 @@ void read_grains_state(std::istream& in, const std::string& what, System& s) {
   Reader r{in, what};
   particles_io(r, s.p);
   list_io(r, s.nl);
-  s.nl.prepare_scratch(s.p);
+  s.nl.prepare_scratch(s.p, std::max(1, s.prm.threads));
   s.p.next_id = 0;
   for (const std::uint32_t i : s.p.id) s.p.next_id = std::max(s.p.next_id, i + 1);
 }

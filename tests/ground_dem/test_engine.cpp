@@ -188,6 +188,46 @@ TEST(NeighborList, ContactHistorySurvivesGrainsLeavingAndArriving) {
   EXPECT_EQ(nl.touching[static_cast<std::size_t>(std::abs(s24) - 1)], 0);
 }
 
+TEST(NeighborList, ContactHistoryOfAPairThatMovedOutOfReachIsForgotten) {
+  // 0-1 and 2-3 touch with history. Then 1 moves out of reach and 4 arrives on top of 0 (in a
+  // higher cell: 0's new list holds a partner past 1's new index, where a search for 1 lands):
+  // only 2-3 keeps its spring. At the next build 1 is back next to 0: a new contact, no spring.
+  const dem::Bounds b{{0, 0, 0}, {0.01, 0.01, 0.01}};
+  for (const int threads : {1, 2}) {
+    SCOPED_TRACE(threads);
+    dem::Particles p;
+    p.add(0.0010, 0.001, 0.001, 5e-4, 2900.0);  // id 0
+    p.add(0.0019, 0.001, 0.001, 5e-4, 2900.0);  // id 1
+    p.add(0.0080, 0.001, 0.001, 5e-4, 2900.0);  // id 2
+    p.add(0.0089, 0.001, 0.001, 5e-4, 2900.0);  // id 3
+    auto place_1 = [&](double x) {  // grain id 1, wherever the last sort put it
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        if (p.id[i] == 1) p.x[i] = x;
+      }
+    };
+    dem::NeighborList nl;
+    nl.build(p, {}, 1e-4, {}, b, threads);
+    ASSERT_EQ(nl.pairs(), 2U);
+    for (std::size_t k = 0; k < 2; ++k) nl.xi[k] = {1e-6, 0.0, 0.0};
+    place_1(0.0050);  // out of reach of every grain
+    p.add(0.0010, 0.001, 0.0019, 5e-4, 2900.0);  // id 4, on top of 0
+    nl.build(p, {}, 1e-4, {}, b, threads);
+    ASSERT_EQ(nl.pairs(), 2U);
+    for (std::size_t k = 0; k < 2; ++k) {
+      const bool pair23 = p.id[nl.owner[k]] == 2;
+      EXPECT_EQ(nl.xi[k].x, pair23 ? 1e-6 : 0.0) << "pair of ids " << p.id[nl.owner[k]] << ", " << p.id[nl.partner[k]];
+      EXPECT_EQ(nl.touching[k], pair23 ? 1 : 0);
+    }
+    place_1(0.0019);  // back
+    nl.build(p, {}, 1e-4, {}, b, threads);
+    ASSERT_EQ(nl.pairs(), 3U);
+    for (std::size_t k = 0; k < 3; ++k) {
+      const bool pair23 = p.id[nl.owner[k]] == 2;
+      EXPECT_EQ(nl.xi[k].x, pair23 ? 1e-6 : 0.0) << "pair of ids " << p.id[nl.owner[k]] << ", " << p.id[nl.partner[k]];
+    }
+  }
+}
+
 TEST(NeighborList, ARefusedBuildLeavesTheListAndItsHistory) {
   dem::Particles p;
   p.add(0.0010, 0.001, 0.001, 5e-4, 2900.0);

@@ -83,8 +83,8 @@ struct NeighborList {
   void build(Particles& p, const std::vector<Wall>& walls, double skin, const Periodic& per,
              const Bounds& bounds, int threads);
   /// Derives rpos from rpair, owner, rmin, the pairs' effective masses, and sizes the pair scratch (after
-  /// build or a checkpoint load); counts a new generation of the lists.
-  void prepare_scratch(const Particles& p);
+  /// build or a checkpoint load; on `threads` >= 1); counts a new generation of the lists.
+  void prepare_scratch(const Particles& p, int threads);
   /// Counts the lists built or loaded (prepare_scratch): what depends on them can tell when
   /// they changed.
   std::uint64_t generation = 0;
@@ -93,7 +93,7 @@ struct NeighborList {
   [[nodiscard]] std::size_t pairs() const { return partner.size(); }
 
   // build's buffers, kept between builds for their capacity (not state: never saved).
-  std::vector<std::uint32_t> prev_start_, prev_partner_;
+  std::vector<std::uint32_t> prev_start_, prev_partner_, new_index_;
   std::vector<Vec3> prev_xi_, prev_m_roll_;
   std::vector<std::vector<std::uint32_t>> found_;
 };

@@ -188,7 +188,11 @@ int main(int argc, char** argv) {
   const std::string state = argc > 5 ? argv[5] : "";
   const int most = *std::max_element(thread_counts.begin(), thread_counts.end());
   const bool have_state = !state.empty() && std::filesystem::exists(state);
-  dem::System warm = make_chute(static_cast<std::size_t>(have_state ? 1000 : grains), most);
+  // Made for `grains` even when a state replaces them: the cell grid's top is set by the fill
+  // (make_chute), and grains above it share the top layer of cells. (Made for 1,000, as this
+  // once was, every grain above z = 3.5 d of a read 32,000-grain state was in that layer, 4 cells
+  // high in all: 50-70 grains a cell, and the list build tested 9x the candidates.)
+  dem::System warm = make_chute(static_cast<std::size_t>(grains), most);
   double warm_s = 0.0;
   if (have_state) {
     if (const std::string why = load_state(warm, state); !why.empty()) {

@@ -209,13 +209,17 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
   // visiting again to fill, as this once did, doubled the cost of the distance tests.)
   std::vector<std::vector<std::uint32_t>>& found = found_;  // kept for capacity, as above
   found.resize(static_cast<std::size_t>(threads));
-  for (auto& f : found) f.clear();
+  for (auto& f : found) f.clear();  // (moving a vector keeps its capacity)
 #pragma omp parallel num_threads(threads)
   {
     const auto team = static_cast<std::size_t>(omp_get_num_threads());
     const auto me = static_cast<std::size_t>(omp_get_thread_num());
     const std::size_t first_i = n * me / team, end_i = n * (me + 1) / team;
-    std::vector<std::uint32_t>& mine = found[me];
+    // The buffer is moved out to this thread's stack while it grows: the vectors in `found`
+    // lie side by side, and each resize writes the vector's end, so two threads appending to
+    // their own buffers in place wrote to one cache line all the time (the chute's build on 2
+    // threads: each thread's half took 1.3-1.5x as long as the whole on 1 thread).
+    std::vector<std::uint32_t> mine = std::move(found[me]);
     for (std::size_t i = first_i; i < end_i; ++i) {
       const std::size_t first = mine.size();
       visit(i, mine);
@@ -229,6 +233,7 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
       fit(partner, start[n]);
     }
     std::copy(mine.begin(), mine.end(), partner.begin() + start[first_i]);
+    found[me] = std::move(mine);  // back, for its capacity
   }
 
   // 5. Reverse CSR (pairs where the grain is j), in ascending pair order.

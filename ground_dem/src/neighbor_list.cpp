@@ -36,11 +36,44 @@ struct Grid {
   double lo[3];
   double inv_c[3];
   int n[3];
+  /// The axes from the slowest-varying in the cell order to the fastest (cell_order).
+  int slow = 2, mid = 1, fast = 0;
   [[nodiscard]] int cell_of(double v, int axis) const {
     int c = static_cast<int>(std::floor((v - lo[axis]) * inv_c[axis]));
     return std::clamp(c, 0, n[axis] - 1);
   }
+  [[nodiscard]] std::uint32_t index(const int c[3]) const {
+    return static_cast<std::uint32_t>(
+        (static_cast<std::size_t>(c[slow]) * static_cast<std::size_t>(n[mid]) + static_cast<std::size_t>(c[mid])) *
+            static_cast<std::size_t>(n[fast]) +
+        static_cast<std::size_t>(c[fast]));
+  }
 };
+
+// The order of the cells, by the axes' place in it (Grid::slow, mid, fast). A thread's block of
+// grains in the pair pass is a run of them, so a slab across the slowest axis; what it shares
+// with the next block (the partners it reads, the reactions it leaves) lies in the slab's face,
+// as do a grain's partners j > i, a face's worth of grains ahead of it in memory. So the slowest
+// axis is the one the grains span furthest, where the faces are smallest: z, unless x or y
+// spans 1.25x as far (a hopper's bed is wider than it is tall, 34 x 34 x 15 mm for the fig8 bed:
+// a slab across x has 0.4x the face of one across z); a periodic axis counts half, a slab of it
+// having two faces (the wrap). The margin keeps a bed near a tie from changing its order at every
+// build. The fastest is z when it is not the slowest (never periodic), else x. A function of the
+// grains' positions only: the same order on any thread count, and after a resume.
+void cell_order(Grid& g, const Particles& p, const Periodic& per) {
+  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!p.active[i]) continue;
+    const double c[3] = {p.x[i], p.y[i], p.z[i]};
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a]);
+  }
+  g.slow = 2, g.mid = 1, g.fast = 0;
+  if (!(hi[2] >= lo[2])) return;  // no active grain
+  const double span_x = (hi[0] - lo[0]) / (per.x.on ? 2.0 : 1.0);
+  const double span_y = (hi[1] - lo[1]) / (per.y.on ? 2.0 : 1.0);
+  const int wide = span_y > 1.25 * span_x ? 1 : 0;
+  if (std::max(span_x, span_y) > 1.25 * (hi[2] - lo[2])) g.slow = wide, g.mid = 1 - wide, g.fast = 2;
+}
 
 }  // namespace
 
@@ -92,7 +125,8 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
   old_xi.swap(xi);
   old_m_roll.swap(m_roll);
 
-  // 3. Cell of each active grain; counting sort (stable) into cell order.
+  // 3. Cell of each active grain; counting sort (stable) into cell order (cell_order).
+  cell_order(g, p, per);
   const std::size_t n_old = p.size();
   const std::size_t n_cells = static_cast<std::size_t>(g.n[0]) * static_cast<std::size_t>(g.n[1]) *
                               static_cast<std::size_t>(g.n[2]);
@@ -100,10 +134,8 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
   std::vector<std::uint32_t> cell_start(n_cells + 1, 0);
   for (std::size_t i = 0; i < n_old; ++i) {
     if (!p.active[i]) continue;
-    const auto cx = static_cast<std::size_t>(g.cell_of(p.x[i], 0));
-    const auto cy = static_cast<std::size_t>(g.cell_of(p.y[i], 1));
-    const auto cz = static_cast<std::size_t>(g.cell_of(p.z[i], 2));
-    cell[i] = static_cast<std::uint32_t>((cz * static_cast<std::size_t>(g.n[1]) + cy) * static_cast<std::size_t>(g.n[0]) + cx);
+    const int c[3] = {g.cell_of(p.x[i], 0), g.cell_of(p.y[i], 1), g.cell_of(p.z[i], 2)};
+    cell[i] = g.index(c);
     ++cell_start[cell[i] + 1];
   }
   for (std::size_t c = 0; c < n_cells; ++c) cell_start[c + 1] += cell_start[c];
@@ -122,7 +154,9 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
 
   // 4. Half list: j > i within r_i + r_j + skin, from the 27 surrounding cells.
   start.assign(n + 1, 0);
-  const int nx = g.n[0], ny = g.n[1], nz = g.n[2];
+  const int n_slow = g.n[g.slow], n_mid = g.n[g.mid], n_fast = g.n[g.fast];
+  const bool wraps[3] = {wrap_x, wrap_y, false};
+  const bool wrap_slow = wraps[g.slow], wrap_mid = wraps[g.mid], wrap_fast = wraps[g.fast];
   const double Lx = per.x.length(), Ly = per.y.length();
   // The three neighbour cells along one axis (wrapped on a periodic axis, clipped otherwise).
   auto cells_along = [](int c, int count, bool periodic, int out[3]) {
@@ -135,35 +169,38 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
     }
     return k;
   };
-  // The runs of neighbour cells along x that lie next to each other in memory: one, or two
-  // where a periodic x wraps ({nx-1} and {0, 1}, say), as [first, last] cell pairs.
-  auto runs_along_x = [&](int cx, int out[4]) {
-    if (wrap_x && nx >= 3 && (cx == 0 || cx == nx - 1)) {
-      if (cx == 0) {
-        out[0] = 0, out[1] = 1, out[2] = nx - 1, out[3] = nx - 1;
+  // The runs of neighbour cells along the fastest axis that lie next to each other in memory:
+  // one, or two where a periodic axis wraps ({n-1} and {0, 1}, say), as [first, last] pairs.
+  auto runs_along_fast = [&](int c, int out[4]) {
+    const int nf = n_fast;
+    if (wrap_fast && nf >= 3 && (c == 0 || c == nf - 1)) {
+      if (c == 0) {
+        out[0] = 0, out[1] = 1, out[2] = nf - 1, out[3] = nf - 1;
       } else {
-        out[0] = 0, out[1] = 0, out[2] = nx - 2, out[3] = nx - 1;
+        out[0] = 0, out[1] = 0, out[2] = nf - 2, out[3] = nf - 1;
       }
       return 2;
     }
-    out[0] = std::max(0, cx - 1);
-    out[1] = std::min(nx - 1, cx + 1);
+    out[0] = std::max(0, c - 1);
+    out[1] = std::min(nf - 1, c + 1);
     return 1;
   };
   // Appends to `out` the grains j > i within r_i + r_j + skin of grain i (not two frozen
   // ones), from the 27 cells around i's, in ascending cell order along each run. The grains
-  // are in cell order, so a run of cells along x is a run of grains, and j > i is the part
-  // of it after i. Each candidate is written at the end of `out`, which advances only where
+  // are in cell order, so a run of cells along the fastest axis is a run of grains, and j > i
+  // is the part of it after i. Each candidate is written at the end of `out`, which advances only where
   // it is a partner: no branch on the test, nor a loop per cell (1-2 grains each), whose
   // ends were mispredicted.
   auto visit = [&](std::size_t i, std::vector<std::uint32_t>& out) {
     const std::uint32_t c = cell[i];
-    const int cx = static_cast<int>(c % static_cast<std::uint32_t>(nx));
-    const int cy = static_cast<int>((c / static_cast<std::uint32_t>(nx)) % static_cast<std::uint32_t>(ny));
-    const int cz = static_cast<int>(c / static_cast<std::uint32_t>(nx * ny));
-    int ys[3], xr[4];
-    const int ny_count = cells_along(cy, ny, wrap_y, ys);
-    const int x_runs = runs_along_x(cx, xr);
+    const auto nf = static_cast<std::uint32_t>(n_fast), nm = static_cast<std::uint32_t>(n_mid);
+    const int c_fast = static_cast<int>(c % nf);
+    const int c_mid = static_cast<int>((c / nf) % nm);
+    const int c_slow = static_cast<int>(c / (nf * nm));
+    int slows[3], mids[3], runs[4];
+    const int slow_count = cells_along(c_slow, n_slow, wrap_slow, slows);
+    const int mid_count = cells_along(c_mid, n_mid, wrap_mid, mids);
+    const int run_count = runs_along_fast(c_fast, runs);
     const bool frozen_i = p.inv_m[i] == 0.0;
     // The arrays through plain pointers, i's coordinates in registers: through the vectors
     // the compiler reloads them after every store.
@@ -174,14 +211,14 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
     const double* __restrict pinv_m = p.inv_m.data();
     const std::uint32_t* __restrict cstart = cell_start.data();
     const double x_i = px[i], y_i = py[i], z_i = pz[i], r_i = pr[i];
-    for (int zz = std::max(0, cz - 1); zz <= std::min(nz - 1, cz + 1); ++zz) {
-      for (int ky = 0; ky < ny_count; ++ky) {
-        const std::size_t row = (static_cast<std::size_t>(zz) * static_cast<std::size_t>(ny) +
-                                 static_cast<std::size_t>(ys[ky])) * static_cast<std::size_t>(nx);
-        for (int run = 0; run < x_runs; ++run) {
+    for (int ks = 0; ks < slow_count; ++ks) {
+      for (int km = 0; km < mid_count; ++km) {
+        const std::size_t row = (static_cast<std::size_t>(slows[ks]) * static_cast<std::size_t>(n_mid) +
+                                 static_cast<std::size_t>(mids[km])) * static_cast<std::size_t>(n_fast);
+        for (int run = 0; run < run_count; ++run) {
           const std::uint32_t j0 = std::max(static_cast<std::uint32_t>(i) + 1,
-                                            cstart[row + static_cast<std::size_t>(xr[2 * run])]);
-          const std::uint32_t j1 = cstart[row + static_cast<std::size_t>(xr[2 * run + 1]) + 1];
+                                            cstart[row + static_cast<std::size_t>(runs[2 * run])]);
+          const std::uint32_t j1 = cstart[row + static_cast<std::size_t>(runs[2 * run + 1]) + 1];
           if (j0 >= j1) continue;
           std::size_t m = out.size();
           out.resize(m + (j1 - j0));  // room for every candidate; cut back below

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <gsl/gsl_fit.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
@@ -10,6 +11,7 @@
 #include <random>
 #include <set>
 #include <stdexcept>
+#include <string>
 #include <utility>
 
 #include "dosekit/dem/gravity.hpp"
@@ -44,63 +46,82 @@ std::set<std::pair<std::uint32_t, std::uint32_t>> list_pairs(const dem::Particle
 
 TEST(NeighborList, HalfListEqualsBruteForcePairsWithinCutoffIncludingPeriodicImages) {
   // Open box, periodic along y (slot hopper), along x and y (chute); a tenth of the grains
-  // frozen (pairs of two frozen grains are never listed).
-  for (int mode = 0; mode < 3; ++mode) {
-    const bool px = mode == 2, py = mode >= 1;
-    dem::Particles p;
-    std::mt19937_64 rng(7);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    const double L = 0.01, skin = 2e-4;
-    for (int k = 0; k < 600; ++k) {
-      p.add(L * u(rng), L * u(rng), L * u(rng), 2e-4 + 3e-4 * u(rng), 2900.0);
-      if (k % 10 == 0) p.freeze(p.size() - 1);
-    }
-    dem::Periodic per;
-    per.x = dem::PeriodicAxis{px, 0.0, L};
-    per.y = dem::PeriodicAxis{py, 0.0, L};
-    dem::NeighborList nl;
-    nl.build(p, {}, skin, per, dem::Bounds{{0, 0, 0}, {L, L, L}}, 2);
-    std::set<std::pair<std::uint32_t, std::uint32_t>> brute;
-    std::size_t frozen_pairs_in_reach = 0;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      for (std::size_t j = i + 1; j < p.size(); ++j) {
-        double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j];
-        if (px) dx -= L * std::nearbyint(dx / L);
-        if (py) dy -= L * std::nearbyint(dy / L);
-        const double dz = p.z[i] - p.z[j];
-        const double rc = p.r[i] + p.r[j] + skin;
-        if (dx * dx + dy * dy + dz * dz < rc * rc) {
-          if (p.inv_m[i] == 0.0 && p.inv_m[j] == 0.0) {
-            ++frozen_pairs_in_reach;
-            continue;
+  // frozen (pairs of two frozen grains are never listed). In a cube (cells in z-major order:
+  // z, y, x from slowest to fastest), a box 3x as long in x (x, y, z) and one 3x as long in y
+  // (y, x, z): so a periodic axis wraps as the fastest, the middle and the slowest.
+  for (int shape = 0; shape < 3; ++shape) {
+    for (int mode = 0; mode < 3; ++mode) {
+      SCOPED_TRACE("shape " + std::to_string(shape) + " (cube, long x, long y), periodic mode " +
+                   std::to_string(mode) + " (none, y, x+y)");
+      const bool px = mode == 2, py = mode >= 1;
+      dem::Particles p;
+      std::mt19937_64 rng(7);
+      std::uniform_real_distribution<double> u(0.0, 1.0);
+      const double L = 0.01, skin = 2e-4;
+      const double Lx = shape == 1 ? 3 * L : L, Ly = shape == 2 ? 3 * L : L;
+      for (int k = 0; k < (shape == 0 ? 600 : 1800); ++k) {
+        p.add(Lx * u(rng), Ly * u(rng), L * u(rng), 2e-4 + 3e-4 * u(rng), 2900.0);
+        if (k % 10 == 0) p.freeze(p.size() - 1);
+      }
+      dem::Periodic per;
+      per.x = dem::PeriodicAxis{px, 0.0, Lx};
+      per.y = dem::PeriodicAxis{py, 0.0, Ly};
+      dem::NeighborList nl;
+      nl.build(p, {}, skin, per, dem::Bounds{{0, 0, 0}, {Lx, Ly, L}}, 2);
+      // The order is the one meant: the grains' cells along the slowest axis ascend (a periodic
+      // long axis counts half: 1.5 L against L, still the longest).
+      const int slow = shape == 0 ? 2 : shape == 1 ? 0 : 1;
+      const double span[3] = {Lx, Ly, L};
+      double r_max = 0.0;
+      for (const double r : p.r) r_max = std::max(r_max, r);
+      const int cells = static_cast<int>(std::floor(span[slow] / (2.0 * r_max + skin)));
+      auto cell_of = [&](std::size_t i) {
+        const double c[3] = {p.x[i], p.y[i], p.z[i]};
+        return std::min(cells - 1, static_cast<int>(std::floor(c[slow] / span[slow] * cells)));
+      };
+      for (std::size_t i = 1; i < p.size(); ++i) ASSERT_LE(cell_of(i - 1), cell_of(i)) << "grain " << i;
+      std::set<std::pair<std::uint32_t, std::uint32_t>> brute;
+      std::size_t frozen_pairs_in_reach = 0;
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        for (std::size_t j = i + 1; j < p.size(); ++j) {
+          double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j];
+          if (px) dx -= Lx * std::nearbyint(dx / Lx);
+          if (py) dy -= Ly * std::nearbyint(dy / Ly);
+          const double dz = p.z[i] - p.z[j];
+          const double rc = p.r[i] + p.r[j] + skin;
+          if (dx * dx + dy * dy + dz * dz < rc * rc) {
+            if (p.inv_m[i] == 0.0 && p.inv_m[j] == 0.0) {
+              ++frozen_pairs_in_reach;
+              continue;
+            }
+            brute.insert({std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j])});
           }
-          brute.insert({std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j])});
         }
       }
-    }
-    const int periodic = mode;
-    EXPECT_GT(frozen_pairs_in_reach, 0U) << "mode " << mode;  // the exclusion is exercised
-    // m* of each pair: a frozen grain is infinitely heavy.
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      for (std::uint32_t k = nl.start[i]; k < nl.start[i + 1]; ++k) {
-        const std::size_t j = nl.partner[k];
-        const double want = p.inv_m[i] == 0.0   ? p.m[j]
-                            : p.inv_m[j] == 0.0 ? p.m[i]
-                                                : p.m[i] * p.m[j] / (p.m[i] + p.m[j]);
-        ASSERT_EQ(nl.m_eff[k], want);
+      const int periodic = mode;
+      EXPECT_GT(frozen_pairs_in_reach, 0U) << "mode " << mode;  // the exclusion is exercised
+      // m* of each pair: a frozen grain is infinitely heavy.
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        for (std::uint32_t k = nl.start[i]; k < nl.start[i + 1]; ++k) {
+          const std::size_t j = nl.partner[k];
+          const double want = p.inv_m[i] == 0.0   ? p.m[j]
+                              : p.inv_m[j] == 0.0 ? p.m[i]
+                                                  : p.m[i] * p.m[j] / (p.m[i] + p.m[j]);
+          ASSERT_EQ(nl.m_eff[k], want);
+        }
       }
-    }
-    EXPECT_EQ(list_pairs(p, nl), brute) << "periodic mode " << periodic << " (0 none, 1 y, 2 x+y)";
-    EXPECT_GT(brute.size(), 100U);
-    // Reverse CSR lists exactly the pairs where a grain is second.
-    std::size_t reverse = 0;
-    for (std::size_t j = 0; j < p.size(); ++j) {
-      for (std::uint32_t k = nl.rstart[j]; k < nl.rstart[j + 1]; ++k) {
-        EXPECT_EQ(nl.partner[nl.rpair[k]], j);
-        ++reverse;
+      EXPECT_EQ(list_pairs(p, nl), brute) << "periodic mode " << periodic << " (0 none, 1 y, 2 x+y)";
+      EXPECT_GT(brute.size(), 100U);
+      // Reverse CSR lists exactly the pairs where a grain is second.
+      std::size_t reverse = 0;
+      for (std::size_t j = 0; j < p.size(); ++j) {
+        for (std::uint32_t k = nl.rstart[j]; k < nl.rstart[j + 1]; ++k) {
+          EXPECT_EQ(nl.partner[nl.rpair[k]], j);
+          ++reverse;
+        }
       }
+      EXPECT_EQ(reverse, nl.pairs());
     }
-    EXPECT_EQ(reverse, nl.pairs());
   }
 }
 

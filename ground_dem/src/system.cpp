@@ -70,6 +70,14 @@ constexpr std::uint64_t kPairWork = 1, kContactWork = 3, kGrainWork = 2;
 // the hopper, with 40 % in contact, 0.997. Prefetching m* as well: no gain.
 constexpr std::uint32_t kSpringAhead = 128;
 
+// How far (a fraction of the grains) the per-grain passes' edge must lie from the pair pass's
+// before they take their own (System::split_grains). 5 % while the cells were z-major: the
+// fig8 hopper stayed in the band in 1,971 of 2,000 steps, its top thread holding 8 % more grains
+// than the bottom one. With slabs across x (the smaller faces), the 2-thread hopper's busy times
+// in the integration ran 0.101 / 0.128 s at 5 % and 0.113 / 0.115 s at 1 % (gather 0.263 / 0.302
+// and 0.284 / 0.285), 1.011-1.013 s a run against 1.028-1.042.
+constexpr double kGrainBand = 0.01;
+
 // The passes whose grains are independent of each other (the integration, the gather) give
 // each thread a contiguous block: the grains it had in the last pair pass, where the measured
 // speeds allow (System::split_grains), so that a grain's arrays stay in one core's caches
@@ -184,7 +192,7 @@ void System::split_grains() {
     const std::size_t edge = std::max(grain_edges_[t], std::min(n, static_cast<std::size_t>(cum * static_cast<double>(n))));
     grain_edges_[t + 1] = edge;
     const double off = std::abs(static_cast<double>(edge) - static_cast<double>(pass_edges_[t + 1]));
-    far = far || off > 0.05 * static_cast<double>(n);
+    far = far || off > kGrainBand * static_cast<double>(n);
   }
   if (!far) grain_edges_ = pass_edges_;
 }

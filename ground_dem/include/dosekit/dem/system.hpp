@@ -78,7 +78,7 @@ class System {
   void learn_speeds();
   /// The blocks of the per-grain passes (the integration, the gather): the pair pass's, so
   /// that a grain's lines stay on one core, unless the threads' measured speeds in the gather
-  /// (grains per second of busy time, smoothed by 1/4 a step) put an edge more than 5 % of the
+  /// (grains per second of busy time, smoothed by 1/4 a step) put an edge more than 1 % of the
   /// grains away, as on a chute, whose dilute top weighs little in the pair pass: then those.
   /// Which thread takes a grain never changes a result.
   void split_grains();

@@ -18,20 +18,6 @@ inline void predict_velocity(Particles& q, std::size_t i, double h) {
              q.wy[i] + h * q.ty[i] * q.inv_i[i], q.wz[i] + h * q.tz[i] * q.inv_i[i]};
 }
 
-// First grain of the block that starts at fraction `from` (0 <= from <= 1) of the work when the
-// grains [0, n) are cut into contiguous blocks; `work` is cumulative (n + 1 entries, work[0] =
-// 0, strictly increasing: each grain weighs at least 1). A chute's or hopper's bottom is
-// denser than its top, with more contacts: equal grain counts would leave one thread waiting
-// at the end of the pass.
-std::size_t work_edge(const std::vector<std::uint64_t>& work, double from) {
-  if (work.size() < 2) return 0;  // no grains to share
-  const std::size_t n = work.size() - 1;
-  if (from >= 1.0) return n;
-  const auto target = static_cast<std::uint64_t>(static_cast<double>(work[n]) * std::max(from, 0.0));
-  // Smallest i with work[i] >= target.
-  return static_cast<std::size_t>(std::lower_bound(work.begin(), work.end(), target) - work.begin());
-}
-
 struct Block {
   std::size_t lo, hi;
   /// Whether the pair pass's thread with this block evaluates every pair where grain j is
@@ -43,18 +29,19 @@ struct Block {
     return j < hi && rmin[j] >= lo;
   }
 };
-/// The calling thread's block of the n grains (inside a parallel region): thread t takes the
-/// work from cum[t] to cum[t + 1] (fractions, cum[0] = 0, cum[team] = 1), or an equal part of
-/// it when cum is not for this team; a team of one takes them all, and `work` is not read.
-Block my_block(const std::vector<std::uint64_t>& work, const std::vector<double>& cum,
-               std::size_t n) {
-  const auto team = static_cast<std::size_t>(omp_get_num_threads());
-  if (team == 1) return {0, n};
-  const auto me = static_cast<std::size_t>(omp_get_thread_num());
-  const bool shared = cum.size() == team + 1;
-  const double from = shared ? cum[me] : static_cast<double>(me) / static_cast<double>(team);
-  const double to = shared ? cum[me + 1] : static_cast<double>(me + 1) / static_cast<double>(team);
-  return {work_edge(work, from), me + 1 == team ? n : work_edge(work, to)};
+// The smallest i (0 <= i <= n) with C(i) >= target, where C(i) is the work of the grains
+// before i (weight(k) each, at least 1) and C(edge) = at; also C there. A walk from the last
+// pass's edge, which moves a few grains a step: a prefix sum of the work over every grain, as
+// this once took, ran serially between the passes (2 % of a 2-thread chute step).
+template <class Weight>
+std::size_t walk_edge(std::size_t edge, std::uint64_t at, std::uint64_t target, std::size_t n,
+                      const Weight& weight, std::uint64_t& at_found) {
+  std::size_t i = edge;
+  std::uint64_t c = at;
+  while (c < target && i < n) c += weight(i++);
+  while (i > 0 && c - weight(i - 1) >= target) c -= weight(--i);
+  at_found = c;
+  return i;
 }
 
 // Relative costs of the pair pass's parts, in units of one listed pair that is not in
@@ -143,16 +130,45 @@ void System::rebuild() {
   ++rebuilds;
 }
 
-void System::weigh_pairs() {
-  const std::size_t n = p.size();
-  if (contacts_.size() != n) contacts_.assign(n, 0);
-  work_pairs_.resize(n + 1);
-  work_pairs_[0] = 0;
-  const bool listed = nl.start.size() == n + 1;  // else no list yet: grains alone
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint64_t pairs = listed ? nl.start[i + 1] - nl.start[i] : 0;
-    work_pairs_[i + 1] = work_pairs_[i] + kGrainWork + kPairWork * pairs + kContactWork * contacts_[i];
+std::uint64_t System::weight(std::size_t i) const {
+  const std::uint64_t pairs = nl.start[i + 1] - nl.start[i];
+  return kGrainWork + kPairWork * pairs + kContactWork * contacts_[i];
+}
+
+void System::weigh_blocks() {
+  const std::size_t team = static_cast<std::size_t>(prm.threads), n = p.size();
+  contacts_.assign(n, 0);
+  pass_edges_.resize(team + 1);
+  block_work_.assign(team, 0);
+  for (std::size_t t = 0; t <= team; ++t) pass_edges_[t] = n * t / team;
+  for (std::size_t t = 0; t < team; ++t) {
+    for (std::size_t i = pass_edges_[t]; i < pass_edges_[t + 1]; ++i) block_work_[t] += weight(i);
   }
+}
+
+void System::place_edges() {
+  const std::size_t team = static_cast<std::size_t>(prm.threads), n = p.size();
+  std::uint64_t total = 0;
+  for (const std::uint64_t w : block_work_) total += w;
+  auto weight_of = [this](std::size_t i) { return weight(i); };
+  // New edges from the old ones (pass_edges_, C there the block sums before each), the work
+  // of each new block (C between its edges) for learn_speeds.
+  std::uint64_t at = 0, before = 0;
+  edge_scratch_.assign(team + 1, n);
+  edge_scratch_[0] = 0;
+  pass_work_.assign(team, 0.0);
+  for (std::size_t t = 1; t < team; ++t) {
+    at += block_work_[t - 1];
+    const double from = share_cum_[t];
+    const auto target = static_cast<std::uint64_t>(static_cast<double>(total) * std::max(from, 0.0));
+    std::uint64_t found = total;
+    if (from < 1.0) edge_scratch_[t] = walk_edge(pass_edges_[t], at, target, n, weight_of, found);
+    edge_scratch_[t] = std::max(edge_scratch_[t], edge_scratch_[t - 1]);
+    pass_work_[t - 1] = static_cast<double>(found - before);
+    before = found;
+  }
+  pass_work_[team - 1] = static_cast<double>(total - before);
+  pass_edges_.swap(edge_scratch_);
 }
 
 void System::share_work() {
@@ -166,12 +182,8 @@ void System::share_work() {
 
 void System::learn_speeds() {
   const std::size_t team = work_share_.size();
-  if (pass_busy_.size() != team || pass_edges_.size() != team + 1) return;
-  amount_scratch_.resize(team);
-  for (std::size_t t = 0; t < team; ++t) {
-    amount_scratch_[t] = static_cast<double>(work_pairs_[pass_edges_[t + 1]] - work_pairs_[pass_edges_[t]]);
-  }
-  follow_speeds(work_share_, amount_scratch_, pass_busy_, speed_scratch_);
+  if (pass_busy_.size() != team || pass_work_.size() != team) return;
+  follow_speeds(work_share_, pass_work_, pass_busy_, speed_scratch_);
 }
 
 void System::split_grains() {
@@ -286,11 +298,14 @@ void System::compute_forces(double kick_h) {
   const ContactModel& wlaw = prm.wall;
   double worst = worst_overlap_rel;
   const bool split = prm.threads > 1;  // one thread: no split to weigh
-  if (split && (weighed_generation_ != list.generation || work_pairs_.size() != q.size() + 1)) {
-    // New lists (a build re-sorts the grains, a checkpoint load replaces them): the last
-    // pass's contacts no longer match the grains; split by the lists alone until it ran.
-    contacts_.assign(q.size(), 0);
-    weigh_pairs();
+  const auto team = static_cast<std::size_t>(prm.threads);
+  if (split && (weighed_generation_ != list.generation || contacts_.size() != q.size() ||
+                pass_edges_.size() != team + 1 || pass_edges_[team] != q.size() ||
+                block_work_.size() != team)) {
+    // New lists (a build re-sorts the grains, a checkpoint load replaces them), or a new
+    // thread count: the last pass's contacts and blocks no longer match the grains; weigh by
+    // the lists alone until a pass ran.
+    weigh_blocks();
     weighed_generation_ = list.generation;
   }
 
@@ -309,10 +324,15 @@ void System::compute_forces(double kick_h) {
   const bool spring_out = kern != BatchKernel::generic;  // SIMD kernels return the spring
   action_.resize(q.size());  // new entries zero, as the gather leaves them (see action_)
   reaction_.resize(q.size());
-  pass_edges_.assign(static_cast<std::size_t>(prm.threads) + 1, q.size());
-  pass_edges_[0] = 0;
-  if (split) share_work();
-  pass_busy_.assign(static_cast<std::size_t>(prm.threads), 0.0);
+  if (split) {
+    share_work();
+    place_edges();  // this pass's blocks, by the threads' shares of the work
+    block_work_.assign(team, 0);  // each thread's below, by this pass's contacts
+  } else {
+    pass_edges_.assign({0, q.size()});
+  }
+  pass_busy_.assign(team, 0.0);
+  std::size_t team_used = team;
 #pragma omp parallel num_threads(prm.threads) reduction(max : worst)
   {
     const double* __restrict x = q.x.data();
@@ -335,8 +355,10 @@ void System::compute_forces(double kick_h) {
     Reaction* __restrict action = action_.data();
     Reaction* __restrict reaction = reaction_.data();
     const double busy_from = omp_get_wtime();
-    const Block block = my_block(work_pairs_, share_cum_, q.size());  // share_work
-    pass_edges_[static_cast<std::size_t>(omp_get_thread_num()) + 1] = block.hi;  // pass 2 reads
+    // This pass's block (place_edges), or an equal part where the team is not the one it was
+    // planned for (a nested region, a thread limit): then pass 2 is told below.
+    const Block block = owned(pass_edges_, q.size());
+    if (omp_get_thread_num() == 0) team_used = static_cast<std::size_t>(omp_get_num_threads());
     ContactBatch batch;  // this thread's, on its stack (about 30 KB)
     std::uint32_t* __restrict contacts_of = split ? contacts_.data() : nullptr;
     auto flush = [&] {
@@ -441,12 +463,21 @@ void System::compute_forces(double kick_h) {
       batch.n = e;
     }
     flush();
-    pass_busy_[static_cast<std::size_t>(omp_get_thread_num())] = omp_get_wtime() - busy_from;
+    const auto me = static_cast<std::size_t>(omp_get_thread_num());
+    pass_busy_[me] = omp_get_wtime() - busy_from;
+    if (split) {  // the block's work by its new contacts (the sum of weight), for the next edges
+      std::uint64_t contacts = 0;
+      for (std::size_t i = block.lo; i < block.hi; ++i) contacts += contacts_of[i];
+      const std::uint64_t pairs = start[block.hi] - start[block.lo];
+      block_work_[me] = kGrainWork * (block.hi - block.lo) + kPairWork * pairs + kContactWork * contacts;
+    }
   }
-  // The next step's pass 1 is split by these contacts, in shares by the threads' speeds.
-  if (split) {
-    learn_speeds();
-    weigh_pairs();
+  if (team_used + 1 != pass_edges_.size()) {  // the blocks were equal parts (owned)
+    pass_edges_.resize(team_used + 1);
+    for (std::size_t t = 0; t <= team_used; ++t) pass_edges_[t] = q.size() * t / team_used;
+    weighed_generation_ = ~std::uint64_t{0};  // weigh again before the next pass
+  } else if (split) {
+    learn_speeds();  // the next pass's blocks follow the threads' speeds
   }
 
   // Pass 2, per grain (each thread a block: split_grains, owned): its pairs as i, plus

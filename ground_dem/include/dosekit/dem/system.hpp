@@ -65,10 +65,15 @@ class System {
   /// Forces and torques at the current positions; kick_h != 0 also applies the second half
   /// kick v += kick_h F/m (and the rotational one) to each grain once its forces are final.
   void compute_forces(double kick_h);
-  /// Cumulative work per grain that splits the pair pass into the threads' blocks (the split
-  /// changes which thread computes a grain, never a result): by listed pairs and the contacts
-  /// of the last pass.
-  void weigh_pairs();
+  /// The work of grain i in the pair pass, which splits it into the threads' blocks (the split
+  /// changes which thread computes a grain, never a result): its listed pairs and its
+  /// contacts in the last pass.
+  [[nodiscard]] std::uint64_t weight(std::size_t i) const;
+  /// For new lists (or thread count): equal blocks, their work by the lists alone.
+  void weigh_blocks();
+  /// The pass's blocks (pass_edges_) at the threads' shares of the work (share_cum_), each
+  /// edge walked from the last pass's; the blocks' work (pass_work_).
+  void place_edges();
   /// The threads' shares of that work (fractions summing to 1; equal at first): share_work
   /// turns them into the blocks' edges (share_cum_) for the next pass, learn_speeds moves
   /// them towards each thread's measured speed in the last one (pass_busy_), so that a
@@ -87,7 +92,11 @@ class System {
   std::vector<std::size_t> grain_edges_;
   std::vector<double> work_share_, share_cum_, pass_busy_, speed_scratch_, amount_scratch_;
   std::vector<std::uint32_t> contacts_;     ///< per grain: its contacts as i, at the last pass
-  std::vector<std::uint64_t> work_pairs_;   ///< n + 1, cumulative
+  /// Per thread: its block's work in the last pair pass by that pass's contacts (block_work_,
+  /// summed in the pass), and by the weights the block was placed with (pass_work_).
+  std::vector<std::uint64_t> block_work_;
+  std::vector<double> pass_work_;
+  std::vector<std::size_t> edge_scratch_;
   std::uint64_t weighed_generation_ = ~std::uint64_t{0};  ///< nl.generation the split is for
   /// Reactions on each grain (minus the forces on the i of its pairs, the torques on it as j)
   /// summed in pair order by the pair pass where one thread holds all of them (rmin); one

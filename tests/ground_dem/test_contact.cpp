@@ -9,6 +9,8 @@
 #include <numbers>
 #include <vector>
 
+#include <omp.h>
+
 #include "dosekit/dem/contact/normal_linear.hpp"
 #include "dosekit/dem/system.hpp"
 
@@ -399,4 +401,34 @@ TEST(System, ASecondForcePassStartsFromZeroSums) {
     const Reference ref = brute_force(s, {0, 0, -9.81});
     EXPECT_LT(worst_rel(s.p.fx, s.p.fy, s.p.fz, ref.f), 1e-12) << threads << " threads";
   }
+}
+
+TEST(System, ACaseForTwoThreadsGivesTheSameBitsInsideAnotherParallelRegion) {
+  // With nested regions off, a System set for 2 threads that steps inside an outer region
+  // gets a team of 1: the pair pass then takes equal parts of one (all its grains), and pass 2
+  // must be told, or it would read the reactions of grains near the planned edge from slots
+  // nobody wrote. Each outer thread runs its own copy; all must match the plain 2-thread run.
+  constexpr int kSteps = 20;
+  dem::System plain = overlapping_cloud(2, true);
+  plain.setup();
+  for (int k = 0; k < kSteps; ++k) plain.step();
+  const int levels = omp_get_max_active_levels();
+  omp_set_max_active_levels(1);
+  std::vector<dem::System> nested(2, overlapping_cloud(2, true));
+#pragma omp parallel for num_threads(2)
+  for (int c = 0; c < 2; ++c) {
+    nested[static_cast<std::size_t>(c)].setup();
+    for (int k = 0; k < kSteps; ++k) nested[static_cast<std::size_t>(c)].step();
+  }
+  omp_set_max_active_levels(levels);
+  for (const dem::System& s : nested) {
+    EXPECT_EQ(s.p.x, plain.p.x);
+    EXPECT_EQ(s.p.vz, plain.p.vz);
+    EXPECT_EQ(s.p.fz, plain.p.fz);
+    EXPECT_EQ(s.p.tx, plain.p.tx);
+  }
+  // And once out of it, the same System goes on as on 2 threads (weighed afresh).
+  for (int k = 0; k < kSteps; ++k) plain.step(), nested[0].step();
+  EXPECT_EQ(nested[0].p.x, plain.p.x);
+  EXPECT_EQ(nested[0].p.fz, plain.p.fz);
 }

@@ -57,8 +57,9 @@ constexpr std::uint64_t kPairWork = 1, kContactWork = 3, kGrainWork = 2;
 // the hopper, with 40 % in contact, 0.997. Prefetching m* as well: no gain.
 constexpr std::uint32_t kSpringAhead = 128;
 
-// How far (a fraction of the grains) the per-grain passes' edge must lie from the pair pass's
-// before they take their own (System::split_grains). 5 % while the cells were z-major: the
+// How far (a fraction of the grains) the integration's edge must lie from the force pass's
+// before it takes its own (System::split_grains; the gather had one too, until it joined the
+// force pass). 5 % while the cells were z-major: the
 // fig8 hopper stayed in the band in 1,971 of 2,000 steps, its top thread holding 8 % more grains
 // than the bottom one. With slabs across x (the smaller faces), the 2-thread hopper's busy times
 // in the integration ran 0.101 / 0.128 s at 5 % and 0.113 / 0.115 s at 1 % (gather 0.263 / 0.302
@@ -66,12 +67,12 @@ constexpr std::uint32_t kSpringAhead = 128;
 constexpr double kGrainBand = 0.01;
 
 // The passes whose grains are independent of each other (the integration, the gather) give
-// each thread a contiguous block: the grains it had in the last pair pass, where the measured
-// speeds allow (System::split_grains), so that a grain's arrays stay in one core's caches
-// through the step. Handing out chunks to whichever thread is free instead made a grain's
-// lines move between the cores each step: on an AMD EPYC guest (docs/performance.md) 2
-// threads ran the chute at 1.17-1.27x one thread that way, 1.48x with blocks. Their results
-// do not depend on the split.
+// each thread a contiguous block: the grains it had in the last force pass (the gather always,
+// the integration where the measured speeds allow: System::split_grains), so that a grain's
+// arrays stay in one core's caches through the step. Handing out chunks to whichever thread
+// is free instead made a grain's lines move between the cores each step: on an AMD EPYC guest
+// (docs/performance.md) 2 threads ran the chute at 1.17-1.27x one thread that way, 1.48x with
+// blocks. Their results do not depend on the split.
 // The calling thread's block (edges: the first grain of each thread's block, team + 1
 // entries), or an equal part of the n grains when the edges are not for this team.
 Block owned(const std::vector<std::size_t>& edges, std::size_t n) {
@@ -228,9 +229,10 @@ void System::step() {
   q.pv.resize(p.size());
   // One pass: first half kick, drift, displacement since the last build (over every grain, as
   // the rebuild test always was) and the velocities predicted to the force time; each thread
-  // its block of the last gather (split_grains, owned).
+  // its block (split_grains, owned), its busy time timed for the next split.
   double disp2 = 0.0;
   const NeighborList& list = nl;
+  grain_busy_.assign(static_cast<std::size_t>(prm.threads), 0.0);
 #pragma omp parallel num_threads(prm.threads) reduction(max : disp2)
   {
     // Restrict pointers taken once per thread, as in compute_forces.
@@ -256,6 +258,7 @@ void System::step() {
     const double* __restrict y0 = list.y0.data();
     const double* __restrict z0 = list.z0.data();
     const std::uint8_t* __restrict active = q.active.data();
+    const double busy_from = omp_get_wtime();
     const Block own = owned(grain_edges_, static_cast<std::size_t>(n));
     for (std::size_t i = own.lo; i < own.hi; ++i) {
       if (active[i]) {
@@ -276,6 +279,8 @@ void System::step() {
                vz[i] + h * fz[i] * inv_m[i], wx[i] + h * tx[i] * inv_i[i],
                wy[i] + h * ty[i] * inv_i[i], wz[i] + h * tz[i] * inv_i[i]};
     }
+    const auto me = static_cast<std::size_t>(omp_get_thread_num());
+    if (me < grain_busy_.size()) grain_busy_[me] = omp_get_wtime() - busy_from;  // split_grains
   }
   const double half_skin = 0.5 * prm.skin_m;
   if (disp2 > half_skin * half_skin) {
@@ -333,6 +338,14 @@ void System::compute_forces(double kick_h) {
   }
   pass_busy_.assign(team, 0.0);
   std::size_t team_used = team;
+  const std::vector<Wall>& wall_list = walls;
+  exits_of_.resize(team);
+  imports_of_.resize(team);
+  const bool watch = prm.watch_exits;
+  const Bounds box = prm.bounds;
+  const bool side_x = !prm.periodic.x.on, side_y = !prm.periodic.y.on;
+  const std::uint64_t epoch = ++force_epoch_;
+  pairs_done_.size_for(team);
 #pragma omp parallel num_threads(prm.threads) reduction(max : worst)
   {
     const double* __restrict x = q.x.data();
@@ -356,7 +369,7 @@ void System::compute_forces(double kick_h) {
     Reaction* __restrict reaction = reaction_.data();
     const double busy_from = omp_get_wtime();
     // This pass's block (place_edges), or an equal part where the team is not the one it was
-    // planned for (a nested region, a thread limit): then pass 2 is told below.
+    // planned for (a nested region, a thread limit): then the next pass is told below.
     const Block block = owned(pass_edges_, q.size());
     if (omp_get_thread_num() == 0) team_used = static_cast<std::size_t>(omp_get_num_threads());
     ContactBatch batch;  // this thread's, on its stack (about 30 KB)
@@ -464,13 +477,140 @@ void System::compute_forces(double kick_h) {
     }
     flush();
     const auto me = static_cast<std::size_t>(omp_get_thread_num());
-    pass_busy_[me] = omp_get_wtime() - busy_from;
     if (split) {  // the block's work by its new contacts (the sum of weight), for the next edges
       std::uint64_t contacts = 0;
       for (std::size_t i = block.lo; i < block.hi; ++i) contacts += contacts_of[i];
       const std::uint64_t pairs = start[block.hi] - start[block.lo];
       block_work_[me] = kGrainWork * (block.hi - block.lo) + kPairWork * pairs + kContactWork * contacts;
     }
+    pairs_done_.publish(me, epoch);  // this block's pair slots are written
+
+    // Pass 2, per grain, on the same block: its pairs as i, plus the reactions from the pairs
+    // where it is j (summed by pass 1, or here from the slots: the same sum), walls, gravity,
+    // the kick. First the grains whose reactions this thread summed (holds_all), then, once
+    // the threads before it have finished their pairs, those with slots to read (the block's
+    // first layer): no barrier between the passes, so a thread's time in the two is balanced
+    // as one (learn_speeds), and a grain's lines stay on its core.
+    const std::uint32_t* __restrict rstart = list.rstart.data();
+    const std::uint32_t* __restrict rpair = list.rpair.data();
+    const std::uint32_t* __restrict wstart = list.wstart.data();
+    double* __restrict fx = q.fx.data();
+    double* __restrict fy = q.fy.data();
+    double* __restrict fz = q.fz.data();
+    double* __restrict tx = q.tx.data();
+    double* __restrict ty = q.ty.data();
+    double* __restrict tz = q.tz.data();
+    std::vector<std::uint32_t> my_exits = std::move(exits_of_[me]);  // on this stack: the
+    my_exits.clear();  // vectors in exits_of_ share cache lines (cf. the list build's buffers)
+    std::vector<std::uint32_t> imports = std::move(imports_of_[me]);  // slots to read
+    imports.clear();
+    const bool all_direct = block.lo == 0;  // the first block holds all its grains' pairs
+    std::size_t direct_exits = 0;
+    double waited = 0.0;
+    for (int phase = 0; phase < 2; ++phase) {
+      if (phase == 1) {  // the grains with slots to read, once their writers are done
+        const double wait_from = omp_get_wtime();
+        for (std::size_t t = 0; t < me; ++t) pairs_done_.wait(t, epoch);
+        waited = omp_get_wtime() - wait_from;
+        direct_exits = my_exits.size();
+      }
+      const std::size_t count = phase == 0 ? block.hi - block.lo : imports.size();
+      for (std::size_t at = 0; at < count; ++at) {
+        const std::size_t i = phase == 0 ? block.lo + at : imports[at];
+        const bool direct = phase == 0;
+        if (direct && !all_direct && !block.holds_all(rmin, i)) {  // i < hi: rmin[i] < lo
+          imports.push_back(static_cast<std::uint32_t>(i));
+          continue;
+        }
+        if (!active[i]) {  // no contacts: no force
+          fx[i] = fy[i] = fz[i] = 0.0;
+          tx[i] = ty[i] = tz[i] = 0.0;
+          continue;
+        }
+        Vec3 r{reaction[i].fx, reaction[i].fy, reaction[i].fz};
+        Vec3 rt{reaction[i].tx, reaction[i].ty, reaction[i].tz};
+        if (!direct) {
+          r = rt = Vec3{};
+          for (std::uint32_t k = rstart[i]; k < rstart[i + 1]; ++k) {
+            if (!touching[rpair[k]]) continue;
+            r = r - pair_f[k];
+            rt = rt + pair_tj[k];
+          }
+        }
+        Vec3 f = Vec3{action[i].fx, action[i].fy, action[i].fz} + r;
+        Vec3 t = Vec3{action[i].tx, action[i].ty, action[i].tz} + rt;
+        action[i] = reaction[i] = Reaction{};  // zero for the next pair pass
+        const Vec3 x_i{q.x[i], q.y[i], q.z[i]};
+        if (watch && (x_i.z < prm.exit_z_m || x_i.z > box.hi.z ||
+                      (side_x && (x_i.x < box.lo.x || x_i.x > box.hi.x)) ||
+                      (side_y && (x_i.y < box.lo.y || x_i.y > box.hi.y)))) {
+          my_exits.push_back(static_cast<std::uint32_t>(i));
+        }
+        const double r_i = q.r[i];
+        WallSlot* slots = &q.walls[i * kWallSlots];
+        for (std::uint32_t k = wstart[i]; k < wstart[i + 1]; ++k) {
+          const int w = list.wlist[k];
+          Vec3 c;
+          bool wall_touch = wall_list[static_cast<std::size_t>(w)].closest_point(x_i, c);
+          Vec3 d = x_i - c;
+          const double d2 = dot(d, d);
+          wall_touch = wall_touch && d2 < r_i * r_i && d2 > 0.0;
+          WallSlot* slot = nullptr;
+          for (std::size_t s = 0; s < kWallSlots; ++s) {
+            if (slots[s].wall == w) slot = &slots[s];
+          }
+          if (!wall_touch) {
+            if (slot != nullptr) *slot = WallSlot{};
+            continue;
+          }
+          if (slot == nullptr) {
+            for (std::size_t s = 0; s < kWallSlots && slot == nullptr; ++s) {
+              if (slots[s].wall < 0) slot = &slots[s];
+            }
+            if (slot == nullptr) continue;  // more than kWallSlots walls at once: ignore extra
+            slot->wall = w;
+          }
+          const double dist = std::sqrt(d2);
+          const Vec3 nrm = (1.0 / dist) * d;
+          const double overlap = r_i - dist;
+          worst = std::max(worst, overlap / (2.0 * r_i));
+          ContactHistory h{{slot->xi[0], slot->xi[1], slot->xi[2]},
+                           {slot->m_roll[0], slot->m_roll[1], slot->m_roll[2]}};
+          const Vec3 v_i{q.pv[i].vx, q.pv[i].vy, q.pv[i].vz};
+          const Vec3 w_i{q.pv[i].wx, q.pv[i].wy, q.pv[i].wz};
+          const ContactOut o = wlaw.eval(nrm, overlap, r_i, 0.0, q.m[i], r_i, v_i, w_i, Vec3{}, dt, h);
+          slot->xi[0] = h.xi.x;
+          slot->xi[1] = h.xi.y;
+          slot->xi[2] = h.xi.z;
+          slot->m_roll[0] = h.m_roll.x;
+          slot->m_roll[1] = h.m_roll.y;
+          slot->m_roll[2] = h.m_roll.z;
+          f = f + o.f;
+          t = t + o.t_i;
+        }
+        f = f + q.m[i] * g;
+        fx[i] = f.x;
+        fy[i] = f.y;
+        fz[i] = f.z;
+        tx[i] = t.x;
+        ty[i] = t.y;
+        tz[i] = t.z;
+        if (kick_h != 0.0) {  // second half kick of velocity Verlet, this grain's forces are final
+          q.vx[i] += kick_h * f.x * q.inv_m[i];
+          q.vy[i] += kick_h * f.y * q.inv_m[i];
+          q.vz[i] += kick_h * f.z * q.inv_m[i];
+          q.wx[i] += kick_h * t.x * q.inv_i[i];
+          q.wy[i] += kick_h * t.y * q.inv_i[i];
+          q.wz[i] += kick_h * t.z * q.inv_i[i];
+        }
+      }
+    }
+    if (direct_exits != 0 && direct_exits != my_exits.size()) {  // two runs: index order
+      std::sort(my_exits.begin(), my_exits.end());
+    }
+    exits_of_[me] = std::move(my_exits);
+    imports_of_[me] = std::move(imports);
+    pass_busy_[me] = omp_get_wtime() - busy_from - waited;
   }
   if (team_used + 1 != pass_edges_.size()) {  // the blocks were equal parts (owned)
     pass_edges_.resize(team_used + 1);
@@ -479,134 +619,11 @@ void System::compute_forces(double kick_h) {
   } else if (split) {
     learn_speeds();  // the next pass's blocks follow the threads' speeds
   }
-
-  // Pass 2, per grain (each thread a block: split_grains, owned): its pairs as i, plus
-  // the reactions from the pairs where it is j (summed by pass 1, or here from the slots: the
-  // same sum), walls, gravity, the kick.
-  const std::vector<Wall>& wall_list = walls;
-  const std::vector<std::size_t>& edges = pass_edges_;
-  exits_of_.resize(static_cast<std::size_t>(prm.threads));
-  const bool watch = prm.watch_exits;
-  const Bounds box = prm.bounds;
-  const bool side_x = !prm.periodic.x.on, side_y = !prm.periodic.y.on;
-  const bool all_direct = edges.size() == 2;  // one block held every pair
-  split_grains();
-  const std::vector<std::size_t>& grain_edges = grain_edges_;
-  grain_busy_.assign(static_cast<std::size_t>(prm.threads), 0.0);
-#pragma omp parallel num_threads(prm.threads) reduction(max : worst)
-  {
-    const double busy_from = omp_get_wtime();
-    const std::uint8_t* __restrict active = q.active.data();
-    const std::uint32_t* __restrict rstart = list.rstart.data();
-    const std::uint32_t* __restrict rpair = list.rpair.data();
-    const std::uint8_t* __restrict touching = list.touching.data();
-    const Vec3* __restrict pair_f = list.pair_f.data();
-    const Vec3* __restrict pair_tj = list.pair_tj.data();
-    const std::uint32_t* __restrict wstart = list.wstart.data();
-    const std::uint32_t* __restrict rmin = list.rmin.data();
-    Reaction* __restrict action = action_.data();
-    Reaction* __restrict reaction = reaction_.data();
-    double* __restrict fx = q.fx.data();
-    double* __restrict fy = q.fy.data();
-    double* __restrict fz = q.fz.data();
-    double* __restrict tx = q.tx.data();
-    double* __restrict ty = q.ty.data();
-    double* __restrict tz = q.tz.data();
-    const long long n_grains = static_cast<long long>(q.size());
-    std::vector<std::uint32_t>& my_exits = exits_of_[static_cast<std::size_t>(omp_get_thread_num())];
-    my_exits.clear();
-    const Block own = owned(grain_edges, static_cast<std::size_t>(n_grains));
-    for (std::size_t i = own.lo; i < own.hi; ++i) {
-      if (!active[i]) {  // no contacts: no force
-        fx[i] = fy[i] = fz[i] = 0.0;
-        tx[i] = ty[i] = tz[i] = 0.0;
-        continue;
-      }
-      bool direct = all_direct;
-      if (!direct) {  // i's block in pass 1 (the last edge <= i), asked what pass 1 asked
-        const auto b = std::upper_bound(edges.begin(), edges.end(), i) - 1;
-        direct = Block{*b, *(b + 1)}.holds_all(rmin, i);
-      }
-      Vec3 r{reaction[i].fx, reaction[i].fy, reaction[i].fz};
-      Vec3 rt{reaction[i].tx, reaction[i].ty, reaction[i].tz};
-      if (!direct) {
-        r = rt = Vec3{};
-        for (std::uint32_t k = rstart[i]; k < rstart[i + 1]; ++k) {
-          if (!touching[rpair[k]]) continue;
-          r = r - pair_f[k];
-          rt = rt + pair_tj[k];
-        }
-      }
-      Vec3 f = Vec3{action[i].fx, action[i].fy, action[i].fz} + r;
-      Vec3 t = Vec3{action[i].tx, action[i].ty, action[i].tz} + rt;
-      action[i] = reaction[i] = Reaction{};  // zero for the next pair pass
-      const Vec3 x_i{q.x[i], q.y[i], q.z[i]};
-      if (watch && (x_i.z < prm.exit_z_m || x_i.z > box.hi.z ||
-                    (side_x && (x_i.x < box.lo.x || x_i.x > box.hi.x)) ||
-                    (side_y && (x_i.y < box.lo.y || x_i.y > box.hi.y)))) {
-        my_exits.push_back(static_cast<std::uint32_t>(i));
-      }
-      const double r_i = q.r[i];
-      WallSlot* slots = &q.walls[i * kWallSlots];
-      for (std::uint32_t k = wstart[i]; k < wstart[i + 1]; ++k) {
-        const int w = list.wlist[k];
-        Vec3 c;
-        bool wall_touch = wall_list[static_cast<std::size_t>(w)].closest_point(x_i, c);
-        Vec3 d = x_i - c;
-        const double d2 = dot(d, d);
-        wall_touch = wall_touch && d2 < r_i * r_i && d2 > 0.0;
-        WallSlot* slot = nullptr;
-        for (std::size_t s = 0; s < kWallSlots; ++s) {
-          if (slots[s].wall == w) slot = &slots[s];
-        }
-        if (!wall_touch) {
-          if (slot != nullptr) *slot = WallSlot{};
-          continue;
-        }
-        if (slot == nullptr) {
-          for (std::size_t s = 0; s < kWallSlots && slot == nullptr; ++s) {
-            if (slots[s].wall < 0) slot = &slots[s];
-          }
-          if (slot == nullptr) continue;  // more than kWallSlots walls at once: ignore extra
-          slot->wall = w;
-        }
-        const double dist = std::sqrt(d2);
-        const Vec3 nrm = (1.0 / dist) * d;
-        const double overlap = r_i - dist;
-        worst = std::max(worst, overlap / (2.0 * r_i));
-        ContactHistory h{{slot->xi[0], slot->xi[1], slot->xi[2]},
-                         {slot->m_roll[0], slot->m_roll[1], slot->m_roll[2]}};
-        const Vec3 v_i{q.pv[i].vx, q.pv[i].vy, q.pv[i].vz};
-        const Vec3 w_i{q.pv[i].wx, q.pv[i].wy, q.pv[i].wz};
-        const ContactOut o = wlaw.eval(nrm, overlap, r_i, 0.0, q.m[i], r_i, v_i, w_i, Vec3{}, dt, h);
-        slot->xi[0] = h.xi.x;
-        slot->xi[1] = h.xi.y;
-        slot->xi[2] = h.xi.z;
-        slot->m_roll[0] = h.m_roll.x;
-        slot->m_roll[1] = h.m_roll.y;
-        slot->m_roll[2] = h.m_roll.z;
-        f = f + o.f;
-        t = t + o.t_i;
-      }
-      f = f + q.m[i] * g;
-      fx[i] = f.x;
-      fy[i] = f.y;
-      fz[i] = f.z;
-      tx[i] = t.x;
-      ty[i] = t.y;
-      tz[i] = t.z;
-      if (kick_h != 0.0) {  // second half kick of velocity Verlet, this grain's forces are final
-        q.vx[i] += kick_h * f.x * q.inv_m[i];
-        q.vy[i] += kick_h * f.y * q.inv_m[i];
-        q.vz[i] += kick_h * f.z * q.inv_m[i];
-        q.wx[i] += kick_h * t.x * q.inv_i[i];
-        q.wy[i] += kick_h * t.y * q.inv_i[i];
-        q.wz[i] += kick_h * t.z * q.inv_i[i];
-      }
-    }
-    grain_busy_[static_cast<std::size_t>(omp_get_thread_num())] = omp_get_wtime() - busy_from;
+  if (split) {  // the next integration's blocks (learnt from this step's, split_grains)
+    learn_grain_speeds();
+    split_grains();
   }
-  if (split) learn_grain_speeds();
+  grain_busy_.assign(grain_busy_.size(), 0.0);  // taught: a pass without an integration teaches nothing
   worst_overlap_rel = worst;
   exits_.clear();  // the threads' blocks are in index order
   for (const auto& mine : exits_of_) exits_.insert(exits_.end(), mine.begin(), mine.end());

@@ -2,10 +2,13 @@
 // (translation and rotation). The driver loop is written once here; scenarios set it up.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <iosfwd>
 #include <limits>
+#include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "dosekit/dem/contact/contact_model.hpp"
@@ -81,11 +84,11 @@ class System {
   /// never changes a result, so neither does this.
   void share_work();
   void learn_speeds();
-  /// The blocks of the per-grain passes (the integration, the gather): the pair pass's, so
-  /// that a grain's lines stay on one core, unless the threads' measured speeds in the gather
-  /// (grains per second of busy time, smoothed by 1/4 a step) put an edge more than 1 % of the
-  /// grains away, as on a chute, whose dilute top weighs little in the pair pass: then those.
-  /// Which thread takes a grain never changes a result.
+  /// The blocks of the integration: the force pass's, so that a grain's lines stay on one
+  /// core, unless the threads' measured speeds in the integration (grains per second of busy
+  /// time, smoothed by 1/4 a step) put an edge more than 1 % of the grains away, as on a chute,
+  /// whose dilute top weighs little in the force pass: then those. (The gather runs in the
+  /// force pass, on its blocks.) Which thread takes a grain never changes a result.
   void split_grains();
   void learn_grain_speeds();
   std::vector<double> grain_share_, grain_busy_;
@@ -97,6 +100,49 @@ class System {
   std::vector<std::uint64_t> block_work_;
   std::vector<double> pass_work_;
   std::vector<std::size_t> edge_scratch_;
+  /// Per thread: the last force pass (force_epoch_) whose pairs it has finished, its slots
+  /// written; the gather of a later thread's block waits for it before reading them. Padded to
+  /// a cache line each. A copy of a System starts with its own flags, at 0.
+  class PassFlags {
+   public:
+    PassFlags() = default;
+    PassFlags(const PassFlags& /*other*/) {}
+    PassFlags& operator=(const PassFlags& other) {
+      if (this != &other) flag_.reset(), size_ = 0;  // fresh, for this System's epochs
+      return *this;
+    }
+    void size_for(std::size_t team) {
+      if (team > size_) flag_ = std::make_unique<Flag[]>(team), size_ = team;
+    }
+    void publish(std::size_t t, std::uint64_t epoch) {
+      flag_[t].epoch.store(epoch, std::memory_order_release);
+    }
+    void wait(std::size_t t, std::uint64_t epoch) const {
+      for (int spins = 0; flag_[t].epoch.load(std::memory_order_acquire) < epoch; ++spins) {
+        if (spins < 4096) {
+          pause();
+        } else {
+          std::this_thread::yield();  // more threads than cores: let the writer run
+        }
+      }
+    }
+
+   private:
+    struct alignas(64) Flag {
+      std::atomic<std::uint64_t> epoch{0};
+    };
+    static void pause() {
+#if defined(__x86_64__) || defined(__i386__)
+      __builtin_ia32_pause();
+#elif defined(__aarch64__) || defined(__arm__)
+      asm volatile("yield");
+#endif
+    }
+    std::unique_ptr<Flag[]> flag_;
+    std::size_t size_ = 0;
+  };
+  PassFlags pairs_done_;
+  std::uint64_t force_epoch_ = 0;
   std::uint64_t weighed_generation_ = ~std::uint64_t{0};  ///< nl.generation the split is for
   /// Reactions on each grain (minus the forces on the i of its pairs, the torques on it as j)
   /// summed in pair order by the pair pass where one thread holds all of them (rmin); one
@@ -113,6 +159,7 @@ class System {
   /// The first grain of each thread's block in the last pair pass (size team + 1).
   std::vector<std::size_t> pass_edges_;
   std::vector<std::vector<std::uint32_t>> exits_of_;  ///< per thread, its grains' exits
+  std::vector<std::vector<std::uint32_t>> imports_of_;  ///< per thread: grains with slots to read
   std::vector<std::uint32_t> exits_;
 };
 

@@ -132,7 +132,8 @@ void System::rebuild() {
 }
 
 std::uint64_t System::weight(std::size_t i) const {
-  const std::uint64_t pairs = nl.start[i + 1] - nl.start[i];
+  const bool listed = nl.start.size() == p.size() + 1;  // else no list yet: grains alone
+  const std::uint64_t pairs = listed ? nl.start[i + 1] - nl.start[i] : 0;
   return kGrainWork + kPairWork * pairs + kContactWork * contacts_[i];
 }
 
@@ -164,7 +165,6 @@ void System::place_edges() {
     const auto target = static_cast<std::uint64_t>(static_cast<double>(total) * std::max(from, 0.0));
     std::uint64_t found = total;
     if (from < 1.0) edge_scratch_[t] = walk_edge(pass_edges_[t], at, target, n, weight_of, found);
-    edge_scratch_[t] = std::max(edge_scratch_[t], edge_scratch_[t - 1]);
     pass_work_[t - 1] = static_cast<double>(found - before);
     before = found;
   }

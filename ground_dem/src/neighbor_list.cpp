@@ -43,10 +43,9 @@ struct Grid {
     return std::clamp(c, 0, n[axis] - 1);
   }
   [[nodiscard]] std::uint32_t index(const int c[3]) const {
-    return static_cast<std::uint32_t>(
-        (static_cast<std::size_t>(c[slow]) * static_cast<std::size_t>(n[mid]) + static_cast<std::size_t>(c[mid])) *
-            static_cast<std::size_t>(n[fast]) +
-        static_cast<std::size_t>(c[fast]));
+    const auto at = [&](int a) { return static_cast<std::size_t>(c[a]); };
+    const auto count = [&](int a) { return static_cast<std::size_t>(n[a]); };
+    return static_cast<std::uint32_t>((at(slow) * count(mid) + at(mid)) * count(fast) + at(fast));
   }
 };
 
@@ -72,7 +71,9 @@ void cell_order(Grid& g, const Particles& p, const Periodic& per) {
   const double span_x = (hi[0] - lo[0]) / (per.x.on ? 2.0 : 1.0);
   const double span_y = (hi[1] - lo[1]) / (per.y.on ? 2.0 : 1.0);
   const int wide = span_y > 1.25 * span_x ? 1 : 0;
-  if (std::max(span_x, span_y) > 1.25 * (hi[2] - lo[2])) g.slow = wide, g.mid = 1 - wide, g.fast = 2;
+  if (std::max(span_x, span_y) > 1.25 * (hi[2] - lo[2])) {
+    g.slow = wide, g.mid = 1 - wide, g.fast = 2;
+  }
 }
 
 }  // namespace
@@ -188,9 +189,9 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
   // Appends to `out` the grains j > i within r_i + r_j + skin of grain i (not two frozen
   // ones), from the 27 cells around i's, in ascending cell order along each run. The grains
   // are in cell order, so a run of cells along the fastest axis is a run of grains, and j > i
-  // is the part of it after i. Each candidate is written at the end of `out`, which advances only where
-  // it is a partner: no branch on the test, nor a loop per cell (1-2 grains each), whose
-  // ends were mispredicted.
+  // is the part of it after i. Each candidate is written at the end of `out`, which advances
+  // only where it is a partner: no branch on the test, nor a loop per cell (1-2 grains each),
+  // whose ends were mispredicted.
   auto visit = [&](std::size_t i, std::vector<std::uint32_t>& out) {
     const std::uint32_t c = cell[i];
     const auto nf = static_cast<std::uint32_t>(n_fast), nm = static_cast<std::uint32_t>(n_mid);
@@ -213,8 +214,9 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
     const double x_i = px[i], y_i = py[i], z_i = pz[i], r_i = pr[i];
     for (int ks = 0; ks < slow_count; ++ks) {
       for (int km = 0; km < mid_count; ++km) {
-        const std::size_t row = (static_cast<std::size_t>(slows[ks]) * static_cast<std::size_t>(n_mid) +
-                                 static_cast<std::size_t>(mids[km])) * static_cast<std::size_t>(n_fast);
+        const auto row = (static_cast<std::size_t>(slows[ks]) * static_cast<std::size_t>(n_mid) +
+                          static_cast<std::size_t>(mids[km])) *
+                         static_cast<std::size_t>(n_fast);
         for (int run = 0; run < run_count; ++run) {
           const std::uint32_t j0 = std::max(static_cast<std::uint32_t>(i) + 1,
                                             cstart[row + static_cast<std::size_t>(runs[2 * run])]);

@@ -162,7 +162,8 @@ void System::place_edges() {
   for (std::size_t t = 1; t < team; ++t) {
     at += block_work_[t - 1];
     const double from = share_cum_[t];
-    const auto target = static_cast<std::uint64_t>(static_cast<double>(total) * std::max(from, 0.0));
+    const auto target =
+        static_cast<std::uint64_t>(static_cast<double>(total) * std::max(from, 0.0));
     std::uint64_t found = total;
     if (from < 1.0) edge_scratch_[t] = walk_edge(pass_edges_[t], at, target, n, weight_of, found);
     pass_work_[t - 1] = static_cast<double>(found - before);

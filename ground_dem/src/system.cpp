@@ -280,8 +280,8 @@ void System::step() {
                vz[i] + h * fz[i] * inv_m[i], wx[i] + h * tx[i] * inv_i[i],
                wy[i] + h * ty[i] * inv_i[i], wz[i] + h * tz[i] * inv_i[i]};
     }
-    const auto me = static_cast<std::size_t>(omp_get_thread_num());
-    if (me < grain_busy_.size()) grain_busy_[me] = omp_get_wtime() - busy_from;  // split_grains
+    // For split_grains (a team is never larger than prm.threads, the size of grain_busy_).
+    grain_busy_[static_cast<std::size_t>(omp_get_thread_num())] = omp_get_wtime() - busy_from;
   }
   const double half_skin = 0.5 * prm.skin_m;
   if (disp2 > half_skin * half_skin) {

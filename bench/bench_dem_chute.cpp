@@ -254,7 +254,7 @@ int main(int argc, char** argv) {
   for (int threads : thread_counts) {
     dem::System s = warm;  // the same state for every thread count
     s.prm.threads = threads;
-    const std::uint64_t rebuilds0 = s.rebuilds;
+    const std::uint64_t rebuilds0 = s.rebuilds, fused0 = s.steps_fused;
     const auto t0 = std::chrono::steady_clock::now();
     for (long long k = 0; k < steps; ++k) s.step();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -263,10 +263,12 @@ int main(int argc, char** argv) {
     const Load after = load_of(s);
     std::printf("dosekit chute: %zu grains, %lld steps, dt %g, threads %d: %.4g s wall, "
                 "%.4g particle-steps/s (%.4g per thread), speed-up %s, %llu rebuilds, "
+                "%llu steps integrated in the force pass, "
                 "%.2f neighbours and %.2f contacts per grain at the end, contact kernel %s\n",
                 s.p.size(), steps, kDt, threads, wall, rate, rate / threads,
                 one > 0.0 ? std::to_string(rate / one).substr(0, 4).c_str() : "-",
-                static_cast<unsigned long long>(s.rebuilds - rebuilds0), after.pairs_per_grain,
+                static_cast<unsigned long long>(s.rebuilds - rebuilds0),
+                static_cast<unsigned long long>(s.steps_fused - fused0), after.pairs_per_grain,
                 after.contacts_per_grain, dem::batch_kernel_name(dem::batch_kernel_for(s.prm.pair)));
     std::fflush(stdout);
   }

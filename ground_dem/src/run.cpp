@@ -376,8 +376,7 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
     } else {
       bool any = false;
       for (const std::uint32_t i : s.exits()) {  // through the outlet, or out of the box
-        const bool left = s.p.z[i] < e.sc.z_remove;
-        s.p.active[i] = 0;
+        const bool left = s.p.z[i] < e.sc.z_remove;  // (the step deactivated it)
         --st.n_active;
         if (left) {
           st.mass_out += s.p.m[i];

@@ -57,22 +57,12 @@ constexpr std::uint64_t kPairWork = 1, kContactWork = 3, kGrainWork = 2;
 // the hopper, with 40 % in contact, 0.997. Prefetching m* as well: no gain.
 constexpr std::uint32_t kSpringAhead = 128;
 
-// How far (a fraction of the grains) the integration's edge must lie from the force pass's
-// before it takes its own (System::split_grains; the gather had one too, until it joined the
-// force pass). 5 % while the cells were z-major: the
-// fig8 hopper stayed in the band in 1,971 of 2,000 steps, its top thread holding 8 % more grains
-// than the bottom one. With slabs across x (the smaller faces), the 2-thread hopper's busy times
-// in the integration ran 0.101 / 0.128 s at 5 % and 0.113 / 0.115 s at 1 % (gather 0.263 / 0.302
-// and 0.284 / 0.285), 1.011-1.013 s a run against 1.028-1.042.
-constexpr double kGrainBand = 0.01;
-
-// The passes whose grains are independent of each other (the integration, the gather) give
-// each thread a contiguous block: the grains it had in the last force pass (the gather always,
-// the integration where the measured speeds allow: System::split_grains), so that a grain's
-// arrays stay in one core's caches through the step. Handing out chunks to whichever thread
-// is free instead made a grain's lines move between the cores each step: on an AMD EPYC guest
-// (docs/performance.md) 2 threads ran the chute at 1.17-1.27x one thread that way, 1.48x with
-// blocks. Their results do not depend on the split.
+// Every pass over the grains gives each thread a contiguous block: the force pass's (the
+// integration and the gather work on it), so that a grain's arrays stay in one core's caches
+// through the step. Handing out chunks to whichever thread is free instead made a grain's
+// lines move between the cores each step: on an AMD EPYC guest (docs/performance.md) 2
+// threads ran the chute at 1.17-1.27x one thread that way, 1.48x with blocks. No result
+// depends on the split.
 // The calling thread's block (edges: the first grain of each thread's block, team + 1
 // entries), or an equal part of the n grains when the edges are not for this team.
 Block owned(const std::vector<std::size_t>& edges, std::size_t n) {
@@ -106,12 +96,66 @@ void follow_speeds(std::vector<double>& share, const std::vector<double>& amount
   for (double& x : share) x /= sum;
 }
 
+// The first half kick and the drift of velocity Verlet for the grains [lo, hi) (the active
+// ones), then the velocities a half kick h ahead (predict_velocity), on the raw arrays; with
+// kDisplacement, returns the largest squared displacement since the build among them (the
+// rebuild test), else 0.
+template <bool kDisplacement>
+double integrate_block(Particles& q, const NeighborList& list, std::size_t lo, std::size_t hi,
+                       double dt, double h) {
+  // Restrict pointers, as in compute_forces.
+  double* __restrict x = q.x.data();
+  double* __restrict y = q.y.data();
+  double* __restrict z = q.z.data();
+  double* __restrict vx = q.vx.data();
+  double* __restrict vy = q.vy.data();
+  double* __restrict vz = q.vz.data();
+  double* __restrict wx = q.wx.data();
+  double* __restrict wy = q.wy.data();
+  double* __restrict wz = q.wz.data();
+  Particles::Predicted* __restrict pv = q.pv.data();
+  const double* __restrict fx = q.fx.data();
+  const double* __restrict fy = q.fy.data();
+  const double* __restrict fz = q.fz.data();
+  const double* __restrict tx = q.tx.data();
+  const double* __restrict ty = q.ty.data();
+  const double* __restrict tz = q.tz.data();
+  const double* __restrict inv_m = q.inv_m.data();
+  const double* __restrict inv_i = q.inv_i.data();
+  const double* __restrict x0 = list.x0.data();
+  const double* __restrict y0 = list.y0.data();
+  const double* __restrict z0 = list.z0.data();
+  const std::uint8_t* __restrict active = q.active.data();
+  double disp2 = 0.0;
+  for (std::size_t i = lo; i < hi; ++i) {
+    if (active[i]) {
+      vx[i] += h * fx[i] * inv_m[i];
+      vy[i] += h * fy[i] * inv_m[i];
+      vz[i] += h * fz[i] * inv_m[i];
+      x[i] += dt * vx[i];
+      y[i] += dt * vy[i];
+      z[i] += dt * vz[i];
+      wx[i] += h * tx[i] * inv_i[i];
+      wy[i] += h * ty[i] * inv_i[i];
+      wz[i] += h * tz[i] * inv_i[i];
+    }
+    if constexpr (kDisplacement) {
+      const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+      disp2 = std::max(disp2, dx * dx + dy * dy + dz * dz);
+    }
+    pv[i] = {vx[i] + h * fx[i] * inv_m[i], vy[i] + h * fy[i] * inv_m[i],
+             vz[i] + h * fz[i] * inv_m[i], wx[i] + h * tx[i] * inv_i[i],
+             wy[i] + h * ty[i] * inv_i[i], wz[i] + h * tz[i] * inv_i[i]};
+  }
+  return disp2;
+}
+
 }  // namespace
 
 void System::setup() {
   rebuild();
   predict_velocities(0.0);
-  compute_forces(0.0);
+  compute_forces(0.0, false);
 }
 
 void System::predict_velocities(double h) {
@@ -127,6 +171,7 @@ void System::predict_velocities(double h) {
 }
 
 void System::rebuild() {
+  ahead_.valid = false;  // the displacements count from this build
   nl.build(p, walls, prm.skin_m, prm.periodic, prm.bounds, prm.threads);
   ++rebuilds;
 }
@@ -188,112 +233,45 @@ void System::learn_speeds() {
   follow_speeds(work_share_, pass_work_, pass_busy_, speed_scratch_);
 }
 
-void System::split_grains() {
-  const std::size_t team = static_cast<std::size_t>(prm.threads);
-  const std::size_t n = p.size();
-  const bool learnt = team >= 2 && pass_edges_.size() == team + 1 && grain_share_.size() == team;
-  if (!learnt) {
-    grain_edges_ = pass_edges_;
-    return;
-  }
-  // The edges the shares give, and whether one lies outside the dead band.
-  grain_edges_.assign(team + 1, n);
-  grain_edges_[0] = 0;
-  double cum = 0.0;
-  bool far = false;
-  for (std::size_t t = 0; t + 1 < team; ++t) {
-    cum += grain_share_[t];
-    const std::size_t edge = std::max(grain_edges_[t], std::min(n, static_cast<std::size_t>(cum * static_cast<double>(n))));
-    grain_edges_[t + 1] = edge;
-    const double off = std::abs(static_cast<double>(edge) - static_cast<double>(pass_edges_[t + 1]));
-    far = far || off > kGrainBand * static_cast<double>(n);
-  }
-  if (!far) grain_edges_ = pass_edges_;
-}
-
-void System::learn_grain_speeds() {
-  const std::size_t team = static_cast<std::size_t>(prm.threads);
-  if (grain_share_.size() != team) grain_share_.assign(team, 1.0 / static_cast<double>(team));
-  if (team < 2 || grain_busy_.size() != team || grain_edges_.size() != team + 1) return;
-  amount_scratch_.resize(team);
-  for (std::size_t t = 0; t < team; ++t) {
-    amount_scratch_[t] = static_cast<double>(grain_edges_[t + 1] - grain_edges_[t]);
-  }
-  follow_speeds(grain_share_, amount_scratch_, grain_busy_, speed_scratch_);
-}
-
 void System::step() {
   const double dt = prm.dt_s;
   const double h = 0.5 * dt;
-  const long long n = static_cast<long long>(p.size());
-  Particles& q = p;
-  q.pv.resize(p.size());
-  // One pass: first half kick, drift, displacement since the last build (over every grain, as
-  // the rebuild test always was) and the velocities predicted to the force time; each thread
-  // its block (split_grains, owned), its busy time timed for the next split.
+  const double half_skin = 0.5 * prm.skin_m;
+  p.pv.resize(p.size());
+  // On more than one thread the last force pass worked out this step's displacements: where
+  // the lists hold, the integration runs in this step's force pass (one parallel region a
+  // step, a thread's integration and pairs balanced as one), as on 992 of the chute
+  // benchmark's 1,000 steps. The displacement is exact: the lists change on the same steps as
+  // when it is measured after the drift. (One thread has nothing to balance: working it out
+  // cost the chute 2 %, fused steps gave nothing back.)
+  if (ahead_.valid && ahead_.generation == nl.generation && ahead_.dt_s == dt &&
+      ahead_.disp2 <= half_skin * half_skin) {
+    t_s += dt;
+    compute_forces(h, true);
+    ++steps;
+    ++steps_fused;
+    return;
+  }
+  // Else a pass of its own: first half kick, drift, displacement since the last build (over
+  // every grain, as the rebuild test always was) and the velocities predicted to the force
+  // time; each thread on its block of the last force pass.
   double disp2 = 0.0;
-  const NeighborList& list = nl;
-  grain_busy_.assign(static_cast<std::size_t>(prm.threads), 0.0);
+  const std::size_t n = p.size();
 #pragma omp parallel num_threads(prm.threads) reduction(max : disp2)
   {
-    // Restrict pointers taken once per thread, as in compute_forces.
-    double* __restrict x = q.x.data();
-    double* __restrict y = q.y.data();
-    double* __restrict z = q.z.data();
-    double* __restrict vx = q.vx.data();
-    double* __restrict vy = q.vy.data();
-    double* __restrict vz = q.vz.data();
-    double* __restrict wx = q.wx.data();
-    double* __restrict wy = q.wy.data();
-    double* __restrict wz = q.wz.data();
-    Particles::Predicted* __restrict pv = q.pv.data();
-    const double* __restrict fx = q.fx.data();
-    const double* __restrict fy = q.fy.data();
-    const double* __restrict fz = q.fz.data();
-    const double* __restrict tx = q.tx.data();
-    const double* __restrict ty = q.ty.data();
-    const double* __restrict tz = q.tz.data();
-    const double* __restrict inv_m = q.inv_m.data();
-    const double* __restrict inv_i = q.inv_i.data();
-    const double* __restrict x0 = list.x0.data();
-    const double* __restrict y0 = list.y0.data();
-    const double* __restrict z0 = list.z0.data();
-    const std::uint8_t* __restrict active = q.active.data();
-    const double busy_from = omp_get_wtime();
-    const Block own = owned(grain_edges_, static_cast<std::size_t>(n));
-    for (std::size_t i = own.lo; i < own.hi; ++i) {
-      if (active[i]) {
-        vx[i] += h * fx[i] * inv_m[i];
-        vy[i] += h * fy[i] * inv_m[i];
-        vz[i] += h * fz[i] * inv_m[i];
-        x[i] += dt * vx[i];
-        y[i] += dt * vy[i];
-        z[i] += dt * vz[i];
-        wx[i] += h * tx[i] * inv_i[i];
-        wy[i] += h * ty[i] * inv_i[i];
-        wz[i] += h * tz[i] * inv_i[i];
-      }
-      const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
-      disp2 = std::max(disp2, dx * dx + dy * dy + dz * dz);
-      // Velocities a half kick ahead (predict_velocity, written out on the raw arrays).
-      pv[i] = {vx[i] + h * fx[i] * inv_m[i], vy[i] + h * fy[i] * inv_m[i],
-               vz[i] + h * fz[i] * inv_m[i], wx[i] + h * tx[i] * inv_i[i],
-               wy[i] + h * ty[i] * inv_i[i], wz[i] + h * tz[i] * inv_i[i]};
-    }
-    // For split_grains (a team is never larger than prm.threads, the size of grain_busy_).
-    grain_busy_[static_cast<std::size_t>(omp_get_thread_num())] = omp_get_wtime() - busy_from;
+    const Block own = owned(pass_edges_, n);
+    disp2 = integrate_block<true>(p, nl, own.lo, own.hi, dt, h);
   }
-  const double half_skin = 0.5 * prm.skin_m;
   if (disp2 > half_skin * half_skin) {
     rebuild();
     predict_velocities(h);  // the rebuild re-sorted the grains (the scratch is not carried)
   }
   t_s += dt;
-  compute_forces(h);  // the second half kick is done per grain in the force pass
+  compute_forces(h, false);  // the second half kick is done per grain in the force pass
   ++steps;
 }
 
-void System::compute_forces(double kick_h) {
+void System::compute_forces(double kick_h, bool integrate) {
   const double dt = prm.dt_s;
   const Vec3 g = gravity.at(t_s - gravity_t0_s);
   const bool wrap_x = prm.periodic.x.on, wrap_y = prm.periodic.y.on;
@@ -332,7 +310,7 @@ void System::compute_forces(double kick_h) {
   reaction_.resize(q.size());
   if (split) {
     share_work();
-    place_edges();  // this pass's blocks, by the threads' shares of the work
+    place_edges();                // this pass's blocks, by the threads' shares of the work
     block_work_.assign(team, 0);  // each thread's below, by this pass's contacts
   } else {
     pass_edges_.assign({0, q.size()});
@@ -347,271 +325,323 @@ void System::compute_forces(double kick_h) {
   const bool side_x = !prm.periodic.x.on, side_y = !prm.periodic.y.on;
   const std::uint64_t epoch = ++force_epoch_;
   pairs_done_.size_for(team);
-#pragma omp parallel num_threads(prm.threads) reduction(max : worst)
+  drifted_.size_for(team);
+  // The next step's largest squared displacement since the build (ahead_), for a step of
+  // kick_h * 2 on more than one thread.
+  const bool look_ahead = split && kick_h != 0.0 && prm.fused_steps;
+  double ahead = 0.0;
+#pragma omp parallel num_threads(prm.threads) reduction(max : worst, ahead)
   {
-    const double* __restrict x = q.x.data();
-    const double* __restrict y = q.y.data();
-    const double* __restrict z = q.z.data();
-    const double* __restrict rad = q.r.data();
-    const Particles::Predicted* __restrict pv = q.pv.data();
-    const std::uint8_t* __restrict active = q.active.data();
-    const std::uint32_t* __restrict start = list.start.data();
-    const std::uint32_t* __restrict partner = list.partner.data();
-    const std::uint32_t* __restrict owner = list.owner.data();
-    const std::uint32_t* __restrict rpos = list.rpos.data();
-    const std::uint32_t* __restrict rmin = list.rmin.data();
-    const double* __restrict m_eff = list.m_eff.data();
-    std::uint8_t* __restrict touching = list.touching.data();
-    Vec3* __restrict spring = list.xi.data();
-    const PairHistory hist{spring, list.m_roll.data()};
-    Vec3* __restrict pair_f = list.pair_f.data();
-    Vec3* __restrict pair_tj = list.pair_tj.data();
-    Reaction* __restrict action = action_.data();
-    Reaction* __restrict reaction = reaction_.data();
     const double busy_from = omp_get_wtime();
     // This pass's block (place_edges), or an equal part where the team is not the one it was
     // planned for (a nested region, a thread limit): then the next pass is told below.
     const Block block = owned(pass_edges_, q.size());
-    if (omp_get_thread_num() == 0) team_used = static_cast<std::size_t>(omp_get_num_threads());
-    ContactBatch batch;  // this thread's, on its stack (about 30 KB)
-    std::uint32_t* __restrict contacts_of = split ? contacts_.data() : nullptr;
-    auto flush = [&] {
-      worst = std::max(worst, eval_batch(kern, law, dt, hist, batch));
-      for (std::size_t e = 0; e < batch.n; ++e) {
-        const std::uint32_t i = batch.i[e], k = batch.k[e];
-        Reaction& ai = action[i];  // in pair order, from the 0 the last gather left
-        ai.fx += batch.fx[e];
-        ai.fy += batch.fy[e];
-        ai.fz += batch.fz[e];
-        ai.tx += batch.tix[e];
-        ai.ty += batch.tiy[e];
-        ai.tz += batch.tiz[e];
-        const std::uint32_t j = partner[k];
-        if (block.holds_all(rmin, j)) {  // all of j's pairs are this thread's
-          Reaction& rj = reaction[j];
-          rj.fx -= batch.fx[e];
-          rj.fy -= batch.fy[e];
-          rj.fz -= batch.fz[e];
-          rj.tx += batch.tjx[e];
-          rj.ty += batch.tjy[e];
-          rj.tz += batch.tjz[e];
-        } else {
-          const std::uint32_t slot = rpos[k];  // j's gather reads these in sequence
-          pair_f[slot] = Vec3{batch.fx[e], batch.fy[e], batch.fz[e]};
-          pair_tj[slot] = Vec3{batch.tjx[e], batch.tjy[e], batch.tjz[e]};
-        }
-        if (spring_out) spring[k] = Vec3{batch.xix[e], batch.xiy[e], batch.xiz[e]};
-      }
-      if (contacts_of != nullptr) {
-        for (std::size_t e = 0; e < batch.n; ++e) ++contacts_of[batch.i[e]];
-      }
-      batch.n = 0;
-    };
-    // The block's grains' contacts, counted for the next split. (Their sums, action and
-    // reaction, start from the zeros the last gather left.)
-    if (split) {
-      for (std::size_t i = block.lo; i < block.hi; ++i) contacts_of[i] = 0;
-    }
-    // The block's pairs as one flat run (each grain's pairs are contiguous, the grains in
-    // order; a pair's i from list.owner), cut only where the batch fills: loops per grain over
-    // its 3-7 pairs ended in a mispredicted branch per grain, twice (the test, the contacts'
-    // inputs); flat, one thread: chute 1.21x, hopper 1.11x. First every pair's separation is
-    // written at the batch's next free place, which advances only where the pair touches: no
-    // branch on the test, which on a hopper's bed is true for ~40 % of the listed pairs and
-    // was mispredicted often (branch-free: hopper 1.19x one thread, chute unchanged); then
-    // the contacts among them get the rest of their inputs.
-    for (std::uint32_t k = start[block.lo], k_end = start[block.hi]; k < k_end;) {
-      if (batch.n == ContactBatch::kCapacity) flush();
-      const std::size_t first = batch.n;
-      const std::uint32_t run_end = static_cast<std::uint32_t>(
-          std::min<std::size_t>(k_end, k + (ContactBatch::kCapacity - first)));
-      std::size_t e = first;
-      for (; k < run_end; ++k) {
-        const std::uint32_t i = owner[k], j = partner[k];
-        if ((k & 1U) == 0) {  // an address, not a pointer into the array: it may lie past its end
-          __builtin_prefetch(reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(spring + k) +
-                                                           kSpringAhead * sizeof(Vec3)));
-        }
-        Vec3 d{x[i] - x[j], y[i] - y[j], z[i] - z[j]};
-        if (wrap_x) d.x = min_image(d.x, Lx);
-        if (wrap_y) d.y = min_image(d.y, Ly);
-        const double r_sum = rad[i] + rad[j];
-        const double d2 = dot(d, d);
-        const bool touch = (d2 < r_sum * r_sum) & (active[i] != 0) & (active[j] != 0);
-        if (touching[k] != static_cast<std::uint8_t>(touch)) {  // rare: a contact starts or ends
-          if (!touch) {  // it ended: forget its history
-            spring[k] = Vec3{};
-            hist.m_roll[k] = Vec3{};
-          }
-          touching[k] = static_cast<std::uint8_t>(touch);
-        }
-        batch.k[e] = k;
-        batch.dx[e] = d.x;
-        batch.dy[e] = d.y;
-        batch.dz[e] = d.z;
-        batch.d2[e] = d2;
-        e += touch ? 1U : 0U;
-      }
-      for (std::size_t c = first; c < e; ++c) {
-        const std::uint32_t kc = batch.k[c];
-        const std::uint32_t i = owner[kc], j = partner[kc];  // (i written per listed pair above
-        batch.i[c] = i;                                        // cost the chute 3 %)
-        const Particles::Predicted& u_i = pv[i];
-        const Particles::Predicted& u_j = pv[j];
-        batch.r_i[c] = rad[i];
-        batch.r_j[c] = rad[j];
-        batch.m_eff[c] = m_eff[kc];  // from the build (a frozen grain: infinitely heavy)
-        batch.vx[c] = u_i.vx - u_j.vx;
-        batch.vy[c] = u_i.vy - u_j.vy;
-        batch.vz[c] = u_i.vz - u_j.vz;
-        batch.wix[c] = u_i.wx;
-        batch.wiy[c] = u_i.wy;
-        batch.wiz[c] = u_i.wz;
-        batch.wjx[c] = u_j.wx;
-        batch.wjy[c] = u_j.wy;
-        batch.wjz[c] = u_j.wz;
-        batch.xix[c] = spring[kc].x;
-        batch.xiy[c] = spring[kc].y;
-        batch.xiz[c] = spring[kc].z;
-      }
-      batch.n = e;
-    }
-    flush();
     const auto me = static_cast<std::size_t>(omp_get_thread_num());
-    if (split) {  // the block's work by its new contacts (the sum of weight), for the next edges
-      std::uint64_t contacts = 0;
-      for (std::size_t i = block.lo; i < block.hi; ++i) contacts += contacts_of[i];
-      const std::uint64_t pairs = start[block.hi] - start[block.lo];
-      block_work_[me] = kGrainWork * (block.hi - block.lo) + kPairWork * pairs + kContactWork * contacts;
+    if (omp_get_thread_num() == 0) team_used = static_cast<std::size_t>(omp_get_num_threads());
+    if (integrate) {  // the step's drift of this block, then the pass reads its positions
+      integrate_block<false>(q, list, block.lo, block.hi, dt, kick_h);
+      drifted_.publish(me, epoch);
     }
-    pairs_done_.publish(me, epoch);  // this block's pair slots are written
-
-    // Pass 2, per grain, on the same block: its pairs as i, plus the reactions from the pairs
-    // where it is j (summed by pass 1, or here from the slots: the same sum), walls, gravity,
-    // the kick. First the grains whose reactions this thread summed (holds_all), then, once
-    // the threads before it have finished their pairs, those with slots to read (the block's
-    // first layer): no barrier between the passes, so a thread's time in the two is balanced
-    // as one (learn_speeds), and a grain's lines stay on its core.
-    const std::uint32_t* __restrict rstart = list.rstart.data();
-    const std::uint32_t* __restrict rpair = list.rpair.data();
-    const std::uint32_t* __restrict wstart = list.wstart.data();
-    double* __restrict fx = q.fx.data();
-    double* __restrict fy = q.fy.data();
-    double* __restrict fz = q.fz.data();
-    double* __restrict tx = q.tx.data();
-    double* __restrict ty = q.ty.data();
-    double* __restrict tz = q.tz.data();
-    std::vector<std::uint32_t> my_exits = std::move(exits_of_[me]);  // on this stack: the
-    my_exits.clear();  // vectors in exits_of_ share cache lines (cf. the list build's buffers)
-    std::vector<std::uint32_t> imports = std::move(imports_of_[me]);  // slots to read
-    imports.clear();
-    const bool all_direct = block.lo == 0;  // the first block holds all its grains' pairs
-    std::size_t direct_exits = 0;
-    double waited = 0.0;
-    for (int phase = 0; phase < 2; ++phase) {
-      if (phase == 1) {  // the grains with slots to read, once their writers are done
-        const double wait_from = omp_get_wtime();
-        for (std::size_t t = 0; t < me; ++t) pairs_done_.wait(t, epoch);
-        waited = omp_get_wtime() - wait_from;
-        direct_exits = my_exits.size();
+    {  // (a scope of its own: its restrict pointers are valid from here, after the drift)
+      const double* __restrict x = q.x.data();
+      const double* __restrict y = q.y.data();
+      const double* __restrict z = q.z.data();
+      const double* __restrict rad = q.r.data();
+      const Particles::Predicted* __restrict pv = q.pv.data();
+      const std::uint8_t* __restrict active = q.active.data();
+      const std::uint32_t* __restrict start = list.start.data();
+      const std::uint32_t* __restrict partner = list.partner.data();
+      const std::uint32_t* __restrict owner = list.owner.data();
+      const std::uint32_t* __restrict rpos = list.rpos.data();
+      const std::uint32_t* __restrict rmin = list.rmin.data();
+      const double* __restrict m_eff = list.m_eff.data();
+      std::uint8_t* __restrict touching = list.touching.data();
+      Vec3* __restrict spring = list.xi.data();
+      const PairHistory hist{spring, list.m_roll.data()};
+      Vec3* __restrict pair_f = list.pair_f.data();
+      Vec3* __restrict pair_tj = list.pair_tj.data();
+      Reaction* __restrict action = action_.data();
+      Reaction* __restrict reaction = reaction_.data();
+      ContactBatch batch;  // this thread's, on its stack (about 30 KB)
+      std::uint32_t* __restrict contacts_of = split ? contacts_.data() : nullptr;
+      auto flush = [&] {
+        worst = std::max(worst, eval_batch(kern, law, dt, hist, batch));
+        for (std::size_t e = 0; e < batch.n; ++e) {
+          const std::uint32_t i = batch.i[e], k = batch.k[e];
+          Reaction& ai = action[i];  // in pair order, from the 0 the last gather left
+          ai.fx += batch.fx[e];
+          ai.fy += batch.fy[e];
+          ai.fz += batch.fz[e];
+          ai.tx += batch.tix[e];
+          ai.ty += batch.tiy[e];
+          ai.tz += batch.tiz[e];
+          const std::uint32_t j = partner[k];
+          if (block.holds_all(rmin, j)) {  // all of j's pairs are this thread's
+            Reaction& rj = reaction[j];
+            rj.fx -= batch.fx[e];
+            rj.fy -= batch.fy[e];
+            rj.fz -= batch.fz[e];
+            rj.tx += batch.tjx[e];
+            rj.ty += batch.tjy[e];
+            rj.tz += batch.tjz[e];
+          } else {
+            const std::uint32_t slot = rpos[k];  // j's gather reads these in sequence
+            pair_f[slot] = Vec3{batch.fx[e], batch.fy[e], batch.fz[e]};
+            pair_tj[slot] = Vec3{batch.tjx[e], batch.tjy[e], batch.tjz[e]};
+          }
+          if (spring_out) spring[k] = Vec3{batch.xix[e], batch.xiy[e], batch.xiz[e]};
+        }
+        if (contacts_of != nullptr) {
+          for (std::size_t e = 0; e < batch.n; ++e) ++contacts_of[batch.i[e]];
+        }
+        batch.n = 0;
+      };
+      // The block's grains' contacts, counted for the next split. (Their sums, action and
+      // reaction, start from the zeros the last gather left.)
+      if (split) {
+        for (std::size_t i = block.lo; i < block.hi; ++i) contacts_of[i] = 0;
       }
-      const std::size_t count = phase == 0 ? block.hi - block.lo : imports.size();
-      for (std::size_t at = 0; at < count; ++at) {
-        const std::size_t i = phase == 0 ? block.lo + at : imports[at];
-        const bool direct = phase == 0;
-        if (direct && !all_direct && !block.holds_all(rmin, i)) {  // i < hi: rmin[i] < lo
-          imports.push_back(static_cast<std::uint32_t>(i));
-          continue;
-        }
-        if (!active[i]) {  // no contacts: no force
-          fx[i] = fy[i] = fz[i] = 0.0;
-          tx[i] = ty[i] = tz[i] = 0.0;
-          continue;
-        }
-        Vec3 r{reaction[i].fx, reaction[i].fy, reaction[i].fz};
-        Vec3 rt{reaction[i].tx, reaction[i].ty, reaction[i].tz};
-        if (!direct) {
-          r = rt = Vec3{};
-          for (std::uint32_t k = rstart[i]; k < rstart[i + 1]; ++k) {
-            if (!touching[rpair[k]]) continue;
-            r = r - pair_f[k];
-            rt = rt + pair_tj[k];
+      // The block's pairs as one flat run (each grain's pairs are contiguous, the grains in
+      // order; a pair's i from list.owner), cut only where the batch fills: loops per grain over
+      // its 3-7 pairs ended in a mispredicted branch per grain, twice (the test, the contacts'
+      // inputs); flat, one thread: chute 1.21x, hopper 1.11x. First every pair's separation is
+      // written at the batch's next free place, which advances only where the pair touches: no
+      // branch on the test, which on a hopper's bed is true for ~40 % of the listed pairs and
+      // was mispredicted often (branch-free: hopper 1.19x one thread, chute unchanged); then
+      // the contacts among them get the rest of their inputs.
+      // After a drift in this pass, its pairs read only this block's grains up to k_reach (the
+      // pairs of the grains before rmin_tail[hi]); from there on the later blocks' too, once
+      // drifted.
+      const std::uint32_t k_reach = start[std::max<std::size_t>(
+          block.lo, std::min<std::size_t>(block.hi, list.rmin_tail[block.hi]))];
+      bool later_drifted = !integrate;
+      double waited = 0.0;  // for the other threads, not busy
+      for (std::uint32_t k = start[block.lo], k_end = start[block.hi]; k < k_end;) {
+        if (!later_drifted && k >= k_reach) {
+          const double wait_from = omp_get_wtime();
+          for (std::size_t t = me + 1; t < static_cast<std::size_t>(omp_get_num_threads()); ++t) {
+            drifted_.wait(t, epoch);
           }
+          waited += omp_get_wtime() - wait_from;
+          later_drifted = true;
         }
-        Vec3 f = Vec3{action[i].fx, action[i].fy, action[i].fz} + r;
-        Vec3 t = Vec3{action[i].tx, action[i].ty, action[i].tz} + rt;
-        action[i] = reaction[i] = Reaction{};  // zero for the next pair pass
-        const Vec3 x_i{q.x[i], q.y[i], q.z[i]};
-        if (watch && (x_i.z < prm.exit_z_m || x_i.z > box.hi.z ||
-                      (side_x && (x_i.x < box.lo.x || x_i.x > box.hi.x)) ||
-                      (side_y && (x_i.y < box.lo.y || x_i.y > box.hi.y)))) {
-          my_exits.push_back(static_cast<std::uint32_t>(i));
-        }
-        const double r_i = q.r[i];
-        WallSlot* slots = &q.walls[i * kWallSlots];
-        for (std::uint32_t k = wstart[i]; k < wstart[i + 1]; ++k) {
-          const int w = list.wlist[k];
-          Vec3 c;
-          bool wall_touch = wall_list[static_cast<std::size_t>(w)].closest_point(x_i, c);
-          Vec3 d = x_i - c;
+        if (batch.n == ContactBatch::kCapacity) flush();
+        const std::size_t first = batch.n;
+        const std::uint32_t run_end = static_cast<std::uint32_t>(std::min<std::size_t>(
+            later_drifted ? k_end : k_reach, k + (ContactBatch::kCapacity - first)));
+        std::size_t e = first;
+        for (; k < run_end; ++k) {
+          const std::uint32_t i = owner[k], j = partner[k];
+          if ((k & 1U) == 0) {  // an address, not a pointer into the array: it may lie past its end
+            __builtin_prefetch(reinterpret_cast<const void*>(
+                reinterpret_cast<std::uintptr_t>(spring + k) + kSpringAhead * sizeof(Vec3)));
+          }
+          Vec3 d{x[i] - x[j], y[i] - y[j], z[i] - z[j]};
+          if (wrap_x) d.x = min_image(d.x, Lx);
+          if (wrap_y) d.y = min_image(d.y, Ly);
+          const double r_sum = rad[i] + rad[j];
           const double d2 = dot(d, d);
-          wall_touch = wall_touch && d2 < r_i * r_i && d2 > 0.0;
-          WallSlot* slot = nullptr;
-          for (std::size_t s = 0; s < kWallSlots; ++s) {
-            if (slots[s].wall == w) slot = &slots[s];
+          const bool touch = (d2 < r_sum * r_sum) & (active[i] != 0) & (active[j] != 0);
+          if (touching[k] != static_cast<std::uint8_t>(touch)) {  // rare: a contact starts or ends
+            if (!touch) {                                         // it ended: forget its history
+              spring[k] = Vec3{};
+              hist.m_roll[k] = Vec3{};
+            }
+            touching[k] = static_cast<std::uint8_t>(touch);
           }
-          if (!wall_touch) {
-            if (slot != nullptr) *slot = WallSlot{};
+          batch.k[e] = k;
+          batch.dx[e] = d.x;
+          batch.dy[e] = d.y;
+          batch.dz[e] = d.z;
+          batch.d2[e] = d2;
+          e += touch ? 1U : 0U;
+        }
+        for (std::size_t c = first; c < e; ++c) {
+          const std::uint32_t kc = batch.k[c];
+          const std::uint32_t i = owner[kc], j = partner[kc];  // (i written per listed pair above
+          batch.i[c] = i;                                      // cost the chute 3 %)
+          const Particles::Predicted& u_i = pv[i];
+          const Particles::Predicted& u_j = pv[j];
+          batch.r_i[c] = rad[i];
+          batch.r_j[c] = rad[j];
+          batch.m_eff[c] = m_eff[kc];  // from the build (a frozen grain: infinitely heavy)
+          batch.vx[c] = u_i.vx - u_j.vx;
+          batch.vy[c] = u_i.vy - u_j.vy;
+          batch.vz[c] = u_i.vz - u_j.vz;
+          batch.wix[c] = u_i.wx;
+          batch.wiy[c] = u_i.wy;
+          batch.wiz[c] = u_i.wz;
+          batch.wjx[c] = u_j.wx;
+          batch.wjy[c] = u_j.wy;
+          batch.wjz[c] = u_j.wz;
+          batch.xix[c] = spring[kc].x;
+          batch.xiy[c] = spring[kc].y;
+          batch.xiz[c] = spring[kc].z;
+        }
+        batch.n = e;
+      }
+      flush();
+      if (split) {  // the block's work by its new contacts (the sum of weight), for the next edges
+        std::uint64_t contacts = 0;
+        for (std::size_t i = block.lo; i < block.hi; ++i) contacts += contacts_of[i];
+        const std::uint64_t pairs = start[block.hi] - start[block.lo];
+        block_work_[me] =
+            kGrainWork * (block.hi - block.lo) + kPairWork * pairs + kContactWork * contacts;
+      }
+      pairs_done_.publish(me, epoch);  // this block's pair slots are written
+
+      // Pass 2, per grain, on the same block: its pairs as i, plus the reactions from the pairs
+      // where it is j (summed by pass 1, or here from the slots: the same sum), walls, gravity,
+      // the kick. First the grains whose reactions this thread summed (holds_all), then, once
+      // the threads before it have finished their pairs, those with slots to read (the block's
+      // first layer): no barrier between the passes, so a thread's time in the two is balanced
+      // as one (learn_speeds), and a grain's lines stay on its core.
+      const std::uint32_t* __restrict rstart = list.rstart.data();
+      const std::uint32_t* __restrict rpair = list.rpair.data();
+      const std::uint32_t* __restrict wstart = list.wstart.data();
+      const double* __restrict x0 = list.x0.data();
+      const double* __restrict y0 = list.y0.data();
+      const double* __restrict z0 = list.z0.data();
+      double* __restrict fx = q.fx.data();
+      double* __restrict fy = q.fy.data();
+      double* __restrict fz = q.fz.data();
+      double* __restrict tx = q.tx.data();
+      double* __restrict ty = q.ty.data();
+      double* __restrict tz = q.tz.data();
+      std::vector<std::uint32_t> my_exits = std::move(exits_of_[me]);  // on this stack: the
+      my_exits.clear();  // vectors in exits_of_ share cache lines (cf. the list build's buffers)
+      std::vector<std::uint32_t> imports = std::move(imports_of_[me]);  // slots to read
+      imports.clear();
+      const bool all_direct = block.lo == 0;  // the first block holds all its grains' pairs
+      std::size_t direct_exits = 0;
+      for (int phase = 0; phase < 2; ++phase) {
+        if (phase == 1) {  // the grains with slots to read, once their writers are done
+          const double wait_from = omp_get_wtime();
+          for (std::size_t t = 0; t < me; ++t) pairs_done_.wait(t, epoch);
+          waited += omp_get_wtime() - wait_from;
+          direct_exits = my_exits.size();
+        }
+        const std::size_t count = phase == 0 ? block.hi - block.lo : imports.size();
+        for (std::size_t at = 0; at < count; ++at) {
+          const std::size_t i = phase == 0 ? block.lo + at : imports[at];
+          const bool direct = phase == 0;
+          if (direct && !all_direct && !block.holds_all(rmin, i)) {  // i < hi: rmin[i] < lo
+            imports.push_back(static_cast<std::uint32_t>(i));
             continue;
           }
-          if (slot == nullptr) {
-            for (std::size_t s = 0; s < kWallSlots && slot == nullptr; ++s) {
-              if (slots[s].wall < 0) slot = &slots[s];
+          if (!active[i]) {  // no contacts: no force, no drift
+            fx[i] = fy[i] = fz[i] = 0.0;
+            tx[i] = ty[i] = tz[i] = 0.0;
+            if (look_ahead) {
+              const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+              ahead = std::max(ahead, dx * dx + dy * dy + dz * dz);
             }
-            if (slot == nullptr) continue;  // more than kWallSlots walls at once: ignore extra
-            slot->wall = w;
+            continue;
           }
-          const double dist = std::sqrt(d2);
-          const Vec3 nrm = (1.0 / dist) * d;
-          const double overlap = r_i - dist;
-          worst = std::max(worst, overlap / (2.0 * r_i));
-          ContactHistory h{{slot->xi[0], slot->xi[1], slot->xi[2]},
-                           {slot->m_roll[0], slot->m_roll[1], slot->m_roll[2]}};
-          const Vec3 v_i{q.pv[i].vx, q.pv[i].vy, q.pv[i].vz};
-          const Vec3 w_i{q.pv[i].wx, q.pv[i].wy, q.pv[i].wz};
-          const ContactOut o = wlaw.eval(nrm, overlap, r_i, 0.0, q.m[i], r_i, v_i, w_i, Vec3{}, dt, h);
-          slot->xi[0] = h.xi.x;
-          slot->xi[1] = h.xi.y;
-          slot->xi[2] = h.xi.z;
-          slot->m_roll[0] = h.m_roll.x;
-          slot->m_roll[1] = h.m_roll.y;
-          slot->m_roll[2] = h.m_roll.z;
-          f = f + o.f;
-          t = t + o.t_i;
-        }
-        f = f + q.m[i] * g;
-        fx[i] = f.x;
-        fy[i] = f.y;
-        fz[i] = f.z;
-        tx[i] = t.x;
-        ty[i] = t.y;
-        tz[i] = t.z;
-        if (kick_h != 0.0) {  // second half kick of velocity Verlet, this grain's forces are final
-          q.vx[i] += kick_h * f.x * q.inv_m[i];
-          q.vy[i] += kick_h * f.y * q.inv_m[i];
-          q.vz[i] += kick_h * f.z * q.inv_m[i];
-          q.wx[i] += kick_h * t.x * q.inv_i[i];
-          q.wy[i] += kick_h * t.y * q.inv_i[i];
-          q.wz[i] += kick_h * t.z * q.inv_i[i];
+          Vec3 r{reaction[i].fx, reaction[i].fy, reaction[i].fz};
+          Vec3 rt{reaction[i].tx, reaction[i].ty, reaction[i].tz};
+          if (!direct) {
+            r = rt = Vec3{};
+            for (std::uint32_t k = rstart[i]; k < rstart[i + 1]; ++k) {
+              if (!touching[rpair[k]]) continue;
+              r = r - pair_f[k];
+              rt = rt + pair_tj[k];
+            }
+          }
+          Vec3 f = Vec3{action[i].fx, action[i].fy, action[i].fz} + r;
+          Vec3 t = Vec3{action[i].tx, action[i].ty, action[i].tz} + rt;
+          action[i] = reaction[i] = Reaction{};  // zero for the next pair pass
+          const Vec3 x_i{q.x[i], q.y[i], q.z[i]};
+          const bool leaves = watch && (x_i.z < prm.exit_z_m || x_i.z > box.hi.z ||
+                                        (side_x && (x_i.x < box.lo.x || x_i.x > box.hi.x)) ||
+                                        (side_y && (x_i.y < box.lo.y || x_i.y > box.hi.y)));
+          if (leaves) my_exits.push_back(static_cast<std::uint32_t>(i));
+          const double r_i = q.r[i];
+          WallSlot* slots = &q.walls[i * kWallSlots];
+          for (std::uint32_t k = wstart[i]; k < wstart[i + 1]; ++k) {
+            const int w = list.wlist[k];
+            Vec3 c;
+            bool wall_touch = wall_list[static_cast<std::size_t>(w)].closest_point(x_i, c);
+            Vec3 d = x_i - c;
+            const double d2 = dot(d, d);
+            wall_touch = wall_touch && d2 < r_i * r_i && d2 > 0.0;
+            WallSlot* slot = nullptr;
+            for (std::size_t s = 0; s < kWallSlots; ++s) {
+              if (slots[s].wall == w) slot = &slots[s];
+            }
+            if (!wall_touch) {
+              if (slot != nullptr) *slot = WallSlot{};
+              continue;
+            }
+            if (slot == nullptr) {
+              for (std::size_t s = 0; s < kWallSlots && slot == nullptr; ++s) {
+                if (slots[s].wall < 0) slot = &slots[s];
+              }
+              if (slot == nullptr) continue;  // more than kWallSlots walls at once: ignore extra
+              slot->wall = w;
+            }
+            const double dist = std::sqrt(d2);
+            const Vec3 nrm = (1.0 / dist) * d;
+            const double overlap = r_i - dist;
+            worst = std::max(worst, overlap / (2.0 * r_i));
+            ContactHistory h{{slot->xi[0], slot->xi[1], slot->xi[2]},
+                             {slot->m_roll[0], slot->m_roll[1], slot->m_roll[2]}};
+            const Vec3 v_i{q.pv[i].vx, q.pv[i].vy, q.pv[i].vz};
+            const Vec3 w_i{q.pv[i].wx, q.pv[i].wy, q.pv[i].wz};
+            const ContactOut o =
+                wlaw.eval(nrm, overlap, r_i, 0.0, q.m[i], r_i, v_i, w_i, Vec3{}, dt, h);
+            slot->xi[0] = h.xi.x;
+            slot->xi[1] = h.xi.y;
+            slot->xi[2] = h.xi.z;
+            slot->m_roll[0] = h.m_roll.x;
+            slot->m_roll[1] = h.m_roll.y;
+            slot->m_roll[2] = h.m_roll.z;
+            f = f + o.f;
+            t = t + o.t_i;
+          }
+          f = f + q.m[i] * g;
+          fx[i] = f.x;
+          fy[i] = f.y;
+          fz[i] = f.z;
+          tx[i] = t.x;
+          ty[i] = t.y;
+          tz[i] = t.z;
+          if (kick_h != 0.0) {
+            // The second half kick of velocity Verlet (the grain's forces are final), and, to
+            // look ahead, where the next step's first half kick and drift will put the grain
+            // (integrate_block's arithmetic: the same bits), for that step's rebuild test.
+            const double im = q.inv_m[i], ii = q.inv_i[i];
+            const Vec3 v{q.vx[i] + kick_h * f.x * im, q.vy[i] + kick_h * f.y * im,
+                         q.vz[i] + kick_h * f.z * im};
+            q.vx[i] = v.x;
+            q.vy[i] = v.y;
+            q.vz[i] = v.z;
+            q.wx[i] += kick_h * t.x * ii;
+            q.wy[i] += kick_h * t.y * ii;
+            q.wz[i] += kick_h * t.z * ii;
+            if (look_ahead) {
+              Vec3 next = x_i;  // a grain that leaves stays (deactivated below)
+              if (!leaves) {
+                next = Vec3{x_i.x + dt * (v.x + kick_h * f.x * im),
+                            x_i.y + dt * (v.y + kick_h * f.y * im),
+                            x_i.z + dt * (v.z + kick_h * f.z * im)};
+              }
+              const double dx = next.x - x0[i], dy = next.y - y0[i], dz = next.z - z0[i];
+              ahead = std::max(ahead, dx * dx + dy * dy + dz * dz);
+            }
+          }
         }
       }
+      if (direct_exits != 0 && direct_exits != my_exits.size()) {  // two runs: index order
+        std::sort(my_exits.begin(), my_exits.end());
+      }
+      exits_of_[me] = std::move(my_exits);
+      imports_of_[me] = std::move(imports);
+      pass_busy_[me] = omp_get_wtime() - busy_from - waited;
     }
-    if (direct_exits != 0 && direct_exits != my_exits.size()) {  // two runs: index order
-      std::sort(my_exits.begin(), my_exits.end());
-    }
-    exits_of_[me] = std::move(my_exits);
-    imports_of_[me] = std::move(imports);
-    pass_busy_[me] = omp_get_wtime() - busy_from - waited;
+    // The grains of this block that left, deactivated (after the scope of the pass's restrict
+    // pointers, which read `active`): no other thread reads them in this pass.
+    for (const std::uint32_t i : exits_of_[me]) q.active[i] = 0;
   }
   if (team_used + 1 != pass_edges_.size()) {  // the blocks were equal parts (owned)
     pass_edges_.resize(team_used + 1);
@@ -620,12 +650,8 @@ void System::compute_forces(double kick_h) {
   } else if (split) {
     learn_speeds();  // the next pass's blocks follow the threads' speeds
   }
-  if (split) {  // the next integration's blocks (learnt from this step's, split_grains)
-    learn_grain_speeds();
-    split_grains();
-  }
-  grain_busy_.assign(grain_busy_.size(), 0.0);  // taught: a pass without an integration teaches nothing
   worst_overlap_rel = worst;
+  ahead_ = Ahead{look_ahead, ahead, list.generation, dt};
   exits_.clear();  // the threads' blocks are in index order
   for (const auto& mine : exits_of_) exits_.insert(exits_.end(), mine.begin(), mine.end());
 }

@@ -265,7 +265,7 @@ TEST(ContactPeriodic, GrainsMeetThroughBothPeriodicBoundaries) {
 
 // The step lists the grains that left the domain (System::exits): through the outlet height,
 // past a side that is not periodic, above the top; not past a periodic side; in index order,
-// the same on 1 and 2 threads; nothing while prm.watch_exits is off.
+// the same on 1 and 2 threads; nothing while prm.watch_exits is off. It deactivates them.
 TEST(System, ExitsAreTheGrainsThroughTheOutletOrOutOfTheBox) {
   for (int threads : {1, 2}) {
     dem::System s = make_system(linear_law(0.5, 0.6), {0, 0, 0});
@@ -297,6 +297,10 @@ TEST(System, ExitsAreTheGrainsThroughTheOutletOrOutOfTheBox) {
     }
     std::sort(ids.begin(), ids.end());
     EXPECT_EQ(ids, (std::vector<std::uint32_t>{1, 2, 4})) << threads << " threads";
+    for (std::size_t i = 0; i < s.p.size(); ++i) {  // the step deactivated those, only those
+      const bool left = std::count(ids.begin(), ids.end(), s.p.id[i]) > 0;
+      EXPECT_EQ(s.p.active[i], left ? 0 : 1) << "grain " << s.p.id[i];
+    }
   }
 }
 
@@ -431,4 +435,55 @@ TEST(System, ACaseForTwoThreadsGivesTheSameBitsInsideAnotherParallelRegion) {
   for (int k = 0; k < kSteps; ++k) plain.step(), nested[0].step();
   EXPECT_EQ(nested[0].p.x, plain.p.x);
   EXPECT_EQ(nested[0].p.fz, plain.p.fz);
+}
+
+TEST(System, AStepWithItsIntegrationInTheForcePassGivesTheSameBitsAsOneWithoutIt) {
+  // The force pass works out where the next drift puts every grain, and so whether the next
+  // step needs new lists; a step that does not drifts in its force pass. The prediction must
+  // be exact: one that came out too small would skip a rebuild (other bits), too large would
+  // run the step apart (fewer steps fused than counted here). With grains leaving (the step
+  // deactivates them) and a caller's rebuild() after changing velocities. (One thread runs
+  // every step apart.)
+  for (int threads : {1, 2, 3}) {
+    dem::System fused = overlapping_cloud(threads, true);
+    fused.prm.exit_z_m = -0.003;  // the cloud's lowest grains, then those that fall
+    dem::System apart = fused;
+    apart.prm.fused_steps = false;
+    fused.setup();
+    apart.setup();
+    std::size_t left = 0;
+    std::uint64_t outside_rebuilds = 0;
+    for (int k = 0; k < 600; ++k) {
+      if (k == 100) fused.prm.watch_exits = apart.prm.watch_exits = true;
+      if (k == 300) {  // the caller changes grains between steps: then rebuild()
+        for (dem::System* s : {&fused, &apart}) {
+          for (std::size_t i = 0; i < s->p.size(); i += 7) s->p.vz[i] += 0.5;
+          s->rebuild();
+        }
+        ++outside_rebuilds;
+      }
+      fused.step();
+      apart.step();
+      ASSERT_EQ(fused.exits(), apart.exits()) << threads << " threads, step " << k;
+      for (const std::uint32_t i : fused.exits()) {
+        EXPECT_EQ(fused.p.active[i], 0) << "the step deactivates the grains that left";
+      }
+      left += fused.exits().size();
+    }
+    EXPECT_EQ(fused.p.x, apart.p.x) << threads << " threads";
+    EXPECT_EQ(fused.p.vz, apart.p.vz) << threads << " threads";
+    EXPECT_EQ(fused.p.wx, apart.p.wx) << threads << " threads";
+    EXPECT_EQ(fused.p.fz, apart.p.fz) << threads << " threads";
+    EXPECT_EQ(fused.p.active, apart.p.active) << threads << " threads";
+    EXPECT_EQ(fused.nl.xi.size(), apart.nl.xi.size()) << threads << " threads";
+    EXPECT_EQ(fused.rebuilds, apart.rebuilds) << threads << " threads";
+    ASSERT_GE(fused.rebuilds, 4U) << "lists rebuilt by the steps";
+    EXPECT_GT(left, 20U) << "grains left";
+    // Apart: the first step after setup() and after each rebuild() outside a step, and each
+    // step that rebuilt (every rebuild but setup's and the caller's).
+    const std::uint64_t in_steps = fused.rebuilds - 1 - outside_rebuilds;
+    const std::uint64_t apart_steps = 1 + outside_rebuilds + in_steps;
+    EXPECT_EQ(fused.steps_fused, threads > 1 ? fused.steps - apart_steps : 0U) << threads;
+    EXPECT_EQ(apart.steps_fused, 0U);
+  }
 }

@@ -72,6 +72,11 @@ struct NeighborList {
   /// none). A thread whose block of grains holds j and rmin[j] holds all of j's reactions and
   /// sums them straight into j's accumulator; otherwise they go through the slots above.
   std::vector<std::uint32_t> rmin;
+  /// Size N+1: rmin_tail[b] = the smallest rmin[j] over j >= b (rmin_tail[N] = N). The pairs
+  /// of the grains before rmin_tail[b] have every j below b: a thread whose block ends at b
+  /// reads no grain of a later block until its pair pass reaches start[rmin_tail[b]]
+  /// (System::compute_forces).
+  std::vector<std::uint32_t> rmin_tail;
   std::vector<std::uint8_t> touching;  ///< per pair: in contact at the last force pass
   /// Per pair: effective mass m_i m_j / (m_i + m_j); a frozen grain (inv_m = 0) counts as
   /// infinitely heavy, so m* is the other grain's mass.

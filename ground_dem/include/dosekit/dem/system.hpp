@@ -29,9 +29,13 @@ struct SystemParams {
   int threads = 1;
   /// When set, each step lists the active grains that have left (System::exits): below
   /// exit_z_m (through the outlet), above the top of `bounds`, or out past a side of it that is
-  /// not periodic.
+  /// not periodic; and deactivates them.
   bool watch_exits = false;
   double exit_z_m = 0.0;
+  /// Whether, on more than one thread, a step whose lists hold runs the integration in the
+  /// force pass (System::step). Off: a pass of its own every step, as before 2026-12-18; the
+  /// same results either way (a test holds them equal), kept to show that.
+  bool fused_steps = true;
 };
 
 class System {
@@ -44,30 +48,39 @@ class System {
   double t_s = 0.0;
   std::uint64_t steps = 0;
   std::uint64_t rebuilds = 0;
+  std::uint64_t steps_fused = 0;  ///< steps whose integration ran in the force pass
   double worst_overlap_rel = 0.0;  ///< max over the run of overlap / (smaller diameter)
   /// The gravity profile's clock starts here (gate opening); before it, g = profile(0).
   double gravity_t0_s = std::numeric_limits<double>::infinity();
 
   /// Builds the lists and the initial forces; call after filling p and walls.
   void setup();
-  /// One velocity-Verlet step of dt.
+  /// One velocity-Verlet step of dt. On more than one thread each step's force pass also works
+  /// out where the next step will move every grain, and so whether that step needs new lists;
+  /// a step that does not runs its integration in its force pass (prm.fused_steps). So between
+  /// two steps the grains are the System's: change them (or the lists) only before setup(), or
+  /// call rebuild() after; the step deactivates the grains that left (System::exits) itself.
   void step();
   /// Forces a rebuild (after grains were removed or a wall switched).
   void rebuild();
   /// Translational + rotational kinetic energy of the active grains (J), summed in index order.
   [[nodiscard]] double kinetic_energy() const;
-  /// The active grains out of the domain after the last step (prm.watch_exits), in index
-  /// order; the caller deactivates them. Found by the force pass, each thread over its own
-  /// grains: a serial test of every grain's position after each step would draw every line
-  /// the other threads wrote over to the calling core (measured on an AMD EPYC guest: the
-  /// 2-thread hopper at 1.2-1.4e7 particle-steps/s with that loop, 1.6e7 with the gate shut).
+  /// The grains that left the domain in the last step (prm.watch_exits), in index order,
+  /// deactivated by it (their forces in that step applied). Found by the force pass, each
+  /// thread over its own grains: a serial test of every grain's position after each step would
+  /// draw every line the other threads wrote over to the calling core (measured on an AMD EPYC
+  /// guest: the 2-thread hopper at 1.2-1.4e7 particle-steps/s with that loop, 1.6e7 with the
+  /// gate shut).
   [[nodiscard]] const std::vector<std::uint32_t>& exits() const { return exits_; }
 
  private:
   void predict_velocities(double half_dt);
   /// Forces and torques at the current positions; kick_h != 0 also applies the second half
-  /// kick v += kick_h F/m (and the rotational one) to each grain once its forces are final.
-  void compute_forces(double kick_h);
+  /// kick v += kick_h F/m (and the rotational one) to each grain once its forces are final,
+  /// and works out the next step's largest displacement since the build (ahead_).
+  /// `integrate`: first the step's first half kick and drift (of kick_h), each thread on its
+  /// block of the pass, and the predicted velocities.
+  void compute_forces(double kick_h, bool integrate);
   /// The work of grain i in the pair pass, which splits it into the threads' blocks (the split
   /// changes which thread computes a grain, never a result): its listed pairs and its
   /// contacts in the last pass.
@@ -84,16 +97,7 @@ class System {
   /// never changes a result, so neither does this.
   void share_work();
   void learn_speeds();
-  /// The blocks of the integration: the force pass's, so that a grain's lines stay on one
-  /// core, unless the threads' measured speeds in the integration (grains per second of busy
-  /// time, smoothed by 1/4 a step) put an edge more than 1 % of the grains away, as on a chute,
-  /// whose dilute top weighs little in the force pass: then those. (The gather runs in the
-  /// force pass, on its blocks.) Which thread takes a grain never changes a result.
-  void split_grains();
-  void learn_grain_speeds();
-  std::vector<double> grain_share_, grain_busy_;
-  std::vector<std::size_t> grain_edges_;
-  std::vector<double> work_share_, share_cum_, pass_busy_, speed_scratch_, amount_scratch_;
+  std::vector<double> work_share_, share_cum_, pass_busy_, speed_scratch_;
   std::vector<std::uint32_t> contacts_;     ///< per grain: its contacts as i, at the last pass
   /// Per thread: its block's work in the last pair pass by that pass's contacts (block_work_,
   /// summed in the pass), and by the weights the block was placed with (pass_work_).
@@ -142,7 +146,22 @@ class System {
     std::size_t size_ = 0;
   };
   PassFlags pairs_done_;
+  /// Per thread: the last force pass whose integration it has done on its block; a thread
+  /// waits for those of the later blocks before its pairs reach their grains
+  /// (NeighborList::rmin_tail).
+  PassFlags drifted_;
   std::uint64_t force_epoch_ = 0;
+  /// What the last force pass worked out for the next step: the largest squared displacement
+  /// since the build that its drift will give (the same arithmetic as the drift, so the same
+  /// bits as measuring it after), for the lists of `generation` and a step of `dt_s`. Not
+  /// valid after setup() (no kick) or rebuild().
+  struct Ahead {
+    bool valid = false;
+    double disp2 = 0.0;
+    std::uint64_t generation = 0;
+    double dt_s = 0.0;
+  };
+  Ahead ahead_;
   std::uint64_t weighed_generation_ = ~std::uint64_t{0};  ///< nl.generation the split is for
   /// Reactions on each grain (minus the forces on the i of its pairs, the torques on it as j)
   /// summed in pair order by the pair pass where one thread holds all of them (rmin); one

@@ -244,7 +244,7 @@ void System::step() {
   // benchmark's 1,000 steps. The displacement is exact: the lists change on the same steps as
   // when it is measured after the drift. (One thread has nothing to balance: working it out
   // cost the chute 2 %, fused steps gave nothing back.)
-  if (ahead_.valid && ahead_.generation == nl.generation && ahead_.dt_s == dt &&
+  if (prm.fused_steps && ahead_.valid && ahead_.generation == nl.generation && ahead_.dt_s == dt &&
       ahead_.disp2 <= half_skin * half_skin) {
     t_s += dt;
     compute_forces(h, true);

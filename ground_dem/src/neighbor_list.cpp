@@ -386,7 +386,7 @@ void NeighborList::prepare_scratch(const Particles& p, int threads) {
       rmin[j] = rstart[j] < rstart[j + 1] ? owner[rpair[rstart[j]]] : static_cast<std::uint32_t>(j);
     }
   }
-  rmin_tail.resize(n + 1);  // a suffix minimum: serial, ~1 ns a grain, once a build
+  rmin_tail.resize(n + 1);  // a suffix minimum (serial: one pass over rmin a build)
   rmin_tail[n] = static_cast<std::uint32_t>(n);
   for (std::size_t j = n; j-- > 0;) rmin_tail[j] = std::min(rmin_tail[j + 1], rmin[j]);
   // The pair pass writes a pair's slots in the same step as the gather reads them, for the

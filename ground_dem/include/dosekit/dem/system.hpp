@@ -77,7 +77,8 @@ class System {
   void predict_velocities(double half_dt);
   /// Forces and torques at the current positions; kick_h != 0 also applies the second half
   /// kick v += kick_h F/m (and the rotational one) to each grain once its forces are final,
-  /// and works out the next step's largest displacement since the build (ahead_).
+  /// and on more than one thread works out the next step's largest displacement since the
+  /// build (ahead_).
   /// `integrate`: first the step's first half kick and drift (of kick_h), each thread on its
   /// block of the pass, and the predicted velocities.
   void compute_forces(double kick_h, bool integrate);
@@ -154,7 +155,7 @@ class System {
   /// What the last force pass worked out for the next step: the largest squared displacement
   /// since the build that its drift will give (the same arithmetic as the drift, so the same
   /// bits as measuring it after), for the lists of `generation` and a step of `dt_s`. Not
-  /// valid after setup() (no kick) or rebuild().
+  /// valid on one thread, after setup() (no kick) or after rebuild().
   struct Ahead {
     bool valid = false;
     double disp2 = 0.0;

@@ -50,6 +50,7 @@ for name in $cases; do
       run hopper "$build/bench/bench_dem_hopper" "$bed" "$hopper_steps" fig8
     else
       # (bench_dem_chute takes the thread count second: wrapped so that it comes last)
+      # shellcheck disable=SC2016
       run chute sh -c 'exec "$0" "$1" "$3" 0 32000 "$2"' "$build/bench/bench_dem_chute" "$chute_steps" "$state"
     fi
     r=$((r + 1))

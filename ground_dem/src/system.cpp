@@ -508,6 +508,16 @@ void System::compute_forces(double kick_h, bool integrate) {
       double* __restrict tx = q.tx.data();
       double* __restrict ty = q.ty.data();
       double* __restrict tz = q.tz.data();
+      double* __restrict vx = q.vx.data();
+      double* __restrict vy = q.vy.data();
+      double* __restrict vz = q.vz.data();
+      double* __restrict wx = q.wx.data();
+      double* __restrict wy = q.wy.data();
+      double* __restrict wz = q.wz.data();
+      const double* __restrict mass = q.m.data();
+      const double* __restrict inv_m = q.inv_m.data();
+      const double* __restrict inv_i = q.inv_i.data();
+      WallSlot* __restrict wall_slots = q.walls.data();
       std::vector<std::uint32_t> my_exits = std::move(exits_of_[me]);  // on this stack: the
       my_exits.clear();  // vectors in exits_of_ share cache lines (cf. the list build's buffers)
       std::vector<std::uint32_t> imports = std::move(imports_of_[me]);  // slots to read
@@ -551,13 +561,13 @@ void System::compute_forces(double kick_h, bool integrate) {
           Vec3 f = Vec3{action[i].fx, action[i].fy, action[i].fz} + r;
           Vec3 t = Vec3{action[i].tx, action[i].ty, action[i].tz} + rt;
           action[i] = reaction[i] = Reaction{};  // zero for the next pair pass
-          const Vec3 x_i{q.x[i], q.y[i], q.z[i]};
+          const Vec3 x_i{x[i], y[i], z[i]};
           const bool leaves = watch && (x_i.z < prm.exit_z_m || x_i.z > box.hi.z ||
                                         (side_x && (x_i.x < box.lo.x || x_i.x > box.hi.x)) ||
                                         (side_y && (x_i.y < box.lo.y || x_i.y > box.hi.y)));
           if (leaves) my_exits.push_back(static_cast<std::uint32_t>(i));
-          const double r_i = q.r[i];
-          WallSlot* slots = &q.walls[i * kWallSlots];
+          const double r_i = rad[i];
+          WallSlot* slots = wall_slots + i * kWallSlots;
           for (std::uint32_t k = wstart[i]; k < wstart[i + 1]; ++k) {
             const int w = list.wlist[k];
             Vec3 c;
@@ -586,10 +596,10 @@ void System::compute_forces(double kick_h, bool integrate) {
             worst = std::max(worst, overlap / (2.0 * r_i));
             ContactHistory h{{slot->xi[0], slot->xi[1], slot->xi[2]},
                              {slot->m_roll[0], slot->m_roll[1], slot->m_roll[2]}};
-            const Vec3 v_i{q.pv[i].vx, q.pv[i].vy, q.pv[i].vz};
-            const Vec3 w_i{q.pv[i].wx, q.pv[i].wy, q.pv[i].wz};
+            const Vec3 v_i{pv[i].vx, pv[i].vy, pv[i].vz};
+            const Vec3 w_i{pv[i].wx, pv[i].wy, pv[i].wz};
             const ContactOut o =
-                wlaw.eval(nrm, overlap, r_i, 0.0, q.m[i], r_i, v_i, w_i, Vec3{}, dt, h);
+                wlaw.eval(nrm, overlap, r_i, 0.0, mass[i], r_i, v_i, w_i, Vec3{}, dt, h);
             slot->xi[0] = h.xi.x;
             slot->xi[1] = h.xi.y;
             slot->xi[2] = h.xi.z;
@@ -599,7 +609,7 @@ void System::compute_forces(double kick_h, bool integrate) {
             f = f + o.f;
             t = t + o.t_i;
           }
-          f = f + q.m[i] * g;
+          f = f + mass[i] * g;
           fx[i] = f.x;
           fy[i] = f.y;
           fz[i] = f.z;
@@ -610,15 +620,15 @@ void System::compute_forces(double kick_h, bool integrate) {
             // The second half kick of velocity Verlet (the grain's forces are final), and, to
             // look ahead, where the next step's first half kick and drift will put the grain
             // (integrate_block's arithmetic: the same bits), for that step's rebuild test.
-            const double im = q.inv_m[i], ii = q.inv_i[i];
-            const Vec3 v{q.vx[i] + kick_h * f.x * im, q.vy[i] + kick_h * f.y * im,
-                         q.vz[i] + kick_h * f.z * im};
-            q.vx[i] = v.x;
-            q.vy[i] = v.y;
-            q.vz[i] = v.z;
-            q.wx[i] += kick_h * t.x * ii;
-            q.wy[i] += kick_h * t.y * ii;
-            q.wz[i] += kick_h * t.z * ii;
+            const double im = inv_m[i], ii = inv_i[i];
+            const Vec3 v{vx[i] + kick_h * f.x * im, vy[i] + kick_h * f.y * im,
+                         vz[i] + kick_h * f.z * im};
+            vx[i] = v.x;
+            vy[i] = v.y;
+            vz[i] = v.z;
+            wx[i] += kick_h * t.x * ii;
+            wy[i] += kick_h * t.y * ii;
+            wz[i] += kick_h * t.z * ii;
             if (look_ahead) {
               Vec3 next = x_i;  // a grain that leaves stays (deactivated below)
               if (!leaves) {

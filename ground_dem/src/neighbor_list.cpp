@@ -395,16 +395,4 @@ void NeighborList::prepare_scratch(const Particles& p, int threads) {
   fit(pair_tj, partner.size());
 }
 
-double NeighborList::max_displacement2(const Particles& p, int threads) const {
-  double best = 0.0;
-  const long long n = static_cast<long long>(p.size());
-#pragma omp parallel for num_threads(threads) schedule(static) reduction(max : best)
-  for (long long ii = 0; ii < n; ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
-    const double dx = p.x[i] - x0[i], dy = p.y[i] - y0[i], dz = p.z[i] - z0[i];
-    best = std::max(best, dx * dx + dy * dy + dz * dz);
-  }
-  return best;
-}
-
 }  // namespace dosekit::dem

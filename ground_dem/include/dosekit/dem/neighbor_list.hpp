@@ -93,8 +93,6 @@ struct NeighborList {
   /// Counts the lists built or loaded (prepare_scratch): what depends on them can tell when
   /// they changed.
   std::uint64_t generation = 0;
-  /// Largest squared displacement since the last build.
-  [[nodiscard]] double max_displacement2(const Particles& p, int threads) const;
   [[nodiscard]] std::size_t pairs() const { return partner.size(); }
 
   // build's buffers, kept between builds for their capacity (not state: never saved).

@@ -26,6 +26,15 @@ void fit(std::vector<T>& v, std::size_t n) {
   if (n > v.capacity()) v.reserve(n + n / 4);
   v.resize(n);
 }
+// Gives v (whose contents are spent) room for n with a quarter to spare, as fit would, its
+// pages written; a v with the room already is left as it is.
+template <class T>
+void spare(std::vector<T>& v, std::size_t n) {
+  if (n <= v.capacity()) return;
+  v.clear();
+  v.reserve(n + n / 4);
+  v.resize(v.capacity());  // (writes each page once)
+}
 template <class T>
 void fit(std::vector<T>& v, std::size_t n, const T& value) {
   fit(v, n);
@@ -325,30 +334,63 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
   fit(touching, partner.size(), std::uint8_t{0});
   for (std::size_t k = 0; k < xi.size(); ++k) touching[k] = nonzero(history(k)) ? 1 : 0;
 
-  // 7. Walls within reach of each grain; free the wall slots of walls out of reach.
+  // 7. Walls within reach of each grain, each thread a block of grains into its own buffer
+  // (as in step 4); free the wall slots of walls out of reach. A wall's closest point lies in
+  // its plane, so a grain further than its reach from the plane is out of it: that test first
+  // (a polygon's closest point costs some 30 ns; the hopper's gate build spent 3.5 ms here on
+  // one thread). The margin makes it exact: a wall it skips fails the test below too.
   wstart.assign(n + 1, 0);
-  wlist.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 pos{p.x[i], p.y[i], p.z[i]};
-    for (std::size_t w = 0; w < walls.size(); ++w) {
-      Vec3 c;
-      if (!walls[w].closest_point(pos, c)) continue;
+  std::vector<std::vector<std::uint16_t>>& wfound = wfound_;  // kept for capacity, as above
+  wfound.resize(static_cast<std::size_t>(threads));
+#pragma omp parallel num_threads(threads)
+  {
+    const auto team = static_cast<std::size_t>(omp_get_num_threads());
+    const auto me = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t first_i = n * me / team, end_i = n * (me + 1) / team;
+    std::vector<std::uint16_t> mine = std::move(wfound[me]);  // on this stack, as in step 4
+    mine.clear();
+    for (std::size_t i = first_i; i < end_i; ++i) {
+      const std::size_t first = mine.size();
+      const Vec3 pos{p.x[i], p.y[i], p.z[i]};
       const double reach = p.r[i] + skin;
-      const Vec3 d = pos - c;
-      if (dot(d, d) < reach * reach) wlist.push_back(static_cast<std::uint16_t>(w));
+      for (std::size_t w = 0; w < walls.size(); ++w) {
+        const Wall& wall = walls[w];
+        if (std::fabs(dot(pos - wall.point, wall.normal)) > reach * (1.0 + 1e-9)) continue;
+        Vec3 c;
+        if (!wall.closest_point(pos, c)) continue;
+        const Vec3 d = pos - c;
+        if (dot(d, d) < reach * reach) mine.push_back(static_cast<std::uint16_t>(w));
+      }
+      wstart[i + 1] = static_cast<std::uint32_t>(mine.size() - first);
+      for (std::size_t s = 0; s < kWallSlots; ++s) {
+        WallSlot& slot = p.walls[i * kWallSlots + s];
+        if (slot.wall < 0) continue;
+        bool near = false;
+        for (std::size_t k = first; k < mine.size(); ++k) near = near || mine[k] == slot.wall;
+        if (!near) slot = WallSlot{};
+      }
     }
-    wstart[i + 1] = static_cast<std::uint32_t>(wlist.size());
-    for (std::size_t s = 0; s < kWallSlots; ++s) {
-      WallSlot& slot = p.walls[i * kWallSlots + s];
-      if (slot.wall < 0) continue;
-      bool near = false;
-      for (std::uint32_t k = wstart[i]; k < wstart[i + 1]; ++k) near = near || wlist[k] == slot.wall;
-      if (!near) slot = WallSlot{};
+#pragma omp barrier
+#pragma omp single
+    {
+      for (std::size_t i = 0; i < n; ++i) wstart[i + 1] += wstart[i];
+      wlist.resize(wstart[n]);
     }
+    std::copy(mine.begin(), mine.end(), wlist.begin() + wstart[first_i]);
+    wfound[me] = std::move(mine);
   }
   x0 = p.x;
   y0 = p.y;
   z0 = p.z;
+
+  // 8. The buffers the next build swaps in (step 2) get room for lists of this size now,
+  // written once, while the grains are set up: else the first build of a run's stepping
+  // allocated its lists afresh and faulted their pages in (the hopper's gate build: 640 page
+  // faults, 6.4 ms, half that build, on one thread as on two). Later builds find the room.
+  spare(prev_start_, start.size());
+  spare(prev_partner_, partner.size());
+  spare(prev_xi_, xi.size());
+  spare(prev_m_roll_, m_roll.size());
 }
 
 void NeighborList::prepare_scratch(const Particles& p, int threads) {

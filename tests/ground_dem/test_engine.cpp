@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "dosekit/dem/gravity.hpp"
 #include "dosekit/dem/neighbor_list.hpp"
@@ -265,6 +266,80 @@ TEST(NeighborList, ARefusedBuildLeavesTheListAndItsHistory) {
   ASSERT_EQ(nl.pairs(), 1U);
   EXPECT_EQ(nl.xi[0].x, 1e-6);
   EXPECT_EQ(nl.xi[0].z, 3e-6);
+}
+
+TEST(NeighborList, WallListsHoldEveryWallWithinReachAndNoOther) {
+  // Grains scattered through a box with a one-sided plane, a tilted triangle (grains near its
+  // plane but past its edges, and past its corners, are out of reach or not by the rim), a
+  // floor with a hole (grains over the hole reach its rim) and a switched-off wall; each
+  // grain's list against every wall's closest point, on 1 to 3 threads.
+  std::vector<dem::Wall> walls;
+  walls.push_back(dem::Wall::plane("side", {0.0, 0.0, 0.0}, {1.0, 0.0, 0.0}));
+  walls.push_back(dem::Wall::polygon("tri", {{0.002, 0.002, 0.004}, {0.008, 0.002, 0.006},
+                                             {0.004, 0.008, 0.005}}));
+  walls.push_back(dem::Wall::floor_with_hole("floor", 0.0, 0.004, 0.006, 0.004, 0.006));
+  walls.push_back(dem::Wall::plane("off", {0.0, 0.0, 0.005}, {0.0, 0.0, 1.0}));
+  walls.back().enabled = false;
+  const double skin = 2e-4;
+  for (int threads : {1, 2, 3}) {
+    dem::Particles p;
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(0.0, 0.01), d(4e-4, 6e-4);
+    for (int k = 0; k < 3000; ++k) p.add(u(rng), u(rng), u(rng), d(rng), 2900.0);
+    dem::NeighborList nl;
+    nl.build(p, walls, skin, {}, dem::Bounds{{0, 0, 0}, {0.01, 0.01, 0.01}}, threads);
+    ASSERT_EQ(nl.wstart.size(), p.size() + 1);
+    std::size_t listed = 0, tri_near_plane_out = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const dem::Vec3 pos{p.x[i], p.y[i], p.z[i]};
+      const double reach = p.r[i] + skin;
+      std::vector<std::uint16_t> want;
+      for (std::size_t w = 0; w < walls.size(); ++w) {
+        dem::Vec3 c;
+        if (!walls[w].closest_point(pos, c)) continue;
+        const dem::Vec3 g = pos - c;
+        if (dot(g, g) < reach * reach) {
+          want.push_back(static_cast<std::uint16_t>(w));
+        } else if (w == 1 && std::fabs(dot(pos - walls[1].point, walls[1].normal)) < reach) {
+          ++tri_near_plane_out;  // near the triangle's plane, out of its reach: not listed
+        }
+      }
+      const std::vector<std::uint16_t> got(nl.wlist.begin() + nl.wstart[i],
+                                           nl.wlist.begin() + nl.wstart[i + 1]);
+      ASSERT_EQ(got, want) << "grain " << i << ", " << threads << " threads";
+      listed += got.size();
+    }
+    EXPECT_GT(listed, 300U);
+    EXPECT_GT(tri_near_plane_out, 20U) << "the case tests the plane test's other side";
+  }
+}
+
+TEST(NeighborList, ABuildInTheSteppingLoopFindsItsBuffersReady) {
+  // A build leaves the buffers the next one swaps in with room for its lists, written once
+  // (NeighborList::build, step 8): the builds after the first alternate between two buffer
+  // sets and allocate nothing, the first of a run's stepping included.
+  dem::Particles p;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 0.01);
+  for (int k = 0; k < 2000; ++k) p.add(u(rng), u(rng), u(rng), 5e-4, 2900.0);
+  const dem::Bounds b{{0, 0, 0}, {0.01, 0.01, 0.01}};
+  dem::NeighborList nl;
+  nl.build(p, {}, 2e-4, {}, b, 2);
+  ASSERT_GT(nl.pairs(), 1000U);
+  EXPECT_GE(nl.prev_xi_.capacity(), nl.xi.size());
+  EXPECT_GE(nl.prev_partner_.capacity(), nl.partner.size());
+  const std::set<const void*> buffers{nl.xi.data(), nl.prev_xi_.data(), nl.partner.data(),
+                                      nl.prev_partner_.data(), nl.m_roll.data(),
+                                      nl.prev_m_roll_.data()};
+  for (int k = 0; k < 3; ++k) {
+    for (std::size_t i = 0; i < p.size(); ++i) p.x[i] += 1e-6;  // a little drift
+    nl.build(p, {}, 2e-4, {}, b, 2);
+    for (const void* now : {static_cast<const void*>(nl.xi.data()),
+                            static_cast<const void*>(nl.partner.data()),
+                            static_cast<const void*>(nl.m_roll.data())}) {
+      EXPECT_EQ(buffers.count(now), 1U) << "build " << k + 2 << " allocated a list";
+    }
+  }
 }
 
 TEST(Walls, ClosestPointsOfPlanePolygonAndHoledFloor) {

@@ -99,6 +99,7 @@ struct NeighborList {
   std::vector<std::uint32_t> prev_start_, prev_partner_, new_index_;
   std::vector<Vec3> prev_xi_, prev_m_roll_;
   std::vector<std::vector<std::uint32_t>> found_;
+  std::vector<std::vector<std::uint16_t>> wfound_;
 };
 
 }  // namespace dosekit::dem

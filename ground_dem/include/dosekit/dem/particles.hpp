@@ -10,9 +10,13 @@ namespace dosekit::dem {
 /// A grain's contact with one wall, kept per grain in a few fixed slots.
 struct WallSlot {
   std::int32_t wall = -1;  ///< wall index, -1 = free
+  /// The 4 bytes the alignment of xi leaves, named so that they hold 0: checkpoints and saved
+  /// states write the slots raw, and padding made two identical runs' files differ there.
+  std::int32_t unused = 0;
   double xi[3] = {0.0, 0.0, 0.0};
   double m_roll[3] = {0.0, 0.0, 0.0};
 };
+static_assert(sizeof(WallSlot) == 2 * sizeof(std::int32_t) + 6 * sizeof(double), "no padding");
 inline constexpr std::size_t kWallSlots = 4;  ///< walls one grain can touch at once
 
 struct Particles {

@@ -177,14 +177,16 @@ void System::rebuild() {
 }
 
 std::uint64_t System::weight(std::size_t i) const {
-  const bool listed = nl.start.size() == p.size() + 1;  // else no list yet: grains alone
-  const std::uint64_t pairs = listed ? nl.start[i + 1] - nl.start[i] : 0;
-  return kGrainWork + kPairWork * pairs + kContactWork * contacts_[i];
+  const bool listed = nl.start.size() == p.size() + 1 && nl.touching.size() == nl.partner.size();
+  if (!listed) return kGrainWork;  // no list yet: grains alone
+  const std::uint32_t k0 = nl.start[i], k1 = nl.start[i + 1];
+  std::uint64_t contacts = 0;  // (touching: the pair pass's contacts, or the history's after a build)
+  for (std::uint32_t k = k0; k < k1; ++k) contacts += nl.touching[k];
+  return kGrainWork + kPairWork * (k1 - k0) + kContactWork * contacts;
 }
 
 void System::weigh_blocks() {
   const std::size_t team = static_cast<std::size_t>(prm.threads), n = p.size();
-  contacts_.assign(n, 0);
   pass_edges_.resize(team + 1);
   block_work_.assign(team, 0);
   for (std::size_t t = 0; t <= team; ++t) pass_edges_[t] = n * t / team;
@@ -283,7 +285,7 @@ void System::compute_forces(double kick_h, bool integrate) {
   double worst = worst_overlap_rel;
   const bool split = prm.threads > 1;  // one thread: no split to weigh
   const auto team = static_cast<std::size_t>(prm.threads);
-  if (split && (weighed_generation_ != list.generation || contacts_.size() != q.size() ||
+  if (split && (weighed_generation_ != list.generation ||
                 pass_edges_.size() != team + 1 || pass_edges_[team] != q.size() ||
                 block_work_.size() != team)) {
     // New lists (a build re-sorts the grains, a checkpoint load replaces them), or a new
@@ -363,7 +365,7 @@ void System::compute_forces(double kick_h, bool integrate) {
       Reaction* __restrict action = action_.data();
       Reaction* __restrict reaction = reaction_.data();
       ContactBatch batch;  // this thread's, on its stack (about 30 KB)
-      std::uint32_t* __restrict contacts_of = split ? contacts_.data() : nullptr;
+      std::uint64_t block_contacts = 0;  // this block's, for the next split (touching per grain)
       auto flush = [&] {
         worst = std::max(worst, eval_batch(kern, law, dt, hist, batch));
         for (std::size_t e = 0; e < batch.n; ++e) {
@@ -391,16 +393,10 @@ void System::compute_forces(double kick_h, bool integrate) {
           }
           if (spring_out) spring[k] = Vec3{batch.xix[e], batch.xiy[e], batch.xiz[e]};
         }
-        if (contacts_of != nullptr) {
-          for (std::size_t e = 0; e < batch.n; ++e) ++contacts_of[batch.i[e]];
-        }
+        block_contacts += batch.n;
         batch.n = 0;
       };
-      // The block's grains' contacts, counted for the next split. (Their sums, action and
-      // reaction, start from the zeros the last gather left.)
-      if (split) {
-        for (std::size_t i = block.lo; i < block.hi; ++i) contacts_of[i] = 0;
-      }
+      // (The grains' sums, action and reaction, start from the zeros the last gather left.)
       // The block's pairs as one flat run (each grain's pairs are contiguous, the grains in
       // order; a pair's i from list.owner), cut only where the batch fills: loops per grain over
       // its 3-7 pairs ended in a mispredicted branch per grain, twice (the test, the contacts'
@@ -482,11 +478,9 @@ void System::compute_forces(double kick_h, bool integrate) {
       }
       flush();
       if (split) {  // the block's work by its new contacts (the sum of weight), for the next edges
-        std::uint64_t contacts = 0;
-        for (std::size_t i = block.lo; i < block.hi; ++i) contacts += contacts_of[i];
         const std::uint64_t pairs = start[block.hi] - start[block.lo];
         block_work_[me] =
-            kGrainWork * (block.hi - block.lo) + kPairWork * pairs + kContactWork * contacts;
+            kGrainWork * (block.hi - block.lo) + kPairWork * pairs + kContactWork * block_contacts;
       }
       pairs_done_.publish(me, epoch);  // this block's pair slots are written
 

@@ -99,7 +99,6 @@ class System {
   void share_work();
   void learn_speeds();
   std::vector<double> work_share_, share_cum_, pass_busy_, speed_scratch_;
-  std::vector<std::uint32_t> contacts_;     ///< per grain: its contacts as i, at the last pass
   /// Per thread: its block's work in the last pair pass by that pass's contacts (block_work_,
   /// summed in the pass), and by the weights the block was placed with (pass_work_).
   std::vector<std::uint64_t> block_work_;

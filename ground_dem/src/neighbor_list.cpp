@@ -142,11 +142,16 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
                               static_cast<std::size_t>(g.n[2]);
   std::vector<std::uint32_t> cell(n_old);
   std::vector<std::uint32_t> cell_start(n_cells + 1, 0);
-  for (std::size_t i = 0; i < n_old; ++i) {
+  const long long n_old_ll = static_cast<long long>(n_old);
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (long long ii = 0; ii < n_old_ll; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
     if (!p.active[i]) continue;
     const int c[3] = {g.cell_of(p.x[i], 0), g.cell_of(p.y[i], 1), g.cell_of(p.z[i], 2)};
     cell[i] = g.index(c);
-    ++cell_start[cell[i] + 1];
+  }
+  for (std::size_t i = 0; i < n_old; ++i) {
+    if (p.active[i]) ++cell_start[cell[i] + 1];
   }
   for (std::size_t c = 0; c < n_cells; ++c) cell_start[c + 1] += cell_start[c];
   const std::size_t n = cell_start[n_cells];
@@ -300,16 +305,32 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
   // sign when the grains traded the i side. Only the old pairs with history are looked up (a
   // quarter of a chute's listed pairs), not every new pair; old pairs map to distinct new ones,
   // so the threads write apart.
-  fit(xi, partner.size(), Vec3{});
-  fit(m_roll, partner.size(), Vec3{});
+  // The histories zeroed, restored and the contacts they mark (touching) in one parallel
+  // region: as serial loops, the fill and the flags took 0.9 ms of a 5.5 ms chute build on two
+  // threads.
+  const std::size_t n_pairs = partner.size();
+  fit(xi, n_pairs);
+  fit(m_roll, n_pairs);
+  fit(touching, n_pairs);
   const std::size_t n_listed_old = old_start.empty() ? 0 : old_start.size() - 1;
-  if (!old_partner.empty()) {
-    constexpr std::uint32_t kDropped = ~std::uint32_t{0};
-    std::vector<std::uint32_t>& new_index = new_index_;  // kept for capacity, as above
+  const bool carry = !old_partner.empty();
+  constexpr std::uint32_t kDropped = ~std::uint32_t{0};
+  std::vector<std::uint32_t>& new_index = new_index_;  // kept for capacity, as above
+  if (carry) {
     new_index.assign(n_old, kDropped);
     for (std::size_t k = 0; k < n; ++k) new_index[order[k]] = static_cast<std::uint32_t>(k);
-    const long long n_old_listed = static_cast<long long>(std::min(n_listed_old, n_old));
-#pragma omp parallel for num_threads(threads) schedule(static)
+  }
+  const long long n_old_listed = carry ? static_cast<long long>(std::min(n_listed_old, n_old)) : 0;
+  const long long n_pairs_ll = static_cast<long long>(n_pairs);
+#pragma omp parallel num_threads(threads)
+  {
+#pragma omp for schedule(static)  // (its end is a barrier: the restore below writes into it)
+    for (long long kk = 0; kk < n_pairs_ll; ++kk) {
+      const auto k = static_cast<std::size_t>(kk);
+      xi[k] = Vec3{};
+      m_roll[k] = Vec3{};
+    }
+#pragma omp for schedule(static)
     for (long long aa = 0; aa < n_old_listed; ++aa) {
       const auto a = static_cast<std::size_t>(aa);
       const std::uint32_t na = new_index[a];
@@ -329,10 +350,13 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
         set_history(k, i == na ? h : ContactHistory{-h.xi, -h.m_roll});
       }
     }
+#pragma omp for schedule(static)
+    for (long long kk = 0; kk < n_pairs_ll; ++kk) {
+      const auto k = static_cast<std::size_t>(kk);
+      touching[k] = nonzero(history(k)) ? 1 : 0;
+    }
   }
   prepare_scratch(p, threads);
-  fit(touching, partner.size(), std::uint8_t{0});
-  for (std::size_t k = 0; k < xi.size(); ++k) touching[k] = nonzero(history(k)) ? 1 : 0;
 
   // 7. Walls within reach of each grain, each thread a block of grains into its own buffer
   // (as in step 4); free the wall slots of walls out of reach. A wall's closest point lies in

@@ -306,8 +306,8 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, double sk
   // quarter of a chute's listed pairs), not every new pair; old pairs map to distinct new ones,
   // so the threads write apart.
   // The histories zeroed, restored and the contacts they mark (touching) in one parallel
-  // region: as serial loops, the fill and the flags took 0.9 ms of a 5.5 ms chute build on two
-  // threads.
+  // region: with the fill and the flags serial, these took 1.15 ms of a 5.47 ms chute build on
+  // two threads, 0.91 ms so.
   const std::size_t n_pairs = partner.size();
   fit(xi, n_pairs);
   fit(m_roll, n_pairs);

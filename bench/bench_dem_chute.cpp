@@ -50,8 +50,8 @@
 #include <string>
 #include <vector>
 
-#include "dosekit/dem/contact/contact_batch.hpp"
-#include "dosekit/dem/system.hpp"
+#include "dosekit/dem/engine/contact/contact_batch.hpp"
+#include "dosekit/dem/engine/system.hpp"
 
 namespace {
 

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "dosekit/dem/run.hpp"
+#include "dosekit/dem/case/run.hpp"
 
 int main(int argc, char** argv) {
   if (argc < 2) {

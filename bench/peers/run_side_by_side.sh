@@ -16,7 +16,7 @@
 set -eu
 build=${1:?usage: run_side_by_side.sh BUILD_DIR [steps]}
 steps=${2:-5000}
-shut=200  # = dosekit's first settle check (kSettleCheckEvery in ground_dem/src/run.cpp)
+shut=200  # = dosekit's first settle check (kSettleCheckEvery in ground_dem/src/case/run.cpp)
 work=${WORK:-${TMPDIR:-/tmp}/dosekit_side_by_side}
 here=$(cd "$(dirname "$0")" && pwd)
 for exe in "$build/cli/dosekit" "$build/bench/bench_dem_hopper"; do

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "dosekit/cli/command.hpp"
-#include "dosekit/dem/run.hpp"
+#include "dosekit/dem/case/run.hpp"
 
 namespace {
 

@@ -20,12 +20,12 @@
 
 #include "dosekit/cli/command.hpp"
 #include "dosekit/cli/figures.hpp"
-#include "dosekit/dem/run.hpp"
-#include "dosekit/dem/sweep.hpp"
-#include "dosekit/dem/sweep_config.hpp"
-#include "dosekit/dem/sweep_fit.hpp"
-#include "dosekit/dem/sweep_run.hpp"
-#include "dosekit/dem/sweep_store.hpp"
+#include "dosekit/dem/case/run.hpp"
+#include "dosekit/dem/sweep/campaign.hpp"
+#include "dosekit/dem/sweep/config.hpp"
+#include "dosekit/dem/sweep/fit.hpp"
+#include "dosekit/dem/sweep/run.hpp"
+#include "dosekit/dem/sweep/store.hpp"
 
 namespace {
 

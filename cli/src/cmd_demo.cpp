@@ -19,7 +19,7 @@
 #include "dosekit/cli/gnuplot.hpp"
 #include "dosekit/cli/hil_report.hpp"
 #include "dosekit/cli/models_report.hpp"
-#include "dosekit/dem/run.hpp"
+#include "dosekit/dem/case/run.hpp"
 #include "dosekit/hil/replay.hpp"
 
 namespace dosekit::cli {

@@ -12,7 +12,7 @@
 #include "dosekit/cli/command.hpp"
 #include "dosekit/cli/figures.hpp"
 #include "dosekit/cli/gnuplot.hpp"
-#include "dosekit/dem/run.hpp"
+#include "dosekit/dem/case/run.hpp"
 #include "dosekit/flight/beverloo.hpp"
 #include "dosekit/flight/kirya.hpp"
 

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <string>
 
-#include "dosekit/dem/contact/contact_batch.hpp"
-#include "dosekit/dem/run.hpp"
+#include "dosekit/dem/engine/contact/contact_batch.hpp"
+#include "dosekit/dem/case/run.hpp"
 
 namespace dem = dosekit::dem;
 

@@ -11,8 +11,8 @@
 
 #include <omp.h>
 
-#include "dosekit/dem/contact/normal_linear.hpp"
-#include "dosekit/dem/system.hpp"
+#include "dosekit/dem/engine/contact/normal_linear.hpp"
+#include "dosekit/dem/engine/system.hpp"
 
 namespace dem = dosekit::dem;
 

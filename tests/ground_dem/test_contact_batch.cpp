@@ -13,7 +13,7 @@
 #include <random>
 #include <vector>
 
-#include "dosekit/dem/contact/contact_batch.hpp"
+#include "dosekit/dem/engine/contact/contact_batch.hpp"
 
 namespace dem = dosekit::dem;
 

@@ -15,11 +15,11 @@
 #include <utility>
 #include <vector>
 
-#include "dosekit/dem/gravity.hpp"
-#include "dosekit/dem/neighbor_list.hpp"
-#include "dosekit/dem/run.hpp"
-#include "dosekit/dem/steady_fit.hpp"
-#include "dosekit/dem/walls.hpp"
+#include "dosekit/dem/engine/gravity.hpp"
+#include "dosekit/dem/engine/neighbor_list.hpp"
+#include "dosekit/dem/case/run.hpp"
+#include "dosekit/dem/case/steady_fit.hpp"
+#include "dosekit/dem/engine/walls.hpp"
 
 namespace dem = dosekit::dem;
 

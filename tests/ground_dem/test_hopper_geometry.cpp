@@ -7,8 +7,8 @@
 #include <numbers>
 #include <vector>
 
-#include "dosekit/dem/run.hpp"
-#include "dosekit/dem/scenario/hopper.hpp"
+#include "dosekit/dem/case/run.hpp"
+#include "dosekit/dem/case/scenario/hopper.hpp"
 
 namespace dem = dosekit::dem;
 

@@ -20,8 +20,8 @@
 #include <filesystem>
 #include <vector>
 
-#include "dosekit/dem/run.hpp"
-#include "dosekit/dem/sweep_fit.hpp"
+#include "dosekit/dem/case/run.hpp"
+#include "dosekit/dem/sweep/fit.hpp"
 
 namespace dem = dosekit::dem;
 

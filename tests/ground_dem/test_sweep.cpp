@@ -13,11 +13,11 @@
 #include <thread>
 #include <vector>
 
-#include "dosekit/dem/sweep.hpp"
-#include "dosekit/dem/sweep_config.hpp"
-#include "dosekit/dem/sweep_fit.hpp"
-#include "dosekit/dem/sweep_run.hpp"
-#include "dosekit/dem/sweep_store.hpp"
+#include "dosekit/dem/sweep/campaign.hpp"
+#include "dosekit/dem/sweep/config.hpp"
+#include "dosekit/dem/sweep/fit.hpp"
+#include "dosekit/dem/sweep/run.hpp"
+#include "dosekit/dem/sweep/store.hpp"
 #include "support/run_process.hpp"
 
 namespace fs = std::filesystem;

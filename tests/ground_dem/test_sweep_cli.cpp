@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "dosekit/dem/sweep_store.hpp"
+#include "dosekit/dem/sweep/store.hpp"
 #include "support/run_process.hpp"
 
 namespace fs = std::filesystem;

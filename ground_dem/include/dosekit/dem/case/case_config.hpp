@@ -1,0 +1,97 @@
+// The inputs of one DEM case: CaseConfig (every field with its unit and default), the
+// scenario defaults, the TOML and text readers, validation and the step limits it implies.
+// Context: host only (allocates, may throw ConfigError).
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace dosekit::dem {
+
+/// Invalid case input. `field()` is the CaseConfig field at fault (e.g. "dt_s"), so a front end
+/// can name its own option for it.
+class ConfigError : public std::invalid_argument {
+ public:
+  ConfigError(std::string field, const std::string& message)
+      : std::invalid_argument(message), m_field(std::move(field)) {}
+  [[nodiscard]] const std::string& field() const { return m_field; }
+
+ private:
+  std::string m_field;
+};
+
+/// Every input of a case. Defaults are those of the default scenario (fig8) with the
+/// coarse-graining choice of DESIGN.md: 1 mm grains and a reduced stiffness of 1e4 N/m
+/// (Table 1 has 1e8 N/m; set stiffness_n_m = 1e8 to restore it).
+struct CaseConfig {
+  std::string scenario = "fig8";  ///< "fig8" | "slot" | "silo"
+  // --- gravity ---
+  double g_m_s2 = 9.80665;        ///< constant gravity along -z (m/s^2), used without a profile
+  std::string g_profile_csv;      ///< optional CSV `t_s,gx,gy,gz` or `t_s,g` (along -z); overrides g
+  // --- geometry ---
+  double diameter_m = 1.0e-3;     ///< mean grain diameter (m)
+  double diameter_sd_rel = 0.1;   ///< standard deviation / mean of the normal size distribution
+  double size_ratio = 1.6;        ///< truncation: d_max / d_min (mean in the middle)
+  double orifice_m = 10.0e-3;     ///< outlet side (fig8, silo: square) or slit width (slot) (m)
+  double width_m = 35.0e-3;       ///< box side (fig8, silo) or wedge top width (slot) (m)
+  double box_height_m = 18.0e-3;  ///< fig8: height of the straight box above the stages (m)
+  double stage1_out_m = 22.0e-3;  ///< fig8: side at the bottom of the first converging stage (m)
+  double stage_height_m = 4.0e-3; ///< fig8: height of each converging stage (m)
+  double throat_angle_deg = 60.0; ///< slot: full angle between the two wedge walls (deg)
+  double slot_thickness_m = 6.0e-3; ///< slot: periodic length along the slit (m)
+  std::int64_t particles = 12000; ///< number of grains to insert
+  std::string init_bed_csv;       ///< optional bed `x_m,y_m,z_m,d_m` instead of insertion
+  // --- material (Table 1) ---
+  double density_kg_m3 = 2900.0;
+  double friction = 0.6;          ///< grain-grain Coulomb friction
+  double wall_friction = 0.6;     ///< grain-wall Coulomb friction
+  double restitution = 0.5;       ///< normal restitution (damping from it)
+  std::string contact = "linear"; ///< "linear" spring-dashpot | "hertz" (Hertz-Mindlin)
+  double stiffness_n_m = 1.0e4;   ///< linear normal stiffness kn (N/m)
+  double tangential_stiffness_ratio = 1.0;  ///< kt / kn (Table 1: ks = kn)
+  double young_pa = 5.0e6;        ///< Hertz: Young's modulus (Pa)
+  double poisson = 0.25;          ///< Hertz: Poisson ratio
+  double rolling_friction = 0.0;  ///< rolling resistance coefficient mu_r (EPSD model)
+  double cohesion_n = 0.0;        ///< constant pull-off force while in contact (N)
+  // --- numerics ---
+  double dt_s = 0.0;              ///< 0 = auto (t_c / 25); refused above t_c / 10
+  double skin_rel = 0.25;         ///< Verlet skin / mean diameter
+  std::uint64_t seed = 1;
+  std::int64_t threads = 1;
+  // --- schedule ---
+  double t_max_s = 10.0;          ///< discharge time limit after the gate opens (s)
+  double jam_window_s = 0.25;     ///< no discharge for this long with the gate open => stop (s)
+  double settle_t_max_s = 2.0;    ///< settling time limit with the gate shut (s)
+  double settle_ke_rel = 1.0e-4;  ///< settled when KE / (N m g d) falls below this
+  double fit_lo = 0.2;            ///< steady part: fraction of discharged mass where the fit starts
+  double fit_hi = 0.8;            ///< ... and where it ends
+  std::int64_t vtk_every = 0;     ///< write a VTK frame every N steps (0 = never)
+  std::int64_t checkpoint_every = 0;  ///< write DIR/checkpoint.bin every N steps (0 = never)
+  std::int64_t kill_after_steps = 0;  ///< test aid: stop as if killed after N steps (0 = never)
+  std::string out_dir;            ///< where VTK frames / checkpoints / the settled bed go
+};
+
+/// Scenario defaults (fig8, slot or silo) before any user override.
+CaseConfig default_case(const std::string& scenario);
+/// Reads a TOML case file: keys are CaseConfig field names; `scenario` picks the defaults.
+/// Throws std::runtime_error naming the file and the bad key (unknown key, wrong type).
+CaseConfig load_case_toml(const std::string& path);
+/// Applies one `key = value` given as text (same keys as TOML), e.g. from a sweep.
+void set_field(CaseConfig& cfg, const std::string& key, const std::string& value);
+/// Every input as a JSON object (ordered as CaseConfig), for sidecars and the sweep store.
+std::string config_to_json(const CaseConfig& cfg);
+/// Throws ConfigError naming the field for any value out of its domain.
+void validate(const CaseConfig& cfg);
+
+/// Time-step limits of a case (s): the contact time of the stiffest, lightest contact
+/// (grain-wall, smallest grain), the largest accepted step (t_c/10), the auto step (t_c/25).
+struct StepLimits {
+  double t_contact_s;
+  double dt_max_s;
+  double dt_auto_s;
+};
+StepLimits step_limits(const CaseConfig& cfg);
+
+}  // namespace dosekit::dem

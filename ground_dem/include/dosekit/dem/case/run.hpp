@@ -1,0 +1,67 @@
+// One DEM case end to end: configuration (TOML / CLI), fill, settle, discharge, result.
+// This is the API that `dosekit dem run` and the sweep store build on.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "dosekit/dem/case/case_config.hpp"
+
+namespace dosekit::dem {
+
+struct CaseResult {
+  std::size_t particles = 0;          ///< grains in the settled bed
+  double porosity = 0.0;              ///< settled bed (slab away from the surface and floor)
+  double bulk_density_kg_m3 = 0.0;    ///< density * (1 - porosity)
+  double mass_rate_kg_s = 0.0;        ///< steady rate, slope of the linear fit
+  double mass_rate_ci95_kg_s = 0.0;   ///< half-width of its 95 % confidence interval
+  double fit_t0_s = 0.0, fit_t1_s = 0.0;  ///< time window of the fit (after the gate opened)
+  std::size_t fit_points = 0;
+  std::optional<double> t_empty_s;    ///< time of the last discharge when emptied
+  bool jammed = false;
+  std::string stop_reason;            ///< "empty" | "jammed" | "t_max"
+  double mass_initial_kg = 0.0;
+  double mass_discharged_kg = 0.0;
+  double settle_time_s = 0.0;
+  double worst_overlap_rel = 0.0;     ///< largest overlap / diameter seen in the run
+  double dt_s = 0.0;
+  double t_contact_s = 0.0;
+  std::uint64_t steps = 0;
+  std::uint64_t neighbor_rebuilds = 0;
+  double wall_s = 0.0;
+  double particle_steps_per_s = 0.0;
+  int threads = 1;
+  /// The contact-law kernel that ran (contact_batch.hpp: "linear-avx512", ..., "generic"); the
+  /// results do not depend on it, only the speed.
+  std::string contact_kernel;
+  std::vector<std::pair<double, double>> discharge;  ///< (t_s after opening, discharged mass kg)
+  std::string coarse_graining_note;   ///< the stiffness / upscaling statement for every output
+};
+
+/// Called about every 0.01 s of simulated time (never from a worker thread).
+using ProgressFn = std::function<void(double t_sim_s, double mass_out_kg, std::size_t left)>;
+
+/// Runs the whole case. Throws ConfigError for bad input, std::runtime_error for I/O.
+CaseResult run_case(const CaseConfig& cfg, const ProgressFn& progress = {});
+/// Continues a killed run from DIR/checkpoint.bin (the config is stored in it).
+/// `kill_after_steps` > 0 stops again (test aid); `threads` > 0 overrides the stored count
+/// (results do not depend on it).
+CaseResult resume_case(const std::string& dir, const ProgressFn& progress = {},
+                       std::int64_t kill_after_steps = 0, std::int64_t threads = 0);
+/// The config stored in DIR/checkpoint.bin.
+CaseConfig checkpoint_config(const std::string& dir);
+
+/// Result as a JSON object (every CaseResult field but the discharge curve).
+std::string result_to_json(const CaseResult& r);
+/// Writes DIR/discharge.csv (`t_s,mass_kg`) and DIR/case.json (version, every input, the
+/// result, timings, the coarse-graining statement). Creates DIR.
+void write_outputs(const std::string& dir, const CaseConfig& cfg, const CaseResult& r);
+/// The code version stamped into outputs.
+const char* code_version();
+
+}  // namespace dosekit::dem

@@ -1,0 +1,536 @@
+// run_case: fill -> settle (gate shut) -> open -> discharge -> fit; checkpoints and outputs.
+#include "dosekit/dem/case/run.hpp"
+
+#include "dosekit/dem/engine/contact/contact_batch.hpp"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <type_traits>
+
+#include "dosekit/dem/case/config_fields.hpp"
+#include "dosekit/dem/case/io.hpp"
+#include "dosekit/dem/case/scenario/hopper.hpp"
+#include "dosekit/dem/case/steady_fit.hpp"
+#include "dosekit/dem/engine/system.hpp"
+
+#ifndef DOSEKIT_VERSION_STRING
+#define DOSEKIT_VERSION_STRING "unknown"
+#endif
+
+namespace dosekit::dem {
+
+const char* code_version() { return DOSEKIT_VERSION_STRING; }
+
+namespace {
+
+constexpr std::uint64_t kSettleCheckEvery = 200;  // steps between kinetic-energy checks
+constexpr char kMagic[16] = "DOSEKIT-DEM-CK1";
+
+struct RunState {
+  int phase = 0;  // 0 settling, 1 discharging
+  double t_open = 0.0;
+  double mass_out = 0.0;
+  double last_discharge_t = 0.0;
+  double settle_time = 0.0;
+  double settle_min_t = 0.0;
+  double porosity = 0.0;
+  double mass_initial = 0.0;
+  double particle_steps = 0.0;
+  double wall_prev = 0.0;  // wall time of earlier (killed) legs of this run
+  double next_progress_t = 0.0;
+  std::uint64_t particles_settled = 0;
+  std::uint64_t escaped = 0;
+  std::uint64_t n_active = 0;
+  std::vector<std::pair<double, double>> discharge;
+};
+
+struct Engine {
+  CaseConfig cfg;
+  Scenario sc;
+  System sys;
+  RunState st;
+  StepLimits lim{};
+  double d_mean = 0.0, d_max = 0.0;
+};
+
+ContactModel make_law(const CaseConfig& c, double mu) {
+  ContactModel m;
+  m.hertz = c.contact == "hertz";
+  const double beta = damping_ratio_from_restitution(c.restitution);
+  m.linear = NormalLinear{c.stiffness_n_m, c.stiffness_n_m * c.tangential_stiffness_ratio, beta};
+  m.hertz_model.young_eff = c.young_pa / (2.0 * (1.0 - c.poisson * c.poisson));
+  m.hertz_model.shear_eff = c.young_pa / (4.0 * (2.0 - c.poisson) * (1.0 + c.poisson));
+  m.hertz_model.beta = beta;
+  m.tangential.mu = mu;
+  m.rolling.mu_r = c.rolling_friction;
+  m.cohesion_n = c.cohesion_n;
+  return m;
+}
+
+void set_gate(Engine& e, bool open) {
+  Wall& g = e.sys.walls[e.sc.gate];
+  if (e.sc.gate_is_hole) g.hole_open = open;
+  else g.enabled = !open;
+}
+
+// Everything but the grains: scenario, laws, step, gravity.
+void prepare(Engine& e) {
+  const CaseConfig& c = e.cfg;
+  validate(c);
+  e.lim = step_limits(c);
+  e.d_mean = c.diameter_m;
+  const double d_min = 2.0 * c.diameter_m / (1.0 + c.size_ratio);
+  e.d_max = c.size_ratio * d_min;
+  e.sc = build_scenario(c, e.d_max);
+  e.sys.walls = e.sc.walls;
+  e.sys.prm.pair = make_law(c, c.friction);
+  e.sys.prm.wall = make_law(c, c.wall_friction);
+  e.sys.prm.dt_s = c.dt_s > 0.0 ? c.dt_s : e.lim.dt_auto_s;
+  e.sys.prm.skin_m = c.skin_rel * c.diameter_m;
+  e.sys.prm.periodic = e.sc.periodic;
+  e.sys.prm.threads = static_cast<int>(c.threads);
+  if (!c.g_profile_csv.empty()) {
+    e.sys.gravity = GravityProfile::from_csv(c.g_profile_csv);
+  } else {
+    e.sys.gravity = GravityProfile::constant({0.0, 0.0, -c.g_m_s2});
+  }
+  if (e.sys.gravity.max_magnitude() <= 0.0) throw ConfigError("g_profile_csv", "gravity is zero everywhere");
+}
+
+void fill(Engine& e) {
+  const CaseConfig& c = e.cfg;
+  std::vector<Grain> bed;
+  if (!c.init_bed_csv.empty()) {
+    bed = read_bed_csv(c.init_bed_csv);
+  } else {
+    SizeSampler sizes(c.diameter_m, c.diameter_sd_rel, c.size_ratio, c.seed);
+    bed = insert_grains(e.sc, static_cast<std::size_t>(c.particles), sizes);
+  }
+  double z_top = 0.0;
+  for (const auto& g : bed) {
+    e.sys.p.add(g.x, g.y, g.z, 0.5 * g.d, c.density_kg_m3);
+    z_top = std::max(z_top, g.z);
+  }
+  e.sc.bounds.hi.z = z_top + 4.0 * e.d_max;
+  e.sys.prm.bounds = e.sc.bounds;
+  const double g0 = norm(e.sys.gravity.at(0.0));
+  // An inserted lattice must at least have had time to fall; a given bed is already down.
+  e.st.settle_min_t = c.init_bed_csv.empty() && g0 > 0.0 ? std::sqrt(2.0 * std::max(z_top, e.d_max) / g0) : 0.0;
+  e.st.n_active = e.sys.p.size();
+  set_gate(e, false);
+  e.sys.setup();
+}
+
+std::vector<Grain> snapshot(const Particles& p) {
+  std::vector<Grain> bed;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.active[i]) bed.push_back({p.x[i], p.y[i], p.z[i], 2.0 * p.r[i]});
+  }
+  return bed;
+}
+
+// ---- checkpoint (binary, every piece of state, so that a resumed run is bit-identical) ----
+struct Writer {
+  std::ostream& f;
+  template <class T>
+  void pod(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    f.write(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  template <class T>
+  void vec(const std::vector<T>& v) {
+    pod(static_cast<std::uint64_t>(v.size()));
+    if (!v.empty()) f.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
+  }
+  void str(const std::string& s) { vec(std::vector<char>(s.begin(), s.end())); }
+  // The contact history as one array of ContactHistory (spring, rolling torque) per pair: the
+  // format from before the list kept the two apart.
+  void history(const NeighborList& nl) {
+    std::vector<ContactHistory> h(nl.xi.size());
+    for (std::size_t k = 0; k < h.size(); ++k) h[k] = nl.history(k);
+    vec(h);
+  }
+};
+struct Reader {
+  std::istream& f;
+  std::string path;
+  template <class T>
+  void pod(T& v) {
+    f.read(reinterpret_cast<char*>(&v), sizeof v);
+    if (!f) throw std::runtime_error(path + ": truncated checkpoint");
+  }
+  template <class T>
+  void vec(std::vector<T>& v) {
+    std::uint64_t n = 0;
+    pod(n);
+    if (n > (1ULL << 34)) throw std::runtime_error(path + ": corrupt checkpoint");
+    v.resize(n);
+    if (n != 0) f.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+    if (!f) throw std::runtime_error(path + ": truncated checkpoint");
+  }
+  std::string str() {
+    std::vector<char> v;
+    vec(v);
+    return {v.begin(), v.end()};
+  }
+  void history(NeighborList& nl) {
+    std::vector<ContactHistory> h;
+    vec(h);
+    nl.xi.resize(h.size());
+    nl.m_roll.resize(h.size());
+    for (std::size_t k = 0; k < h.size(); ++k) nl.set_history(k, h[k]);
+  }
+};
+
+// P, NL: Particles / NeighborList, const when writing.
+template <class IO, class P>
+void particles_io(IO& io, P& p) {
+  for (auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz,
+                  &p.tx, &p.ty, &p.tz, &p.r, &p.m, &p.inv_m, &p.inv_i}) {
+    io.vec(*v);
+  }
+  io.vec(p.id);
+  io.vec(p.active);
+  io.vec(p.walls);
+}
+template <class IO, class NL>
+void list_io(IO& io, NL& nl) {
+  io.vec(nl.start);
+  io.vec(nl.partner);
+  io.history(nl);
+  io.vec(nl.rstart);
+  io.vec(nl.rpair);
+  io.vec(nl.wstart);
+  io.vec(nl.wlist);
+  io.vec(nl.x0);
+  io.vec(nl.y0);
+  io.vec(nl.z0);
+  io.vec(nl.touching);
+}
+}  // namespace
+
+void write_grains_state(std::ostream& out, const System& s) {
+  Writer w{out};
+  particles_io(w, s.p);
+  list_io(w, s.nl);
+}
+
+void read_grains_state(std::istream& in, const std::string& what, System& s) {
+  Reader r{in, what};
+  particles_io(r, s.p);
+  list_io(r, s.nl);
+  s.nl.prepare_scratch(s.p, std::max(1, s.prm.threads));
+  s.p.next_id = 0;
+  for (const std::uint32_t i : s.p.id) s.p.next_id = std::max(s.p.next_id, i + 1);
+}
+
+namespace {
+
+template <class IO>
+void scalars_io(IO& io, Engine& e) {
+  System& s = e.sys;
+  io.pod(s.t_s);
+  io.pod(s.steps);
+  io.pod(s.rebuilds);
+  io.pod(s.worst_overlap_rel);
+  io.pod(s.gravity_t0_s);
+  io.pod(s.prm.bounds);
+  RunState& st = e.st;
+  io.pod(st.phase);
+  io.pod(st.t_open);
+  io.pod(st.mass_out);
+  io.pod(st.last_discharge_t);
+  io.pod(st.settle_time);
+  io.pod(st.settle_min_t);
+  io.pod(st.porosity);
+  io.pod(st.mass_initial);
+  io.pod(st.particle_steps);
+  io.pod(st.wall_prev);
+  io.pod(st.next_progress_t);
+  io.pod(st.particles_settled);
+  io.pod(st.escaped);
+  io.pod(st.n_active);
+  io.vec(st.discharge);
+  std::vector<std::uint8_t> flags;
+  for (const auto& w : s.walls) flags.push_back(static_cast<std::uint8_t>((w.enabled ? 1 : 0) | (w.hole_open ? 2 : 0)));
+  io.vec(flags);
+  for (std::size_t k = 0; k < s.walls.size() && k < flags.size(); ++k) {
+    s.walls[k].enabled = (flags[k] & 1) != 0;
+    s.walls[k].hole_open = (flags[k] & 2) != 0;
+  }
+}
+
+void write_checkpoint(Engine& e, double wall_now) {
+  const std::string dir = e.cfg.out_dir;
+  std::filesystem::create_directories(dir);
+  const std::string tmp = dir + "/checkpoint.bin.tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    Writer w{out};
+    if (!w.f) throw std::runtime_error("cannot write checkpoint in '" + dir + "'");
+    w.f.write(kMagic, sizeof kMagic);
+    w.str(config_to_text(e.cfg));
+    w.vec(e.sys.gravity.times());
+    w.vec(e.sys.gravity.values());
+    const double saved = e.st.wall_prev;
+    e.st.wall_prev = wall_now;
+    scalars_io(w, e);
+    e.st.wall_prev = saved;
+    write_grains_state(out, e.sys);
+    if (!w.f) throw std::runtime_error("cannot write checkpoint in '" + dir + "'");
+  }
+  std::filesystem::rename(tmp, dir + "/checkpoint.bin");
+}
+
+void read_checkpoint(const std::string& dir, Engine& e, bool config_only) {
+  std::ifstream in(dir + "/checkpoint.bin", std::ios::binary);
+  Reader r{in, dir + "/checkpoint.bin"};
+  if (!r.f) throw std::runtime_error("no checkpoint in '" + dir + "' (checkpoint.bin)");
+  char magic[16];
+  r.f.read(magic, sizeof magic);
+  if (!r.f || std::memcmp(magic, kMagic, sizeof magic) != 0) throw std::runtime_error(r.path + ": not a dosekit DEM checkpoint");
+  e.cfg = config_from_text(r.str());
+  if (config_only) return;
+  std::vector<double> gt;
+  std::vector<Vec3> gv;
+  r.vec(gt);
+  r.vec(gv);
+  const std::string profile = e.cfg.g_profile_csv;
+  e.cfg.g_profile_csv.clear();  // the stored table is authoritative (the file may be gone)
+  prepare(e);
+  e.cfg.g_profile_csv = profile;
+  e.sys.gravity = GravityProfile::from_table(gt, gv);
+  scalars_io(r, e);
+  read_grains_state(in, r.path, e.sys);
+}
+
+std::string coarse_note(const CaseConfig& c) {
+  std::string s = "grains of mean diameter " + format_double(c.diameter_m) + " m, ";
+  if (c.contact == "hertz") {
+    s += "Hertz-Mindlin with E = " + format_double(c.young_pa) + " Pa";
+  } else {
+    s += "linear spring-dashpot kn = " + format_double(c.stiffness_n_m) + " N/m";
+    if (c.stiffness_n_m < 1e8) s += " (reduced from Table 1's 1e8 N/m to allow a practical step; flow rate is insensitive to kn)";
+    else s += " (Table 1 stiffness)";
+  }
+  s += "; the paper's grains are ~100 um, so these grains are coarse-grained (upscaled) for a tractable count";
+  return s;
+}
+
+CaseResult drive(Engine& e, const ProgressFn& progress) {
+  using clock = std::chrono::steady_clock;
+  const auto t_begin = clock::now();
+  auto wall_now = [&] { return e.st.wall_prev + std::chrono::duration<double>(clock::now() - t_begin).count(); };
+  const CaseConfig& c = e.cfg;
+  System& s = e.sys;
+  RunState& st = e.st;
+  const auto ck_every = static_cast<std::uint64_t>(c.checkpoint_every);
+  const auto vtk_every = static_cast<std::uint64_t>(c.vtk_every);
+  const auto kill = static_cast<std::uint64_t>(c.kill_after_steps);
+  if (vtk_every > 0) std::filesystem::create_directories(c.out_dir + "/vtk");
+  std::string stop = "t_max";
+  bool done = false;
+  s.prm.exit_z_m = e.sc.z_remove;  // the outlet, for s.exits() once the gate is open
+  while (!done) {
+    if (kill > 0 && s.steps >= kill) {
+      stop = "killed";
+      break;
+    }
+    s.prm.watch_exits = st.phase == 1;  // the step lists the grains that left (s.exits())
+    s.step();
+    st.particle_steps += static_cast<double>(st.n_active);
+    if (st.phase == 0) {
+      if (s.steps % kSettleCheckEvery == 0) {
+        const double g0 = norm(s.gravity.at(0.0));
+        double mass = 0.0;
+        for (std::size_t i = 0; i < s.p.size(); ++i) mass += s.p.m[i];
+        const double scale = mass * g0 * e.d_mean;
+        const bool calm = s.kinetic_energy() < c.settle_ke_rel * scale && s.t_s >= st.settle_min_t;
+        if (calm || s.t_s >= c.settle_t_max_s) {
+          const std::vector<Grain> bed = snapshot(s.p);
+          st.porosity = bed_porosity(e.sc, bed, e.d_mean);
+          st.mass_initial = mass;
+          st.particles_settled = bed.size();
+          st.settle_time = s.t_s;
+          if (!c.out_dir.empty()) {
+            std::filesystem::create_directories(c.out_dir);
+            write_bed_csv(c.out_dir + "/bed.csv", bed);
+          }
+          set_gate(e, true);
+          s.rebuild();
+          st.t_open = s.t_s;
+          st.last_discharge_t = s.t_s;
+          st.next_progress_t = s.t_s;
+          s.gravity_t0_s = s.t_s;
+          st.phase = 1;
+        }
+      }
+    } else {
+      bool any = false;
+      for (const std::uint32_t i : s.exits()) {  // through the outlet, or out of the box
+        const bool left = s.p.z[i] < e.sc.z_remove;  // (the step deactivated it)
+        --st.n_active;
+        if (left) {
+          st.mass_out += s.p.m[i];
+          any = true;
+        } else {
+          ++st.escaped;
+        }
+      }
+      if (any) {
+        st.discharge.emplace_back(s.t_s - st.t_open, st.mass_out);
+        st.last_discharge_t = s.t_s;
+      }
+      if (st.n_active == 0) {
+        stop = "empty";
+        done = true;
+      } else if (s.t_s - st.last_discharge_t > c.jam_window_s) {
+        std::size_t over = 0;  // grains still above the outlet footprint
+        for (std::size_t i = 0; i < s.p.size(); ++i) {
+          if (!s.p.active[i]) continue;
+          const bool in_x = s.p.x[i] > e.sc.outlet_x0 - e.d_max && s.p.x[i] < e.sc.outlet_x1 + e.d_max;
+          const bool in_y = e.sc.outlet_all_y || (s.p.y[i] > e.sc.outlet_y0 - e.d_max && s.p.y[i] < e.sc.outlet_y1 + e.d_max);
+          over += in_x && in_y ? 1U : 0U;
+        }
+        stop = over == 0 ? "empty" : "jammed";
+        done = true;
+      } else if (s.t_s - st.t_open >= c.t_max_s) {
+        stop = "t_max";
+        done = true;
+      }
+    }
+    if (vtk_every > 0 && s.steps % vtk_every == 0) {
+      char name[64];
+      std::snprintf(name, sizeof name, "/vtk/grains_%010llu.vtk", static_cast<unsigned long long>(s.steps));
+      write_vtk(c.out_dir + name, s.p);
+    }
+    if (progress && s.t_s >= st.next_progress_t) {
+      st.next_progress_t = s.t_s + 0.01;
+      progress(s.t_s, st.mass_out, static_cast<std::size_t>(st.n_active));
+    }
+    if (ck_every > 0 && s.steps % ck_every == 0 && !done) write_checkpoint(e, wall_now());
+  }
+
+  CaseResult r;
+  // Grains in the settled bed (or, if stopped while settling, those present now).
+  r.particles = static_cast<std::size_t>(st.phase == 1 ? st.particles_settled : st.n_active);
+  r.porosity = st.porosity;
+  r.bulk_density_kg_m3 = c.density_kg_m3 * (1.0 - st.porosity);
+  if (const auto fit = steady_rate_fit(st.discharge, c.fit_lo, c.fit_hi)) {
+    r.mass_rate_kg_s = fit->slope;
+    r.mass_rate_ci95_kg_s = fit->slope_ci95;
+    r.fit_t0_s = fit->t0;
+    r.fit_t1_s = fit->t1;
+    r.fit_points = fit->n;
+  } else {
+    r.mass_rate_ci95_kg_s = std::numeric_limits<double>::quiet_NaN();
+  }
+  r.stop_reason = stop;
+  r.jammed = stop == "jammed";
+  if (stop == "empty") r.t_empty_s = st.last_discharge_t - st.t_open;
+  r.mass_initial_kg = st.mass_initial;
+  r.mass_discharged_kg = st.mass_out;
+  r.settle_time_s = st.settle_time;
+  r.worst_overlap_rel = s.worst_overlap_rel;
+  r.dt_s = s.prm.dt_s;
+  r.t_contact_s = e.lim.t_contact_s;
+  r.steps = s.steps;
+  r.neighbor_rebuilds = s.rebuilds;
+  r.wall_s = wall_now();
+  r.particle_steps_per_s = r.wall_s > 0.0 ? st.particle_steps / r.wall_s : 0.0;
+  r.threads = s.prm.threads;
+  r.contact_kernel = batch_kernel_name(batch_kernel_for(s.prm.pair));
+  r.discharge = st.discharge;
+  r.coarse_graining_note = coarse_note(c);
+  return r;
+}
+
+}  // namespace
+
+CaseResult run_case(const CaseConfig& cfg, const ProgressFn& progress) {
+  if ((cfg.checkpoint_every > 0 || cfg.vtk_every > 0) && cfg.out_dir.empty()) {
+    throw ConfigError(cfg.checkpoint_every > 0 ? "checkpoint_every" : "vtk_every",
+                      "checkpoints and VTK frames need an output directory (out_dir)");
+  }
+  Engine e;
+  e.cfg = cfg;
+  prepare(e);
+  fill(e);
+  return drive(e, progress);
+}
+
+CaseConfig checkpoint_config(const std::string& dir) {
+  Engine e;
+  read_checkpoint(dir, e, true);
+  return e.cfg;
+}
+
+CaseResult resume_case(const std::string& dir, const ProgressFn& progress,
+                       std::int64_t kill_after_steps, std::int64_t threads) {
+  Engine e;
+  read_checkpoint(dir, e, false);
+  e.cfg.out_dir = dir;
+  e.cfg.kill_after_steps = kill_after_steps;
+  if (threads > 0) {
+    e.cfg.threads = threads;
+    e.sys.prm.threads = static_cast<int>(threads);
+  }
+  return drive(e, progress);
+}
+
+std::string result_to_json(const CaseResult& r) {
+  auto num = [](double v) { return std::isfinite(v) ? format_double(v) : std::string("null"); };
+  std::string o = "{";
+  o += "\"particles\":" + std::to_string(r.particles);
+  o += ",\"porosity\":" + num(r.porosity);
+  o += ",\"bulk_density_kg_m3\":" + num(r.bulk_density_kg_m3);
+  o += ",\"mass_rate_kg_s\":" + num(r.mass_rate_kg_s);
+  o += ",\"mass_rate_ci95_kg_s\":" + num(r.mass_rate_ci95_kg_s);
+  o += ",\"fit_t0_s\":" + num(r.fit_t0_s) + ",\"fit_t1_s\":" + num(r.fit_t1_s);
+  o += ",\"fit_points\":" + std::to_string(r.fit_points);
+  o += ",\"t_empty_s\":" + (r.t_empty_s ? num(*r.t_empty_s) : std::string("null"));
+  o += std::string(",\"jammed\":") + (r.jammed ? "true" : "false");
+  o += ",\"stop_reason\":\"" + r.stop_reason + "\"";
+  o += ",\"mass_initial_kg\":" + num(r.mass_initial_kg);
+  o += ",\"mass_discharged_kg\":" + num(r.mass_discharged_kg);
+  o += ",\"settle_time_s\":" + num(r.settle_time_s);
+  o += ",\"worst_overlap_rel\":" + num(r.worst_overlap_rel);
+  o += ",\"dt_s\":" + num(r.dt_s) + ",\"t_contact_s\":" + num(r.t_contact_s);
+  o += ",\"steps\":" + std::to_string(r.steps);
+  o += ",\"neighbor_rebuilds\":" + std::to_string(r.neighbor_rebuilds);
+  o += ",\"wall_s\":" + num(r.wall_s);
+  o += ",\"particle_steps_per_s\":" + num(r.particle_steps_per_s);
+  o += ",\"threads\":" + std::to_string(r.threads);
+  o += ",\"contact_kernel\":\"" + r.contact_kernel + "\"";
+  o += "}";
+  return o;
+}
+
+void write_outputs(const std::string& dir, const CaseConfig& cfg, const CaseResult& r) {
+  std::filesystem::create_directories(dir);
+  {
+    std::FILE* f = std::fopen((dir + "/discharge.csv").c_str(), "w");
+    if (f == nullptr) throw std::runtime_error("cannot write '" + dir + "/discharge.csv'");
+    std::fprintf(f, "t_s,mass_kg\n");
+    for (const auto& [t, m] : r.discharge) std::fprintf(f, "%.17g,%.17g\n", t, m);
+    std::fclose(f);
+  }
+  std::FILE* f = std::fopen((dir + "/case.json").c_str(), "w");
+  if (f == nullptr) throw std::runtime_error("cannot write '" + dir + "/case.json'");
+  std::string note;
+  for (char ch : r.coarse_graining_note) note += ch == '"' ? '\'' : ch;
+  std::fprintf(f, "{\"dosekit_version\":\"%s\",\"command\":\"dem run\",\"seed\":%llu,\n\"coarse_graining\":\"%s\",\n\"config\":%s,\n\"result\":%s}\n",
+               code_version(), static_cast<unsigned long long>(cfg.seed), note.c_str(),
+               config_to_json(cfg).c_str(), result_to_json(r).c_str());
+  std::fclose(f);
+}
+
+}  // namespace dosekit::dem

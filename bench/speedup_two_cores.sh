@@ -11,7 +11,7 @@
 # threads; the first round is a warm-up. Per case it prints the medians (min-max) over the
 # rounds of the 2-thread rate divided by CPU 0's, by CPU 1's and by the mean of the two, each
 # pair of the same round. On a shared guest one core can run memory-bound work at 0.7-0.8x the
-# other's speed, and which one changes within minutes (docs/performance.md, stop 18): a 1-thread
+# other's speed, and which one changes within minutes (docs/performance.md, Method): a 1-thread
 # reference on one core then measures the guest, while against the mean of both the ideal
 # stays 2. A case whose input is missing is skipped. Needs taskset (util-linux) and python3.
 set -eu

@@ -14,6 +14,7 @@
 #include "dosekit/flight/gravity_profile.hpp"
 #include "dosekit/flight/kirya.hpp"
 #include "dosekit/flight/material.hpp"
+#include "dosekit/flight/units.hpp"
 
 namespace fl = dosekit::flight;
 
@@ -21,7 +22,7 @@ namespace {
 
 constexpr int kPoints = 64;  // input sets per entry point
 constexpr int kRepeats = 4;  // passes over them
-constexpr double kG0 = 9.80665;
+using dosekit::flight::kG0;
 
 template <class F>
 F opaque(F f) {

@@ -11,12 +11,13 @@
 #include "dosekit/cli/csv.hpp"
 #include "dosekit/cli/models_report.hpp"
 #include "dosekit/flight/dose_time.hpp"
+#include "dosekit/flight/units.hpp"
 
 namespace dosekit::cli {
 namespace {
 
 namespace fl = dosekit::flight;
-constexpr double kG0 = 9.80665;           // g_ref of a profile run (m/s^2)
+using dosekit::flight::kG0;
 constexpr std::size_t kMaxPoints = 4096;  // profile capacity
 using Profile = fl::GravityProfile<double, kMaxPoints>;
 

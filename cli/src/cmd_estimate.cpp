@@ -19,12 +19,13 @@
 #include "dosekit/flight/flow_prior.hpp"
 #include "dosekit/flight/flow_table.hpp"
 #include "dosekit/flight/kirya.hpp"
+#include "dosekit/flight/units.hpp"
 
 namespace dosekit::cli {
 namespace {
 
 namespace fl = dosekit::flight;
-constexpr double kG0 = 9.80665;  // reference gravity of the square-root prior (m/s^2)
+using dosekit::flight::kG0;
 
 struct Prior {
   fl::FlowPrior<double> prior;
@@ -38,7 +39,9 @@ Prior kirya_prior(Args& a) {
   const double length = a.get_positive("length", p.a_m);  // default: square orifice a x a
   const fl::Material<double> m = read_material(a);
   const auto r = fl::kirya_orifice_rate(p, length, m);
-  if (!r) model_error("kirya model rejected --mu --a --d --kappa --k2 --length --density --porosity", r.error());
+  if (!r)
+    model_error("kirya model rejected --mu --a --d --kappa --k2 --length --density --porosity",
+                r.error());
   Prior out;
   out.prior = fl::FlowPrior<double>::sqrt_law(r->mass_rate_kg_s, kG0).value();
   out.info.set("kind", "kirya");
@@ -51,7 +54,9 @@ Prior beverloo_prior(Args& a) {
   const fl::BeverlooParams<double> p = read_beverloo(a, kG0);
   const fl::Material<double> m = read_material(a);
   const auto r = fl::beverloo_mass_rate(p, m);
-  if (!r) model_error("beverloo model rejected --D --d --C --k --shape --length --density --porosity", r.error());
+  if (!r)
+    model_error("beverloo model rejected --D --d --C --k --shape --length --density --porosity",
+                r.error());
   Prior out;
   out.prior = fl::FlowPrior<double>::sqrt_law(*r, kG0).value();
   out.info.set("kind", "beverloo");
@@ -74,8 +79,9 @@ Prior table_prior(const std::string& path, fl::FlowTable<double>& storage) {
   }
   if (const auto s = storage.configure(g, rate); s != fl::Status::ok) {
     throw UsageError("--table " + path + ": not a valid flight table (2.." +
-                     std::to_string(fl::kMaxTablePoints) + " points, g > 0 and distinct, rate >= 0): " +
-                     fl::to_string(s) + " (dosekit table-header names the line)");
+                     std::to_string(fl::kMaxTablePoints) +
+                     " points, g > 0 and distinct, rate >= 0): " + fl::to_string(s) +
+                     " (dosekit table-header names the line)");
   }
   Prior out;
   out.prior = fl::FlowPrior<double>::table(storage.view()).value();
@@ -109,8 +115,9 @@ std::vector<LogRow> read_log(const std::string& path) {
     row.s.accel_valid = cav ? t.boolean(r, *cav) : true;
     row.s.mass_valid = cmv ? t.boolean(r, *cmv) : true;
     if (r > 0 && !(row.s.t_s > rows.back().s.t_s)) {
-      throw UsageError(t.where(r) + ": t_s " + t.field(r, ct) + " is not after the previous sample's " +
-                       t.field(r - 1, ct) + " (time must increase)");
+      throw UsageError(t.where(r) + ": t_s " + t.field(r, ct) +
+                       " is not after the previous sample's " + t.field(r - 1, ct) +
+                       " (time must increase)");
     }
     rows.push_back(row);
   }
@@ -128,7 +135,8 @@ int run_estimate(const std::vector<std::string>& args) {
   const bool json = a.flag("json");
   const std::string samples = a.req_string("samples");
   const auto table_path = a.opt_string("table");
-  const std::string model = a.get_choice("model", table_path ? "table" : "kirya", {"kirya", "beverloo", "table"});
+  const std::string model =
+      a.get_choice("model", table_path ? "table" : "kirya", {"kirya", "beverloo", "table"});
   fl::FlowTable<double> table_storage;
   Prior prior;
   if (model == "table") {
@@ -156,14 +164,16 @@ int run_estimate(const std::vector<std::string>& args) {
   std::vector<double> dts;
   for (std::size_t i = 1; i < log.size(); ++i) dts.push_back(log[i].s.t_s - log[i - 1].s.t_s);
   if (!dts.empty()) {
-    std::nth_element(dts.begin(), dts.begin() + static_cast<std::ptrdiff_t>(dts.size() / 2), dts.end());
+    std::nth_element(dts.begin(), dts.begin() + static_cast<std::ptrdiff_t>(dts.size() / 2),
+                     dts.end());
     cfg.tick_s = dts[dts.size() / 2];
   }
   auto est = std::make_unique<fl::DoseEstimator<double>>();
   if (const auto s = est->configure(cfg); s != fl::Status::ok) {
     if (s == fl::Status::capacity_exceeded) {
-      throw UsageError("--jam-window " + num(cfg.jam_window_s) + " s spans more than 126 ticks of " +
-                       num(cfg.tick_s) + " s (the estimator's fixed window)");
+      throw UsageError("--jam-window " + num(cfg.jam_window_s) +
+                       " s spans more than 126 ticks of " + num(cfg.tick_s) +
+                       " s (the estimator's fixed window)");
     }
     throw UsageError(std::string("estimator rejected the configuration: ") + fl::to_string(s));
   }
@@ -172,8 +182,9 @@ int run_estimate(const std::vector<std::string>& args) {
   if (out_path) {
     trace.open(*out_path);
     if (!trace) throw std::runtime_error("--out " + *out_path + ": cannot write");
-    trace << "t_s,mass_kg,mass_sd_kg,flow_kg_s,flow_sd_kg_s,correction,prior_flow_kg_s,t_done_est_s,"
-             "t_done_sd_s,status\n";
+    trace
+        << "t_s,mass_kg,mass_sd_kg,flow_kg_s,flow_sd_kg_s,correction,prior_flow_kg_s,t_done_est_s,"
+           "t_done_sd_s,status\n";
   }
   Json jams = Json::array();
   std::size_t stale = 0, implausible = 0;
@@ -188,12 +199,13 @@ int run_estimate(const std::vector<std::string>& args) {
       jams.push(j);
     }
     if (trace) {
-      trace << num(e.t_s) << ',' << num(e.mass_kg) << ',' << num(e.mass_sd_kg) << ',' << num(e.flow_kg_s) << ','
-            << num(e.flow_sd_kg_s) << ',' << num(e.correction) << ',' << num(e.prior_flow_kg_s) << ','
-            << (e.t_done_valid ? num(e.t_done_s) : "") << ',' << (e.t_done_valid ? num(e.t_done_sd_s) : "") << ','
-            << fl::to_string(e.health) << '\n';
+      trace << num(e.t_s) << ',' << num(e.mass_kg) << ',' << num(e.mass_sd_kg) << ','
+            << num(e.flow_kg_s) << ',' << num(e.flow_sd_kg_s) << ',' << num(e.correction) << ','
+            << num(e.prior_flow_kg_s) << ',' << (e.t_done_valid ? num(e.t_done_s) : "") << ','
+            << (e.t_done_valid ? num(e.t_done_sd_s) : "") << ',' << fl::to_string(e.health) << '\n';
     }
-    if ((i & 1023U) == 0) progress("estimate: tick " + std::to_string(i) + "/" + std::to_string(log.size()));
+    if ((i & 1023U) == 0)
+      progress("estimate: tick " + std::to_string(i) + "/" + std::to_string(log.size()));
   }
   progress_done();
   if (trace) {

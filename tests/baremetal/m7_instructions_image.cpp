@@ -14,6 +14,7 @@
 #include "dosekit/flight/gravity_profile.hpp"
 #include "dosekit/flight/kirya.hpp"
 #include "dosekit/flight/material.hpp"
+#include "dosekit/flight/units.hpp"
 #include "semihosting.hpp"
 
 namespace fl = dosekit::flight;
@@ -26,7 +27,7 @@ volatile std::uint32_t* const kSystRvr = reinterpret_cast<volatile std::uint32_t
 volatile std::uint32_t* const kSystCvr = reinterpret_cast<volatile std::uint32_t*>(0xE000E018U);
 
 constexpr int kPoints = 64;
-constexpr double kG0 = 9.80665;
+using dosekit::flight::kG0;
 volatile std::int32_t g_sink;
 
 double lerp(double lo, double hi, int i) {

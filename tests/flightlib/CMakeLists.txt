@@ -32,6 +32,8 @@ endforeach()
 # The no-heap test inspects libdosekit_flight.a with nm, and a probe object that must be flagged.
 if(NOT CMAKE_CROSSCOMPILING)
   add_executable(gen_flight_vectors ${PROJECT_SOURCE_DIR}/tests/vectors/gen_flight_vectors.cpp)
+  # The reference shares only flightlib's constants (units.hpp), none of its code.
+  target_include_directories(gen_flight_vectors PRIVATE ${PROJECT_SOURCE_DIR}/flightlib/include)
   add_test(NAME flight_vectors_up_to_date
     COMMAND ${CMAKE_COMMAND} -DGEN=$<TARGET_FILE:gen_flight_vectors>
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/flight_vectors.hpp

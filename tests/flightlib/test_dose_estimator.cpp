@@ -2,6 +2,7 @@
 // accuracy, jam detection and clearing latency, gravity-step tracking, and that stale, NaN,
 // out-of-order and spiky inputs never corrupt the state. Every test runs for float and double.
 #include "dosekit/flight/dose_estimator.hpp"
+#include "dosekit/flight/units.hpp"
 
 #include <gtest/gtest.h>
 
@@ -16,7 +17,7 @@ using dosekit::flight::DoseHealth;
 using dosekit::flight::FlowPrior;
 using dosekit::flight::Status;
 
-constexpr double kG0 = 9.80665;
+using dosekit::flight::kG0;
 constexpr double kMars = 3.71;
 constexpr double kRateRef = 0.039;  // kg/s at g0: ~24 g/s at Mars (a 10 mm orifice, Kirya scale)
 
@@ -53,7 +54,8 @@ std::vector<Tick> make_log(const Scenario& sc) {
     mass += flow_before * sc.tick_s;  // exact for a flow that is constant between ticks
     const double flow = (gate && !sc.blocked(t)) ? sc.c_true * kRateRef * std::sqrt(g / kG0) : 0.0;
     flow_before = flow;
-    log.push_back({t, g, flow, mass, mass + sc.sigma_m * n01(rng), g + sc.sigma_a * n01(rng), gate});
+    log.push_back(
+        {t, g, flow, mass, mass + sc.sigma_m * n01(rng), g + sc.sigma_a * n01(rng), gate});
   }
   return log;
 }
@@ -81,8 +83,8 @@ dosekit::flight::DoseSample<T> sample_of(const Tick& k) {
 
 template <class T>
 bool all_finite(const dosekit::flight::DoseEstimate<T>& e) {
-  const T v[] = {e.t_s, e.mass_kg, e.mass_sd_kg, e.flow_kg_s, e.flow_sd_kg_s, e.correction,
-                 e.correction_sd, e.prior_flow_kg_s, e.t_done_s, e.t_done_sd_s};
+  const T v[] = {e.t_s,        e.mass_kg,       e.mass_sd_kg,      e.flow_kg_s, e.flow_sd_kg_s,
+                 e.correction, e.correction_sd, e.prior_flow_kg_s, e.t_done_s,  e.t_done_sd_s};
   for (T x : v) {
     if (!std::isfinite(static_cast<double>(x))) return false;
   }
@@ -196,7 +198,8 @@ TYPED_TEST(DoseEstimatorT, AtMarsGravityTimeToDoseIsWithinFivePercentAfterTwoSec
         ASSERT_TRUE(e.t_done_valid) << k.t;
         const double remaining_true = t_done_true - k.t;
         const double remaining_est = static_cast<double>(e.t_done_s) - k.t;
-        ASSERT_NEAR(remaining_est, remaining_true, 0.05 * remaining_true) << "seed " << seed << " t " << k.t;
+        ASSERT_NEAR(remaining_est, remaining_true, 0.05 * remaining_true)
+            << "seed " << seed << " t " << k.t;
         ASSERT_GT(static_cast<double>(e.t_done_sd_s), 0.0);
         ASSERT_EQ(e.health, DoseHealth::nominal) << k.t;
         ++checked;
@@ -274,7 +277,8 @@ TYPED_TEST(DoseEstimatorT, GravityStepFromLunarToTwoGIsTrackedWithinOneSecond) {
     const auto& e = est.estimate();
     if (k.t > 3.0 && k.t < 4.0) {
       ASSERT_EQ(e.health, DoseHealth::slow) << k.t;
-      ASSERT_NEAR(static_cast<double>(e.flow_kg_s), k.flow_true, 0.05 * k.flow_true) << k.t << " c " << e.correction;
+      ASSERT_NEAR(static_cast<double>(e.flow_kg_s), k.flow_true, 0.05 * k.flow_true)
+          << k.t << " c " << e.correction;
     }
     if (k.t >= 4.1 && k.t < 5.0) {
       // The issue asks for 1 s; scaling r by p(g)/p(g_prev) at the step gives it in a tick, and
@@ -361,12 +365,14 @@ TYPED_TEST(DoseEstimatorT, StaleNanOutOfOrderAndSpikyInputsNeverCorruptTheState)
   EXPECT_TRUE(saw_stale);
   const auto& a = clean.estimate();
   const auto& b = faulty.estimate();
-  EXPECT_NEAR(static_cast<double>(b.flow_kg_s), static_cast<double>(a.flow_kg_s), 0.02 * static_cast<double>(a.flow_kg_s));
+  EXPECT_NEAR(static_cast<double>(b.flow_kg_s), static_cast<double>(a.flow_kg_s),
+              0.02 * static_cast<double>(a.flow_kg_s));
   EXPECT_NEAR(static_cast<double>(b.mass_kg), static_cast<double>(a.mass_kg), 0.002);
   EXPECT_EQ(b.health, DoseHealth::nominal);
   EXPECT_EQ(b.jam_count, 0U);
   ASSERT_TRUE(a.t_done_valid && b.t_done_valid);
-  EXPECT_NEAR(static_cast<double>(b.t_done_s), static_cast<double>(a.t_done_s), 0.01 * static_cast<double>(a.t_done_s));
+  EXPECT_NEAR(static_cast<double>(b.t_done_s), static_cast<double>(a.t_done_s),
+              0.01 * static_cast<double>(a.t_done_s));
 }
 
 TYPED_TEST(DoseEstimatorT, MassDecreasingBeyondNoiseIsImplausible) {
@@ -429,8 +435,9 @@ TEST(DoseEstimator, FloatAndDoubleAgreeOnTheMarsRun) {
     (void)ef.update(sample_of<float>(k));
     (void)ed.update(sample_of<double>(k));
     if (k.t > sc.t_open_s + 1.0) {
-      const double rel = std::abs(static_cast<double>(ef.estimate().flow_kg_s) - ed.estimate().flow_kg_s) /
-                         ed.estimate().flow_kg_s;
+      const double rel =
+          std::abs(static_cast<double>(ef.estimate().flow_kg_s) - ed.estimate().flow_kg_s) /
+          ed.estimate().flow_kg_s;
       worst = std::max(worst, rel);
     }
   }

@@ -16,13 +16,14 @@
 #include "dosekit/flight/dose_time.hpp"
 #include "dosekit/flight/fixed_point.hpp"
 #include "dosekit/flight/kirya.hpp"
+#include "dosekit/flight/units.hpp"
 #include "vectors/reference.hpp"
 
 using namespace dosekit::flight;
 using ld = long double;
 
 namespace {
-constexpr double kG0 = 9.80665;
+using dosekit::flight::kG0;
 constexpr double kPi = 3.14159265358979323846;
 
 struct Worst {

@@ -12,6 +12,7 @@
 
 #include "dosekit/flight/flow_prior.hpp"
 #include "dosekit/flight/generated/example_flow_table.hpp"
+#include "dosekit/flight/units.hpp"
 
 namespace {
 
@@ -130,7 +131,8 @@ TEST(FlowTable, ConfigureRejectsTablesTheFlightSideCannotTrust) {
   EXPECT_EQ(t.configure(g_zero, r_ok), Status::invalid_parameter);
   EXPECT_EQ(t.configure(g_ok, r_neg), Status::invalid_parameter);
   EXPECT_EQ(t.configure(g_ok, r_nan), Status::invalid_parameter);
-  EXPECT_EQ(t.configure(std::span(g_ok).first(1), std::span(r_ok).first(1)), Status::invalid_parameter);
+  EXPECT_EQ(t.configure(std::span(g_ok).first(1), std::span(r_ok).first(1)),
+            Status::invalid_parameter);
   EXPECT_EQ(t.configure(g_ok, std::span(r_ok).first(2)), Status::invalid_parameter);
   const double g5[] = {1, 2, 3, 4, 5}, r5[] = {1, 2, 3, 4, 5};
   EXPECT_EQ(t.configure(g5, r5), Status::capacity_exceeded);
@@ -147,7 +149,7 @@ TEST(FlowTable, InterpolatesTheSquareRootLawWithinHalfAPercentOnTheExampleGrid) 
   ASSERT_EQ(t.configure(ex::kGravity_m_s2, ex::kMassRate_kg_s), Status::ok);
   double worst = 0;
   for (double g = ex::kGravity_m_s2.front(); g <= ex::kGravity_m_s2.back(); g += 0.01) {
-    const double law = 0.039 * std::sqrt(g / 9.80665);
+    const double law = 0.039 * std::sqrt(g / kG0);
     worst = std::max(worst, std::abs(t.eval(g).value - law) / law);
   }
   std::printf("worst relative deviation of PCHIP from the sqrt law: %.3e\n", worst);
@@ -187,18 +189,20 @@ TEST(FlowPrior, SquareRootLawAndTablePriorsAgreeAtTheNodes) {
   namespace ex = generated::example;
   FlowTable<double> t;
   ASSERT_EQ(t.configure(ex::kGravity_m_s2, ex::kMassRate_kg_s), Status::ok);
-  auto law = FlowPrior<double>::sqrt_law(0.039, 9.80665).value();
+  auto law = FlowPrior<double>::sqrt_law(0.039, kG0).value();
   auto tab = FlowPrior<double>::table(t.view()).value();
   for (std::size_t i = 0; i < ex::kPoints; ++i) {
-    EXPECT_NEAR(law.rate_kg_s(ex::kGravity_m_s2[i]).value, tab.rate_kg_s(ex::kGravity_m_s2[i]).value, 1e-15);
+    EXPECT_NEAR(law.rate_kg_s(ex::kGravity_m_s2[i]).value,
+                tab.rate_kg_s(ex::kGravity_m_s2[i]).value, 1e-15);
   }
-  EXPECT_DOUBLE_EQ(law.rate_kg_s(9.80665 * 4).value, 0.078);  // sqrt(4) = 2, by hand
+  EXPECT_DOUBLE_EQ(law.rate_kg_s(kG0 * 4).value, 0.078);  // sqrt(4) = 2, by hand
   EXPECT_EQ(law.rate_kg_s(-1.0).status, Status::out_of_domain);
   EXPECT_EQ(law.rate_kg_s(-1.0).value, 0.0);
   EXPECT_EQ(tab.rate_kg_s(100.0).status, Status::out_of_domain);
   EXPECT_FALSE(FlowPrior<double>::table(FlowTableView<double>{}).has_value());
-  auto fx = FlowPrior<Fix64>::sqrt_law(Fix64::from_double(0.039), Fix64::from_double(9.80665)).value();
-  EXPECT_NEAR(fx.rate_kg_s(Fix64::from_double(3.71)).value.to_double(), 0.039 * std::sqrt(3.71 / 9.80665), 1e-8);
+  auto fx = FlowPrior<Fix64>::sqrt_law(Fix64::from_double(0.039), Fix64::from_double(kG0)).value();
+  EXPECT_NEAR(fx.rate_kg_s(Fix64::from_double(3.71)).value.to_double(),
+              0.039 * std::sqrt(3.71 / kG0), 1e-8);
 }
 
 }  // namespace

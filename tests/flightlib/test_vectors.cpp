@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include "dosekit/flight/fixed_point.hpp"
+#include "dosekit/flight/units.hpp"
 #include "vectors/vector_check.hpp"
 
 using dosekit::flight::Fix64;
+using dosekit::flight::kG0;
 using namespace dosekit::vectors;
 
 namespace {
@@ -53,8 +55,8 @@ TEST(Vectors, SpanTheEnvelope) {
     a_lo = std::min(a_lo, v.a_m), a_hi = std::max(a_hi, v.a_m);
     d_lo = std::min(d_lo, v.d_m), d_hi = std::max(d_hi, v.d_m);
   }
-  EXPECT_LE(g_lo, 0.05 * 9.80665 * 1.001);
-  EXPECT_GE(g_hi, 3 * 9.80665 * 0.999);
+  EXPECT_LE(g_lo, 0.05 * kG0 * 1.001);
+  EXPECT_GE(g_hi, 3 * kG0 * 0.999);
   EXPECT_LE(mu_lo, 0.05);
   EXPECT_GE(mu_hi, 1.2);
   EXPECT_LE(a_lo, 0.002);

@@ -22,11 +22,12 @@
 
 #include "dosekit/dem/case/run.hpp"
 #include "dosekit/dem/sweep/fit.hpp"
+#include "dosekit/flight/units.hpp"
 
 namespace dem = dosekit::dem;
 
 TEST(SiloScaling, MassRateScalesAsSqrtGAndBeverlooConstantIsInRange) {
-  constexpr double kG0 = 9.80665;
+  using dosekit::flight::kG0;
   dem::CaseConfig base = dem::default_case("silo");
   base.width_m = 16e-3;
   base.orifice_m = 6e-3;
@@ -61,8 +62,9 @@ TEST(SiloScaling, MassRateScalesAsSqrtGAndBeverlooConstantIsInRange) {
     geo.grain_diameter_m = c.diameter_m;
     geo.form = dem::OrificeForm::square;
     const double beverloo_c = r.mass_rate_kg_s / (geo.factor() * std::sqrt(c.g_m_s2));
-    std::printf("g = %.2f g0: W = %.5g +- %.2g kg/s, porosity %.3f, C = %.3f, worst overlap %.3g d\n",
-                rel, r.mass_rate_kg_s, r.mass_rate_ci95_kg_s, r.porosity, beverloo_c, r.worst_overlap_rel);
+    std::printf(
+        "g = %.2f g0: W = %.5g +- %.2g kg/s, porosity %.3f, C = %.3f, worst overlap %.3g d\n", rel,
+        r.mass_rate_kg_s, r.mass_rate_ci95_kg_s, r.porosity, beverloo_c, r.worst_overlap_rel);
     points.push_back({c.g_m_s2, r.mass_rate_kg_s});
     rho_b += r.bulk_density_kg_m3 / 3.0;  // the same bed: equal to a part in 1e3
     lg.push_back(std::log(rel));
@@ -82,7 +84,8 @@ TEST(SiloScaling, MassRateScalesAsSqrtGAndBeverlooConstantIsInRange) {
   double mg = 0, mw = 0;
   for (std::size_t k = 0; k < lg.size(); ++k) mg += lg[k] / 3.0, mw += lw[k] / 3.0;
   double sgg = 0, sgw = 0;
-  for (std::size_t k = 0; k < lg.size(); ++k) sgg += (lg[k] - mg) * (lg[k] - mg), sgw += (lg[k] - mg) * (lw[k] - mw);
+  for (std::size_t k = 0; k < lg.size(); ++k)
+    sgg += (lg[k] - mg) * (lg[k] - mg), sgw += (lg[k] - mg) * (lw[k] - mw);
   const double n = sgw / sgg;
   std::printf("fitted exponent of g: %.4f\n", n);
   EXPECT_NEAR(n, 0.50, 0.05);

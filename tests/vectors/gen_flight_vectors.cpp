@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "dosekit/flight/units.hpp"
+
 #include "reference.hpp"
 
 namespace {
@@ -57,7 +59,7 @@ std::string tol(const char* name, const Tol& t) {
          num(t.double_rel) + ", " + num(t.fix64_rel) + "};\n";
 }
 
-constexpr double kG0 = 9.80665;
+using dosekit::flight::kG0;
 
 void kirya(std::string& out) {
   Lcg r;

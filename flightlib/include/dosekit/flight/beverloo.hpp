@@ -8,6 +8,7 @@
 #include "dosekit/flight/material.hpp"
 #include "dosekit/flight/scalar.hpp"
 #include "dosekit/flight/status.hpp"
+#include "dosekit/flight/units.hpp"
 
 namespace dosekit::flight {
 
@@ -19,11 +20,11 @@ enum class OrificeShape : std::uint8_t {
 
 template <Scalar T>
 struct BeverlooParams {
-  T g_m_s2 = from_double<T>(9.81);  ///< gravity (m/s^2)
-  T D_m = from_double<T>(0.01);     ///< orifice diameter / side / slot width (m)
-  T d_m = from_double<T>(0.001);    ///< grain diameter (m)
-  T C = from_double<T>(0.58);       ///< discharge coefficient (-), > 0
-  T k = from_double<T>(1.5);        ///< empty-annulus coefficient (-), >= 0 (0 is allowed)
+  T g_m_s2 = from_double<T>(kG0);  ///< gravity (m/s^2)
+  T D_m = from_double<T>(0.01);    ///< orifice diameter / side / slot width (m)
+  T d_m = from_double<T>(0.001);   ///< grain diameter (m)
+  T C = from_double<T>(0.58);      ///< discharge coefficient (-), > 0
+  T k = from_double<T>(1.5);       ///< empty-annulus coefficient (-), >= 0 (0 is allowed)
   OrificeShape shape = OrificeShape::circle;
   T length_m = from_double<T>(0.0);  ///< slot length L (m); used, and must be > 0, for slot only
 };

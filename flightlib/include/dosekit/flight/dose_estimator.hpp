@@ -37,6 +37,7 @@
 
 #include "dosekit/flight/flow_prior.hpp"
 #include "dosekit/flight/status.hpp"
+#include "dosekit/flight/units.hpp"
 
 namespace dosekit::flight {
 
@@ -53,13 +54,20 @@ enum class DoseHealth : std::uint8_t {
 
 [[nodiscard]] constexpr const char* to_string(DoseHealth h) noexcept {
   switch (h) {
-    case DoseHealth::nominal: return "nominal";
-    case DoseHealth::slow: return "slow";
-    case DoseHealth::jammed: return "jammed";
-    case DoseHealth::resumed: return "resumed";
-    case DoseHealth::stale: return "stale";
-    case DoseHealth::implausible: return "implausible";
-    case DoseHealth::not_started: return "not_started";
+    case DoseHealth::nominal:
+      return "nominal";
+    case DoseHealth::slow:
+      return "slow";
+    case DoseHealth::jammed:
+      return "jammed";
+    case DoseHealth::resumed:
+      return "resumed";
+    case DoseHealth::stale:
+      return "stale";
+    case DoseHealth::implausible:
+      return "implausible";
+    case DoseHealth::not_started:
+      return "not_started";
   }
   return "unknown";
 }
@@ -67,9 +75,9 @@ enum class DoseHealth : std::uint8_t {
 /// One control tick of sensor data.
 template <class T>
 struct DoseSample {
-  T t_s{};                  ///< time (s), strictly increasing
-  T accel_m_s2{};           ///< acceleration along the hopper axis, towards the orifice (m/s^2)
-  T mass_kg{};              ///< load cell: mass delivered so far (kg)
+  T t_s{};         ///< time (s), strictly increasing
+  T accel_m_s2{};  ///< acceleration along the hopper axis, towards the orifice (m/s^2)
+  T mass_kg{};     ///< load cell: mass delivered so far (kg)
   bool gate_open = false;
   bool vibrator_on = false;
   bool accel_valid = true;  ///< the sensor's own validity flag
@@ -78,24 +86,24 @@ struct DoseSample {
 
 template <class T>
 struct DoseConfig {
-  FlowPrior<T> prior;                                      ///< model prior flow at g
-  T target_mass_kg = static_cast<T>(0.1);                  ///< commanded dose (kg)
-  T mass_sigma_kg = static_cast<T>(1e-3);                  ///< load-cell noise (1 sigma, kg)
-  T accel_sigma_m_s2 = static_cast<T>(0.05);               ///< accelerometer noise (1 sigma)
-  T tick_s = static_cast<T>(0.01);                         ///< nominal tick period (s)
-  T flow_tau_s = static_cast<T>(0.05);                     ///< flow response time (s)
-  T flow_noise_rel = static_cast<T>(0.2);                  ///< flow process noise, x prior, per sqrt(s)
-  T correction_sigma0 = static_cast<T>(0.3);               ///< initial sigma of c (model trust)
-  T correction_noise = static_cast<T>(0.02);               ///< drift of c per sqrt(s)
-  T jam_window_s = static_cast<T>(0.4);                    ///< jam/resume/decrease detection window
-  T jam_fraction = static_cast<T>(0.3);                    ///< jammed below this x expected flow
-  T resume_fraction = static_cast<T>(0.5);                 ///< resumed above this x expected flow
-  T spike_sigma = static_cast<T>(6);                       ///< innovation gate (sigmas)
-  std::uint16_t spike_reseat_ticks = 10;                   ///< consecutive rejects before re-seating m
-  T stale_after_s = static_cast<T>(0.1);                   ///< no valid data this long = stale
-  T slow_g_m_s2 = static_cast<T>(1.96133);                 ///< 0.2 g0: below it, "slow"
-  T accel_max_m_s2 = static_cast<T>(50);                   ///< |a| above it is implausible
-  T vibration_noise_factor = static_cast<T>(3);            ///< load-cell sigma x this when vibrating
+  FlowPrior<T> prior;                            ///< model prior flow at g
+  T target_mass_kg = static_cast<T>(0.1);        ///< commanded dose (kg)
+  T mass_sigma_kg = static_cast<T>(1e-3);        ///< load-cell noise (1 sigma, kg)
+  T accel_sigma_m_s2 = static_cast<T>(0.05);     ///< accelerometer noise (1 sigma)
+  T tick_s = static_cast<T>(0.01);               ///< nominal tick period (s)
+  T flow_tau_s = static_cast<T>(0.05);           ///< flow response time (s)
+  T flow_noise_rel = static_cast<T>(0.2);        ///< flow process noise, x prior, per sqrt(s)
+  T correction_sigma0 = static_cast<T>(0.3);     ///< initial sigma of c (model trust)
+  T correction_noise = static_cast<T>(0.02);     ///< drift of c per sqrt(s)
+  T jam_window_s = static_cast<T>(0.4);          ///< jam/resume/decrease detection window
+  T jam_fraction = static_cast<T>(0.3);          ///< jammed below this x expected flow
+  T resume_fraction = static_cast<T>(0.5);       ///< resumed above this x expected flow
+  T spike_sigma = static_cast<T>(6);             ///< innovation gate (sigmas)
+  std::uint16_t spike_reseat_ticks = 10;         ///< consecutive rejects before re-seating m
+  T stale_after_s = static_cast<T>(0.1);         ///< no valid data this long = stale
+  T slow_g_m_s2 = static_cast<T>(0.2 * kG0);     ///< below it, "slow" (m/s^2)
+  T accel_max_m_s2 = static_cast<T>(50);         ///< |a| above it is implausible
+  T vibration_noise_factor = static_cast<T>(3);  ///< load-cell sigma x this when vibrating
 };
 
 /// What the estimator believes after a tick. Never NaN or inf: a time to dose that cannot be
@@ -106,15 +114,15 @@ struct DoseEstimate {
   T mass_kg{}, mass_sd_kg{};
   T flow_kg_s{}, flow_sd_kg_s{};
   T correction{}, correction_sd{};
-  T prior_flow_kg_s{};   ///< prior p at the gravity used this tick (0 when not flowing)
-  T g_used_m_s2{};       ///< the gravity the prior was evaluated at (last good sample)
+  T prior_flow_kg_s{};  ///< prior p at the gravity used this tick (0 when not flowing)
+  T g_used_m_s2{};      ///< the gravity the prior was evaluated at (last good sample)
   T t_done_s{}, t_done_sd_s{};
   bool t_done_valid = false;
   bool dose_complete = false;
   DoseHealth health = DoseHealth::not_started;
   bool jam_detected_now = false;  ///< true on the tick a jam was flagged
   std::uint32_t jam_count = 0;
-  T last_jam_t_s{};               ///< time of the latest jam detection
+  T last_jam_t_s{};  ///< time of the latest jam detection
 };
 
 template <class T, std::size_t WindowCapacity = 128>
@@ -167,9 +175,9 @@ class DoseEstimator {
   Vec3 m_x = Vec3::Zero();
   Mat3 m_P = Mat3::Zero();
   T m_t_last{};
-  T m_t_mass{};     // last accepted load-cell time
-  T m_t_accel{};    // last accepted accelerometer time
-  T m_g_last{};     // last accepted gravity
+  T m_t_mass{};   // last accepted load-cell time
+  T m_t_accel{};  // last accepted accelerometer time
+  T m_g_last{};   // last accepted gravity
   bool m_have_g = false;
   bool m_gate_was_open = false;
   T m_t_gate_open{};
@@ -180,7 +188,7 @@ class DoseEstimator {
   bool m_done_reached = false;
   bool m_decreasing = false;
   std::uint16_t m_rejects = 0;
-  T m_sigma_now{};  // load-cell sigma this tick (vibrator raises it)
+  T m_sigma_now{};           // load-cell sigma this tick (vibrator raises it)
   T m_p_prev{}, m_g_prev{};  // prior and gravity of the previous tick
   bool m_flowing_prev = false;
   bool m_pending = false;  // a rejected load-cell sample waiting to see if the deviation repeats

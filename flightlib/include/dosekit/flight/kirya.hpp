@@ -7,17 +7,18 @@
 #include "dosekit/flight/material.hpp"
 #include "dosekit/flight/scalar.hpp"
 #include "dosekit/flight/status.hpp"
+#include "dosekit/flight/units.hpp"
 
 namespace dosekit::flight {
 
 template <Scalar T>
 struct KiryaParams {
-  T g_m_s2 = from_double<T>(9.81);  ///< gravity along the hopper axis (m/s^2)
-  T mu = from_double<T>(0.6);       ///< inter-particle friction coefficient tan(phi) (-)
-  T a_m = from_double<T>(0.01);     ///< slit (opening) width (m)
-  T d_m = from_double<T>(0.001);    ///< grain diameter (m), must be < a
-  T kappa = from_double<T>(10.0);   ///< kinetic coefficient kappa (-), paper: 10
-  T k2 = from_double<T>(1.0);       ///< outflow coefficient K2 (-), paper: ~1
+  T g_m_s2 = from_double<T>(kG0);  ///< gravity along the hopper axis (m/s^2)
+  T mu = from_double<T>(0.6);      ///< inter-particle friction coefficient tan(phi) (-)
+  T a_m = from_double<T>(0.01);    ///< slit (opening) width (m)
+  T d_m = from_double<T>(0.001);   ///< grain diameter (m), must be < a
+  T kappa = from_double<T>(10.0);  ///< kinetic coefficient kappa (-), paper: 10
+  T k2 = from_double<T>(1.0);      ///< outflow coefficient K2 (-), paper: ~1
 };
 
 template <Scalar T>

@@ -8,9 +8,11 @@
 #include <string>
 #include <vector>
 
+#include "dosekit/flight/units.hpp"
+
 namespace dosekit::hil {
 
-inline constexpr double kG0 = 9.80665;  ///< standard gravity (m/s^2)
+using flight::kG0;  ///< standard gravity (m/s^2), flightlib/units.hpp
 
 /// Bad profile input; what() names the file and line (or the profile name).
 class ProfileError : public std::runtime_error {
@@ -19,10 +21,10 @@ class ProfileError : public std::runtime_error {
 };
 
 struct GravityPoint {
-  double t_s = 0.0;     ///< (s)
-  double g_m_s2 = 0.0;  ///< along the hopper axis, positive towards the outlet (m/s^2)
-  double gx_m_s2 = 0.0; ///< lateral (m/s^2)
-  double gy_m_s2 = 0.0; ///< lateral (m/s^2)
+  double t_s = 0.0;      ///< (s)
+  double g_m_s2 = 0.0;   ///< along the hopper axis, positive towards the outlet (m/s^2)
+  double gx_m_s2 = 0.0;  ///< lateral (m/s^2)
+  double gy_m_s2 = 0.0;  ///< lateral (m/s^2)
 };
 
 class GravityProfile {
@@ -57,7 +59,7 @@ class GravityProfile {
 struct ScenarioDefaults {
   double dose_target_time_s = 0.0;  ///< the default dose is what the plant delivers by then
   std::string description;
-  bool vibrator = true;             ///< fig11 replays the paper's experiment: no vibrator
+  bool vibrator = true;  ///< fig11 replays the paper's experiment: no vibrator
 };
 ScenarioDefaults scenario_defaults(const GravityProfile& profile);
 

@@ -8,6 +8,8 @@
 #include <string>
 #include <utility>
 
+#include "dosekit/flight/units.hpp"
+
 namespace dosekit::dem {
 
 /// Invalid case input. `field()` is the CaseConfig field at fault (e.g. "dt_s"), so a front end
@@ -28,36 +30,36 @@ class ConfigError : public std::invalid_argument {
 struct CaseConfig {
   std::string scenario = "fig8";  ///< "fig8" | "slot" | "silo"
   // --- gravity ---
-  double g_m_s2 = 9.80665;        ///< constant gravity along -z (m/s^2), used without a profile
-  std::string g_profile_csv;      ///< optional CSV `t_s,gx,gy,gz` or `t_s,g` (along -z); overrides g
+  double g_m_s2 = flight::kG0;  ///< constant gravity along -z (m/s^2), used without a profile
+  std::string g_profile_csv;    ///< optional CSV `t_s,gx,gy,gz` or `t_s,g` (along -z); overrides g
   // --- geometry ---
-  double diameter_m = 1.0e-3;     ///< mean grain diameter (m)
-  double diameter_sd_rel = 0.1;   ///< standard deviation / mean of the normal size distribution
-  double size_ratio = 1.6;        ///< truncation: d_max / d_min (mean in the middle)
-  double orifice_m = 10.0e-3;     ///< outlet side (fig8, silo: square) or slit width (slot) (m)
-  double width_m = 35.0e-3;       ///< box side (fig8, silo) or wedge top width (slot) (m)
-  double box_height_m = 18.0e-3;  ///< fig8: height of the straight box above the stages (m)
-  double stage1_out_m = 22.0e-3;  ///< fig8: side at the bottom of the first converging stage (m)
-  double stage_height_m = 4.0e-3; ///< fig8: height of each converging stage (m)
-  double throat_angle_deg = 60.0; ///< slot: full angle between the two wedge walls (deg)
-  double slot_thickness_m = 6.0e-3; ///< slot: periodic length along the slit (m)
-  std::int64_t particles = 12000; ///< number of grains to insert
-  std::string init_bed_csv;       ///< optional bed `x_m,y_m,z_m,d_m` instead of insertion
+  double diameter_m = 1.0e-3;        ///< mean grain diameter (m)
+  double diameter_sd_rel = 0.1;      ///< standard deviation / mean of the normal size distribution
+  double size_ratio = 1.6;           ///< truncation: d_max / d_min (mean in the middle)
+  double orifice_m = 10.0e-3;        ///< outlet side (fig8, silo: square) or slit width (slot) (m)
+  double width_m = 35.0e-3;          ///< box side (fig8, silo) or wedge top width (slot) (m)
+  double box_height_m = 18.0e-3;     ///< fig8: height of the straight box above the stages (m)
+  double stage1_out_m = 22.0e-3;     ///< fig8: side at the bottom of the first converging stage (m)
+  double stage_height_m = 4.0e-3;    ///< fig8: height of each converging stage (m)
+  double throat_angle_deg = 60.0;    ///< slot: full angle between the two wedge walls (deg)
+  double slot_thickness_m = 6.0e-3;  ///< slot: periodic length along the slit (m)
+  std::int64_t particles = 12000;    ///< number of grains to insert
+  std::string init_bed_csv;          ///< optional bed `x_m,y_m,z_m,d_m` instead of insertion
   // --- material (Table 1) ---
   double density_kg_m3 = 2900.0;
-  double friction = 0.6;          ///< grain-grain Coulomb friction
-  double wall_friction = 0.6;     ///< grain-wall Coulomb friction
-  double restitution = 0.5;       ///< normal restitution (damping from it)
-  std::string contact = "linear"; ///< "linear" spring-dashpot | "hertz" (Hertz-Mindlin)
-  double stiffness_n_m = 1.0e4;   ///< linear normal stiffness kn (N/m)
+  double friction = 0.6;                    ///< grain-grain Coulomb friction
+  double wall_friction = 0.6;               ///< grain-wall Coulomb friction
+  double restitution = 0.5;                 ///< normal restitution (damping from it)
+  std::string contact = "linear";           ///< "linear" spring-dashpot | "hertz" (Hertz-Mindlin)
+  double stiffness_n_m = 1.0e4;             ///< linear normal stiffness kn (N/m)
   double tangential_stiffness_ratio = 1.0;  ///< kt / kn (Table 1: ks = kn)
-  double young_pa = 5.0e6;        ///< Hertz: Young's modulus (Pa)
-  double poisson = 0.25;          ///< Hertz: Poisson ratio
-  double rolling_friction = 0.0;  ///< rolling resistance coefficient mu_r (EPSD model)
-  double cohesion_n = 0.0;        ///< constant pull-off force while in contact (N)
+  double young_pa = 5.0e6;                  ///< Hertz: Young's modulus (Pa)
+  double poisson = 0.25;                    ///< Hertz: Poisson ratio
+  double rolling_friction = 0.0;            ///< rolling resistance coefficient mu_r (EPSD model)
+  double cohesion_n = 0.0;                  ///< constant pull-off force while in contact (N)
   // --- numerics ---
-  double dt_s = 0.0;              ///< 0 = auto (t_c / 25); refused above t_c / 10
-  double skin_rel = 0.25;         ///< Verlet skin / mean diameter
+  double dt_s = 0.0;       ///< 0 = auto (t_c / 25); refused above t_c / 10
+  double skin_rel = 0.25;  ///< Verlet skin / mean diameter
   std::uint64_t seed = 1;
   std::int64_t threads = 1;
   // --- schedule ---
@@ -70,7 +72,7 @@ struct CaseConfig {
   std::int64_t vtk_every = 0;     ///< write a VTK frame every N steps (0 = never)
   std::int64_t checkpoint_every = 0;  ///< write DIR/checkpoint.bin every N steps (0 = never)
   std::int64_t kill_after_steps = 0;  ///< test aid: stop as if killed after N steps (0 = never)
-  std::string out_dir;            ///< where VTK frames / checkpoints / the settled bed go
+  std::string out_dir;                ///< where VTK frames / checkpoints / the settled bed go
 };
 
 /// Scenario defaults (fig8, slot or silo) before any user override.

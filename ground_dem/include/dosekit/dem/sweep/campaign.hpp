@@ -11,15 +11,17 @@
 #include <string>
 #include <vector>
 
+#include "dosekit/flight/units.hpp"
+
 namespace dosekit::dem {
 
 /// One case of a sweep: everything that makes its result. Two specs with equal key() are the
 /// same case (the store's UNIQUE key), so the key holds every input in canonical text.
 struct CaseSpec {
-  std::string scenario;                        ///< "hopper", "slot", "silo" ...
+  std::string scenario;                          ///< "hopper", "slot", "silo" ...
   std::map<std::string, std::string> run_flags;  ///< run options as for `dem run` (sorted)
-  double g_m_s2 = 9.81;                        ///< gravity magnitude (m/s^2)
-  std::uint64_t seed = 1;                      ///< random seed of the packing
+  double g_m_s2 = flight::kG0;                   ///< gravity magnitude (m/s^2)
+  std::uint64_t seed = 1;                        ///< random seed of the packing
 
   /// Canonical "name=value;..." text of run_flags (sorted by name).
   [[nodiscard]] std::string flags_text() const;
@@ -29,8 +31,9 @@ struct CaseSpec {
 
 /// The result of one case, as the store keeps it.
 struct CaseOutcome {
-  double mass_rate_kg_s = std::numeric_limits<double>::quiet_NaN();       ///< steady rate (kg/s)
-  double mass_rate_ci95_kg_s = std::numeric_limits<double>::quiet_NaN();  ///< the run's own fit interval (kg/s)
+  double mass_rate_kg_s = std::numeric_limits<double>::quiet_NaN();  ///< steady rate (kg/s)
+  double mass_rate_ci95_kg_s =
+      std::numeric_limits<double>::quiet_NaN();  ///< the run's own fit interval (kg/s)
   std::optional<double> t_empty_s;  ///< emptying time (s); none if it jammed or hit the time limit
   bool jammed = false;              ///< discharge stopped with the gate open
   std::int64_t particles = 0;       ///< particle count of the run

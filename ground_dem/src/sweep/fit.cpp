@@ -1,6 +1,9 @@
 // Beverloo fit of a sweep by gsl_multifit_nlinear (trust region, Levenberg–Marquardt).
 #include "dosekit/dem/sweep/fit.hpp"
 
+#include "dosekit/flight/beverloo.hpp"
+#include "dosekit/flight/material.hpp"
+
 #include <gsl/gsl_blas.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_matrix.h>
@@ -9,25 +12,28 @@
 
 #include <cmath>
 #include <memory>
-#include <numbers>
 #include <stdexcept>
 
 namespace dosekit::dem {
 
 double BeverlooGeometry::factor() const {
-  const double free_m = orifice_m - k * grain_diameter_m;
-  if (!(bulk_density_kg_m3 > 0.0) || !(orifice_m > 0.0) || !(grain_diameter_m > 0.0) ||
-      !(k >= 0.0) || !(free_m > 0.0)) {
-    throw std::invalid_argument("Beverloo fit: need rho_b > 0, D > 0, d > 0, k >= 0 and D > k*d");
+  // W is linear in C and in sqrt(g), so the factor is flightlib's rate at C = 1, g = 1 m/s^2,
+  // with the bulk density given directly (porosity 0).
+  flight::BeverlooParams<double> p;
+  p.g_m_s2 = 1.0;
+  p.D_m = orifice_m;
+  p.d_m = grain_diameter_m;
+  p.C = 1.0;
+  p.k = k;
+  p.shape = form;
+  p.length_m = slot_length_m;
+  const flight::Material<double> bulk{bulk_density_kg_m3, 0.0};
+  const flight::Result<double> w = flight::beverloo_mass_rate(p, bulk);
+  if (w) return *w;
+  if (form == OrificeForm::slot && !(slot_length_m > 0.0)) {
+    throw std::invalid_argument("Beverloo fit: slot length must be > 0");
   }
-  switch (form) {
-    case OrificeForm::circle: return bulk_density_kg_m3 * std::pow(free_m, 2.5);
-    case OrificeForm::square: return 4.0 / std::numbers::pi * bulk_density_kg_m3 * std::pow(free_m, 2.5);
-    case OrificeForm::slot:
-      if (!(slot_length_m > 0.0)) throw std::invalid_argument("Beverloo fit: slot length must be > 0");
-      return bulk_density_kg_m3 * slot_length_m * std::pow(free_m, 1.5);
-  }
-  throw std::invalid_argument("Beverloo fit: unknown orifice form");
+  throw std::invalid_argument("Beverloo fit: need rho_b > 0, D > 0, d > 0, k >= 0 and D > k*d");
 }
 
 namespace {
@@ -111,7 +117,8 @@ Solved solve(const std::vector<RatePoint>& pts, double factor, bool free_exponen
   const gsl_vector* x = gsl_multifit_nlinear_position(w.get());
   const gsl_vector* f = gsl_multifit_nlinear_residual(w.get());
   gsl_matrix* jac = gsl_multifit_nlinear_jac(w.get());
-  std::unique_ptr<gsl_matrix, decltype(&gsl_matrix_free)> covar(gsl_matrix_alloc(np, np), gsl_matrix_free);
+  std::unique_ptr<gsl_matrix, decltype(&gsl_matrix_free)> covar(gsl_matrix_alloc(np, np),
+                                                                gsl_matrix_free);
   gsl_multifit_nlinear_covar(jac, 0.0, covar.get());
   double chi = 0.0;
   gsl_blas_ddot(f, f, &chi);  // sum of squared residuals

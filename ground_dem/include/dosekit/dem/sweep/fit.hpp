@@ -11,11 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "dosekit/flight/beverloo.hpp"
+
 namespace dosekit::dem {
 
-/// Orifice forms, as flightlib's beverloo.hpp: the square form is the circle form times 4/π;
-/// the 2D slot of width D and length L is W = C·ρ_b·√g·L·(D − k·d)^{3/2}.
-enum class OrificeForm { circle, square, slot };
+/// The orifice forms of flightlib's Beverloo (flight::OrificeShape): circle, square (the
+/// circle form times 4/π), 2D slot of width D and length L, W = C·ρ_b·√g·L·(D − k·d)^{3/2}.
+using OrificeForm = flight::OrificeShape;
 
 /// What the correlation needs besides g: bulk density, orifice size, grain size and k.
 struct BeverlooGeometry {
@@ -24,9 +26,9 @@ struct BeverlooGeometry {
   double grain_diameter_m = 0.0;    ///< d: mean grain diameter (m)
   double k = 1.5;                   ///< Beverloo's empty-annulus coefficient (-)
   OrificeForm form = OrificeForm::circle;
-  double slot_length_m = 0.0;       ///< L of the slot form (m)
+  double slot_length_m = 0.0;  ///< L of the slot form (m)
   /// The factor multiplying C·g^n: ρ_b·(D − k·d)^{5/2} (·4/π for a square), or
-  /// ρ_b·L·(D − k·d)^{3/2} for a slot.
+  /// ρ_b·L·(D − k·d)^{3/2} for a slot; flight::beverloo_mass_rate at C = 1, g = 1 m/s^2.
   [[nodiscard]] double factor() const;
 };
 
@@ -48,7 +50,7 @@ struct BeverlooFit {
   double g_exponent = kNaN;
   double g_exponent_se = kNaN;
   double rms_residual_kg_s = kNaN;  ///< of the free fit (or the n = 1/2 fit if no free fit)
-  std::string status = "ok";       ///< "ok", or why a fit is missing (GSL's message)
+  std::string status = "ok";        ///< "ok", or why a fit is missing (GSL's message)
 };
 
 /// Fits the points. Points with a non-positive or non-finite rate are skipped.

@@ -53,7 +53,7 @@ Json to_json(const dem::CaseResult& r, const dem::CaseConfig& c) {
   if (c.scenario == "slot") j.set("mass_rate_per_m_kg_s_m", r.mass_rate_kg_s / c.slot_thickness_m);
   j.set("t_empty_s", r.t_empty_s);
   j.set("jammed", r.jammed);
-  j.set("stop_reason", r.stop_reason);
+  j.set("stop_reason", dem::to_string(r.stop_reason));
   j.set("dt_s", r.dt_s);
   j.set("steps", r.steps);
   j.set("wall_s", r.wall_s);
@@ -143,7 +143,7 @@ int run_dem(const std::vector<std::string>& args) {
   }
   dosekit::cli::progress_done();
   const std::string out = resume ? *resume : cfg.out_dir;
-  if (!out.empty() && r.stop_reason != "killed") dem::write_outputs(out, cfg, r);
+  if (!out.empty() && r.stop_reason != dem::StopReason::killed) dem::write_outputs(out, cfg, r);
   dosekit::cli::emit(to_json(r, cfg), json);
   return 0;
 }

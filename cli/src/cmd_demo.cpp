@@ -268,7 +268,7 @@ Json dem_json(const DemPart& d, std::int64_t particles) {
     j.set("porosity", x.porosity_measured ? Json(x.r.porosity) : Json());
     j.set("bulk_density_kg_m3", x.rho_b).set("porosity_measured", x.porosity_measured);
     j.set("mass_rate_kg_s", x.r.mass_rate_kg_s).set("mass_rate_ci95_kg_s", x.r.mass_rate_ci95_kg_s);
-    j.set("t_empty_s", x.r.t_empty_s).set("jammed", x.r.jammed).set("stop_reason", x.r.stop_reason);
+    j.set("t_empty_s", x.r.t_empty_s).set("jammed", x.r.jammed).set("stop_reason", dem::to_string(x.r.stop_reason));
     j.set("kirya_mass_rate_kg_s", x.kirya_kg_s).set("beverloo_mass_rate_kg_s", x.beverloo_kg_s);
     j.set("wall_s", x.r.wall_s);
     rows.push(j);

@@ -87,7 +87,7 @@ std::vector<FigureInfo> gravity_sweep(const std::string& dir, bool quick, int th
     j.set("g_m_s2", c.g_m_s2).set("particles", r.particles);
     j.set("porosity", measured ? Json(r.porosity) : Json()).set("bulk_density_kg_m3", rho_b);
     j.set("mass_rate_kg_s", r.mass_rate_kg_s).set("mass_rate_ci95_kg_s", r.mass_rate_ci95_kg_s);
-    j.set("t_empty_s", r.t_empty_s).set("jammed", r.jammed).set("stop_reason", r.stop_reason);
+    j.set("t_empty_s", r.t_empty_s).set("jammed", r.jammed).set("stop_reason", dem::to_string(r.stop_reason));
     j.set("wall_s", r.wall_s).set("particle_steps_per_s", r.particle_steps_per_s);
     runs.push(j);
   }
@@ -211,7 +211,7 @@ FigureInfo fig11(const std::string& dir, bool quick, int threads) {
   Json extra = Json::object();
   extra.set("t_switch_s", t_switch).set("cohesion_n", c.cohesion_n).set("bond_lunar", bond_lunar);
   extra.set("mass_initial_kg", r.mass_initial_kg).set("mass_at_switch_kg", mass_at_switch);
-  extra.set("mass_discharged_kg", r.mass_discharged_kg).set("stop_reason", r.stop_reason);
+  extra.set("mass_discharged_kg", r.mass_discharged_kg).set("stop_reason", dem::to_string(r.stop_reason));
   extra.set("particles", r.particles);
   return {"fig11",
           "DEM discharge under lunar, then 2 g gravity (cohesion)",

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <string>
 
-#include "dosekit/dem/engine/contact/contact_batch.hpp"
 #include "dosekit/dem/case/run.hpp"
+#include "dosekit/dem/engine/contact/contact_batch.hpp"
 
 namespace dem = dosekit::dem;
 
@@ -56,9 +56,10 @@ TEST(Case, SettledColumnNeverOverlapsMoreThanOnePercentOfADiameterAtTheDefaultSt
   c.orifice_m = 4e-3;
   c.particles = 400;  // ~ 10 layers
   c.settle_t_max_s = 0.12;
-  c.t_max_s = 1e-3;   // settle, open, stop: the column is what is checked
+  c.t_max_s = 1e-3;  // settle, open, stop: the column is what is checked
   const dem::CaseResult r = dem::run_case(c);
-  std::printf("worst overlap / d = %.3g (dt %.3g s, %zu grains)\n", r.worst_overlap_rel, r.dt_s, r.particles);
+  std::printf("worst overlap / d = %.3g (dt %.3g s, %zu grains)\n", r.worst_overlap_rel, r.dt_s,
+              r.particles);
   EXPECT_EQ(r.particles, 400U);
   EXPECT_GT(r.worst_overlap_rel, 0.0);
   EXPECT_LT(r.worst_overlap_rel, 0.01);
@@ -107,7 +108,7 @@ TEST(Case, ResumedRunEqualsTheUninterruptedRunBitForBit) {
   c.out_dir = temp_dir("killed");
   c.kill_after_steps = 16000;  // past the gate opening (settling takes ~ 15000 steps)
   const dem::CaseResult killed = dem::run_case(c);
-  EXPECT_EQ(killed.stop_reason, "killed");
+  EXPECT_EQ(killed.stop_reason, dem::StopReason::killed);
   EXPECT_EQ(killed.steps, 16000U);
   const dem::CaseResult resumed = dem::resume_case(c.out_dir, {}, 0, 2);
   expect_same_result(full, resumed);
@@ -143,4 +144,20 @@ TEST(Case, RefusesInputsOutOfDomainNamingTheField) {
   c = small_silo();
   c.checkpoint_every = 10;  // without an output directory
   EXPECT_THROW((void)dem::run_case(c), dem::ConfigError);
+}
+
+TEST(Case, ContactLawIsReadAndWrittenByNameAndAnUnknownNameIsRefused) {
+  dem::CaseConfig c = small_silo();
+  dem::set_field(c, "contact", "hertz");
+  EXPECT_EQ(c.contact, dem::ContactLaw::hertz);
+  EXPECT_NE(dem::config_to_json(c).find("\"contact\":\"hertz\""), std::string::npos);
+  try {
+    dem::set_field(c, "contact", "hooke");
+    FAIL();
+  } catch (const dem::ConfigError& e) {
+    EXPECT_EQ(e.field(), "contact");
+    EXPECT_STREQ(e.what(), "contact must be linear or hertz, got 'hooke'");
+  }
+  EXPECT_EQ(c.contact, dem::ContactLaw::hertz);  // a refused value changes nothing
+  EXPECT_STREQ(dem::to_string(dem::StopReason::jammed), "jammed");
 }

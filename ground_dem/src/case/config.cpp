@@ -30,6 +30,22 @@ CaseConfig default_case(const std::string& scenario) {
   return c;
 }
 
+const char* to_string(ContactLaw law) {
+  switch (law) {
+    case ContactLaw::linear:
+      return "linear";
+    case ContactLaw::hertz:
+      return "hertz";
+  }
+  return "unknown";
+}
+
+std::optional<ContactLaw> contact_law_from_string(std::string_view name) {
+  if (name == "linear") return ContactLaw::linear;
+  if (name == "hertz") return ContactLaw::hertz;
+  return std::nullopt;
+}
+
 std::string format_double(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.17g", v);
@@ -61,6 +77,13 @@ struct TextSetter {
   bool found = false;
   void operator()(const char* name, std::string& f) {
     if (key == name) f = value, found = true;
+  }
+  void operator()(const char* name, ContactLaw& f) {
+    if (key != name) return;
+    const std::optional<ContactLaw> law = contact_law_from_string(value);
+    if (!law) throw ConfigError(key, key + " must be linear or hertz, got '" + value + "'");
+    f = *law;
+    found = true;
   }
   void operator()(const char* name, double& f) {
     if (key != name) return;
@@ -114,6 +137,7 @@ std::string config_to_json(const CaseConfig& cfg) {
     decltype(key)& k;
     std::string& o;
     void operator()(const char* n, const std::string& f) { k(n), o += json_string(f); }
+    void operator()(const char* n, const ContactLaw& f) { k(n), o += json_string(to_string(f)); }
     void operator()(const char* n, const double& f) {
       k(n);
       o += std::isfinite(f) ? format_double(f) : "null";
@@ -130,9 +154,18 @@ std::string config_to_text(const CaseConfig& cfg) {
   struct V {
     std::string& o;
     void operator()(const char* n, const std::string& f) { o += std::string(n) + "=" + f + "\n"; }
-    void operator()(const char* n, const double& f) { o += std::string(n) + "=" + format_double(f) + "\n"; }
-    void operator()(const char* n, const std::int64_t& f) { o += std::string(n) + "=" + std::to_string(f) + "\n"; }
-    void operator()(const char* n, const std::uint64_t& f) { o += std::string(n) + "=" + std::to_string(f) + "\n"; }
+    void operator()(const char* n, const ContactLaw& f) {
+      o += std::string(n) + "=" + to_string(f) + "\n";
+    }
+    void operator()(const char* n, const double& f) {
+      o += std::string(n) + "=" + format_double(f) + "\n";
+    }
+    void operator()(const char* n, const std::int64_t& f) {
+      o += std::string(n) + "=" + std::to_string(f) + "\n";
+    }
+    void operator()(const char* n, const std::uint64_t& f) {
+      o += std::string(n) + "=" + std::to_string(f) + "\n";
+    }
   } v{o};
   visit_fields(cfg, v);
   return o;
@@ -160,17 +193,24 @@ CaseConfig load_case_toml(const std::string& path) {
     throw std::runtime_error(m.str());
   }
   std::string scenario = "fig8";
-  if (auto s = tbl["scenario"].value<std::string>()) scenario = *s;
-  else if (tbl.contains("scenario")) throw std::runtime_error(path + ": key 'scenario' must be a string");
+  if (auto s = tbl["scenario"].value<std::string>())
+    scenario = *s;
+  else if (tbl.contains("scenario"))
+    throw std::runtime_error(path + ": key 'scenario' must be a string");
   CaseConfig cfg = default_case(scenario);
   for (const auto& [k, node] : tbl) {
     const std::string key(k.str());
     std::string text;
-    if (node.is_string()) text = *node.value<std::string>();
-    else if (node.is_integer()) text = std::to_string(*node.value<std::int64_t>());
-    else if (node.is_floating_point()) text = format_double(*node.value<double>());
-    else if (node.is_boolean()) text = *node.value<bool>() ? "1" : "0";
-    else throw std::runtime_error(path + ": key '" + key + "' must be a number or a string");
+    if (node.is_string())
+      text = *node.value<std::string>();
+    else if (node.is_integer())
+      text = std::to_string(*node.value<std::int64_t>());
+    else if (node.is_floating_point())
+      text = format_double(*node.value<double>());
+    else if (node.is_boolean())
+      text = *node.value<bool>() ? "1" : "0";
+    else
+      throw std::runtime_error(path + ": key '" + key + "' must be a number or a string");
     try {
       set_field(cfg, key, text);
     } catch (const ConfigError& e) {
@@ -190,7 +230,7 @@ StepLimits step_limits(const CaseConfig& c) {
   const double d_min = 2.0 * c.diameter_m / (1.0 + c.size_ratio);
   const double m_min = c.density_kg_m3 * std::numbers::pi / 6.0 * d_min * d_min * d_min;
   StepLimits s{};
-  if (c.contact == "hertz") {
+  if (c.contact == ContactLaw::hertz) {
     // Rayleigh time of the smallest grain; LIGGGHTS' guidance is dt < 0.2 T_R.
     const double shear = c.young_pa / (2.0 * (1.0 + c.poisson));
     s.t_contact_s = std::numbers::pi * 0.5 * d_min * std::sqrt(c.density_kg_m3 / shear) /
@@ -211,25 +251,30 @@ void validate(const CaseConfig& c) {
           "must be fig8, slot or silo, got '" + c.scenario + "'");
   require(c.g_m_s2 > 0.0, "g_m_s2", "must be > 0 (m/s^2), got " + format_double(c.g_m_s2));
   require(c.diameter_m > 0.0, "diameter_m", "must be > 0, got " + format_double(c.diameter_m));
-  require(c.diameter_sd_rel >= 0.0 && c.diameter_sd_rel < 1.0, "diameter_sd_rel", "must be in [0, 1)");
+  require(c.diameter_sd_rel >= 0.0 && c.diameter_sd_rel < 1.0, "diameter_sd_rel",
+          "must be in [0, 1)");
   require(c.size_ratio >= 1.0 && c.size_ratio <= 3.0, "size_ratio", "must be in [1, 3]");
   require(c.orifice_m > 0.0, "orifice_m", "must be > 0, got " + format_double(c.orifice_m));
-  require(c.width_m > c.orifice_m, "width_m", "must exceed the orifice, got " + format_double(c.width_m));
+  require(c.width_m > c.orifice_m, "width_m",
+          "must exceed the orifice, got " + format_double(c.width_m));
   if (c.scenario == "fig8") {
     require(c.stage1_out_m > c.orifice_m && c.stage1_out_m < c.width_m, "stage1_out_m",
             "must lie between the orifice and the width");
     require(c.stage_height_m > 0.0, "stage_height_m", "must be > 0");
     require(c.box_height_m > 0.0, "box_height_m", "must be > 0");
   }
-  require(c.throat_angle_deg > 0.0 && c.throat_angle_deg < 180.0, "throat_angle_deg", "must be in (0, 180)");
+  require(c.throat_angle_deg > 0.0 && c.throat_angle_deg < 180.0, "throat_angle_deg",
+          "must be in (0, 180)");
   require(c.slot_thickness_m > 0.0, "slot_thickness_m", "must be > 0");
-  require(c.particles >= 1 && c.particles <= 20000000, "particles", "must be in [1, 2e7], got " + std::to_string(c.particles));
+  require(c.particles >= 1 && c.particles <= 20000000, "particles",
+          "must be in [1, 2e7], got " + std::to_string(c.particles));
   require(c.density_kg_m3 > 0.0, "density_kg_m3", "must be > 0");
   require(c.friction >= 0.0, "friction", "must be >= 0, got " + format_double(c.friction));
   require(c.wall_friction >= 0.0, "wall_friction", "must be >= 0");
-  require(c.restitution > 0.0 && c.restitution <= 1.0, "restitution", "must be in (0, 1], got " + format_double(c.restitution));
-  require(c.contact == "linear" || c.contact == "hertz", "contact", "must be linear or hertz, got '" + c.contact + "'");
-  require(c.stiffness_n_m > 0.0, "stiffness_n_m", "must be > 0, got " + format_double(c.stiffness_n_m));
+  require(c.restitution > 0.0 && c.restitution <= 1.0, "restitution",
+          "must be in (0, 1], got " + format_double(c.restitution));
+  require(c.stiffness_n_m > 0.0, "stiffness_n_m",
+          "must be > 0, got " + format_double(c.stiffness_n_m));
   require(c.tangential_stiffness_ratio > 0.0, "tangential_stiffness_ratio", "must be > 0");
   require(c.young_pa > 0.0, "young_pa", "must be > 0");
   require(c.poisson >= 0.0 && c.poisson < 0.5, "poisson", "must be in [0, 0.5)");
@@ -241,17 +286,19 @@ void validate(const CaseConfig& c) {
   require(c.jam_window_s > 0.0, "jam_window_s", "must be > 0");
   require(c.settle_t_max_s >= 0.0, "settle_t_max_s", "must be >= 0");
   require(c.settle_ke_rel > 0.0, "settle_ke_rel", "must be > 0");
-  require(c.fit_lo >= 0.0 && c.fit_lo < c.fit_hi && c.fit_hi <= 1.0, "fit_lo", "and fit_hi must satisfy 0 <= fit_lo < fit_hi <= 1");
+  require(c.fit_lo >= 0.0 && c.fit_lo < c.fit_hi && c.fit_hi <= 1.0, "fit_lo",
+          "and fit_hi must satisfy 0 <= fit_lo < fit_hi <= 1");
   require(c.vtk_every >= 0, "vtk_every", "must be >= 0");
   require(c.checkpoint_every >= 0, "checkpoint_every", "must be >= 0");
   require(c.kill_after_steps >= 0, "kill_after_steps", "must be >= 0");
   require(c.dt_s >= 0.0, "dt_s", "must be >= 0 (0 = auto)");
   const StepLimits lim = step_limits(c);
   if (c.dt_s > lim.dt_max_s) {
-    throw ConfigError("dt_s", "dt_s " + format_double(c.dt_s) + " s exceeds the limit " +
-                                  format_double(lim.dt_max_s) + " s (" +
-                                  (c.contact == "hertz" ? "0.2 x Rayleigh time " : "t_c/10, t_c ") +
-                                  format_double(lim.t_contact_s) + " s of the lightest grain)");
+    throw ConfigError(
+        "dt_s", "dt_s " + format_double(c.dt_s) + " s exceeds the limit " +
+                    format_double(lim.dt_max_s) + " s (" +
+                    (c.contact == ContactLaw::hertz ? "0.2 x Rayleigh time " : "t_c/10, t_c ") +
+                    format_double(lim.t_contact_s) + " s of the lightest grain)");
   }
 }
 

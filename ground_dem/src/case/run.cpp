@@ -27,15 +27,37 @@
 
 namespace dosekit::dem {
 
-const char* code_version() { return DOSEKIT_VERSION_STRING; }
+const char* code_version() {
+  return DOSEKIT_VERSION_STRING;
+}
+
+const char* to_string(StopReason reason) {
+  switch (reason) {
+    case StopReason::empty:
+      return "empty";
+    case StopReason::jammed:
+      return "jammed";
+    case StopReason::t_max:
+      return "t_max";
+    case StopReason::killed:
+      return "killed";
+  }
+  return "unknown";
+}
 
 namespace {
 
 constexpr std::uint64_t kSettleCheckEvery = 200;  // steps between kinetic-energy checks
 constexpr char kMagic[16] = "DOSEKIT-DEM-CK1";
 
+// The phase of a run; stored in checkpoints as its 4-byte value.
+enum class RunPhase : std::int32_t {
+  settling = 0,     ///< gate shut, waiting for the bed to come to rest
+  discharging = 1,  ///< gate open, counting the grains that leave
+};
+
 struct RunState {
-  int phase = 0;  // 0 settling, 1 discharging
+  RunPhase phase = RunPhase::settling;
   double t_open = 0.0;
   double mass_out = 0.0;
   double last_discharge_t = 0.0;
@@ -63,7 +85,7 @@ struct Engine {
 
 ContactModel make_law(const CaseConfig& c, double mu) {
   ContactModel m;
-  m.hertz = c.contact == "hertz";
+  m.hertz = c.contact == ContactLaw::hertz;
   const double beta = damping_ratio_from_restitution(c.restitution);
   m.linear = NormalLinear{c.stiffness_n_m, c.stiffness_n_m * c.tangential_stiffness_ratio, beta};
   m.hertz_model.young_eff = c.young_pa / (2.0 * (1.0 - c.poisson * c.poisson));
@@ -77,8 +99,10 @@ ContactModel make_law(const CaseConfig& c, double mu) {
 
 void set_gate(Engine& e, bool open) {
   Wall& g = e.sys.walls[e.sc.gate];
-  if (e.sc.gate_is_hole) g.hole_open = open;
-  else g.enabled = !open;
+  if (e.sc.gate_is_hole)
+    g.hole_open = open;
+  else
+    g.enabled = !open;
 }
 
 // Everything but the grains: scenario, laws, step, gravity.
@@ -102,7 +126,8 @@ void prepare(Engine& e) {
   } else {
     e.sys.gravity = GravityProfile::constant({0.0, 0.0, -c.g_m_s2});
   }
-  if (e.sys.gravity.max_magnitude() <= 0.0) throw ConfigError("g_profile_csv", "gravity is zero everywhere");
+  if (e.sys.gravity.max_magnitude() <= 0.0)
+    throw ConfigError("g_profile_csv", "gravity is zero everywhere");
 }
 
 void fill(Engine& e) {
@@ -123,7 +148,8 @@ void fill(Engine& e) {
   e.sys.prm.bounds = e.sc.bounds;
   const double g0 = norm(e.sys.gravity.at(0.0));
   // An inserted lattice must at least have had time to fall; a given bed is already down.
-  e.st.settle_min_t = c.init_bed_csv.empty() && g0 > 0.0 ? std::sqrt(2.0 * std::max(z_top, e.d_max) / g0) : 0.0;
+  e.st.settle_min_t =
+      c.init_bed_csv.empty() && g0 > 0.0 ? std::sqrt(2.0 * std::max(z_top, e.d_max) / g0) : 0.0;
   e.st.n_active = e.sys.p.size();
   set_gate(e, false);
   e.sys.setup();
@@ -148,7 +174,9 @@ struct Writer {
   template <class T>
   void vec(const std::vector<T>& v) {
     pod(static_cast<std::uint64_t>(v.size()));
-    if (!v.empty()) f.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
+    if (!v.empty())
+      f.write(reinterpret_cast<const char*>(v.data()),
+              static_cast<std::streamsize>(v.size() * sizeof(T)));
   }
   void str(const std::string& s) { vec(std::vector<char>(s.begin(), s.end())); }
   // The contact history as one array of ContactHistory (spring, rolling torque) per pair: the
@@ -173,7 +201,8 @@ struct Reader {
     pod(n);
     if (n > (1ULL << 34)) throw std::runtime_error(path + ": corrupt checkpoint");
     v.resize(n);
-    if (n != 0) f.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+    if (n != 0)
+      f.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
     if (!f) throw std::runtime_error(path + ": truncated checkpoint");
   }
   std::string str() {
@@ -260,7 +289,8 @@ void scalars_io(IO& io, Engine& e) {
   io.pod(st.n_active);
   io.vec(st.discharge);
   std::vector<std::uint8_t> flags;
-  for (const auto& w : s.walls) flags.push_back(static_cast<std::uint8_t>((w.enabled ? 1 : 0) | (w.hole_open ? 2 : 0)));
+  for (const auto& w : s.walls)
+    flags.push_back(static_cast<std::uint8_t>((w.enabled ? 1 : 0) | (w.hole_open ? 2 : 0)));
   io.vec(flags);
   for (std::size_t k = 0; k < s.walls.size() && k < flags.size(); ++k) {
     s.walls[k].enabled = (flags[k] & 1) != 0;
@@ -296,7 +326,8 @@ void read_checkpoint(const std::string& dir, Engine& e, bool config_only) {
   if (!r.f) throw std::runtime_error("no checkpoint in '" + dir + "' (checkpoint.bin)");
   char magic[16];
   r.f.read(magic, sizeof magic);
-  if (!r.f || std::memcmp(magic, kMagic, sizeof magic) != 0) throw std::runtime_error(r.path + ": not a dosekit DEM checkpoint");
+  if (!r.f || std::memcmp(magic, kMagic, sizeof magic) != 0)
+    throw std::runtime_error(r.path + ": not a dosekit DEM checkpoint");
   e.cfg = config_from_text(r.str());
   if (config_only) return;
   std::vector<double> gt;
@@ -314,21 +345,27 @@ void read_checkpoint(const std::string& dir, Engine& e, bool config_only) {
 
 std::string coarse_note(const CaseConfig& c) {
   std::string s = "grains of mean diameter " + format_double(c.diameter_m) + " m, ";
-  if (c.contact == "hertz") {
+  if (c.contact == ContactLaw::hertz) {
     s += "Hertz-Mindlin with E = " + format_double(c.young_pa) + " Pa";
   } else {
     s += "linear spring-dashpot kn = " + format_double(c.stiffness_n_m) + " N/m";
-    if (c.stiffness_n_m < 1e8) s += " (reduced from Table 1's 1e8 N/m to allow a practical step; flow rate is insensitive to kn)";
-    else s += " (Table 1 stiffness)";
+    if (c.stiffness_n_m < 1e8)
+      s += " (reduced from Table 1's 1e8 N/m to allow a practical step; flow rate is insensitive "
+           "to kn)";
+    else
+      s += " (Table 1 stiffness)";
   }
-  s += "; the paper's grains are ~100 um, so these grains are coarse-grained (upscaled) for a tractable count";
+  s += "; the paper's grains are ~100 um, so these grains are coarse-grained (upscaled) for a "
+       "tractable count";
   return s;
 }
 
 CaseResult drive(Engine& e, const ProgressFn& progress) {
   using clock = std::chrono::steady_clock;
   const auto t_begin = clock::now();
-  auto wall_now = [&] { return e.st.wall_prev + std::chrono::duration<double>(clock::now() - t_begin).count(); };
+  auto wall_now = [&] {
+    return e.st.wall_prev + std::chrono::duration<double>(clock::now() - t_begin).count();
+  };
   const CaseConfig& c = e.cfg;
   System& s = e.sys;
   RunState& st = e.st;
@@ -336,18 +373,19 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
   const auto vtk_every = static_cast<std::uint64_t>(c.vtk_every);
   const auto kill = static_cast<std::uint64_t>(c.kill_after_steps);
   if (vtk_every > 0) std::filesystem::create_directories(c.out_dir + "/vtk");
-  std::string stop = "t_max";
+  StopReason stop = StopReason::t_max;
   bool done = false;
   s.prm.exit_z_m = e.sc.z_remove;  // the outlet, for s.exits() once the gate is open
   while (!done) {
     if (kill > 0 && s.steps >= kill) {
-      stop = "killed";
+      stop = StopReason::killed;
       break;
     }
-    s.prm.watch_exits = st.phase == 1;  // the step lists the grains that left (s.exits())
+    s.prm.watch_exits =
+        st.phase == RunPhase::discharging;  // the step lists the grains that left (s.exits())
     s.step();
     st.particle_steps += static_cast<double>(st.n_active);
-    if (st.phase == 0) {
+    if (st.phase == RunPhase::settling) {
       if (s.steps % kSettleCheckEvery == 0) {
         const double g0 = norm(s.gravity.at(0.0));
         double mass = 0.0;
@@ -370,12 +408,12 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
           st.last_discharge_t = s.t_s;
           st.next_progress_t = s.t_s;
           s.gravity_t0_s = s.t_s;
-          st.phase = 1;
+          st.phase = RunPhase::discharging;
         }
       }
     } else {
       bool any = false;
-      for (const std::uint32_t i : s.exits()) {  // through the outlet, or out of the box
+      for (const std::uint32_t i : s.exits()) {      // through the outlet, or out of the box
         const bool left = s.p.z[i] < e.sc.z_remove;  // (the step deactivated it)
         --st.n_active;
         if (left) {
@@ -390,26 +428,29 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
         st.last_discharge_t = s.t_s;
       }
       if (st.n_active == 0) {
-        stop = "empty";
+        stop = StopReason::empty;
         done = true;
       } else if (s.t_s - st.last_discharge_t > c.jam_window_s) {
         std::size_t over = 0;  // grains still above the outlet footprint
         for (std::size_t i = 0; i < s.p.size(); ++i) {
           if (!s.p.active[i]) continue;
-          const bool in_x = s.p.x[i] > e.sc.outlet_x0 - e.d_max && s.p.x[i] < e.sc.outlet_x1 + e.d_max;
-          const bool in_y = e.sc.outlet_all_y || (s.p.y[i] > e.sc.outlet_y0 - e.d_max && s.p.y[i] < e.sc.outlet_y1 + e.d_max);
+          const bool in_x =
+              s.p.x[i] > e.sc.outlet_x0 - e.d_max && s.p.x[i] < e.sc.outlet_x1 + e.d_max;
+          const bool in_y = e.sc.outlet_all_y || (s.p.y[i] > e.sc.outlet_y0 - e.d_max &&
+                                                  s.p.y[i] < e.sc.outlet_y1 + e.d_max);
           over += in_x && in_y ? 1U : 0U;
         }
-        stop = over == 0 ? "empty" : "jammed";
+        stop = over == 0 ? StopReason::empty : StopReason::jammed;
         done = true;
       } else if (s.t_s - st.t_open >= c.t_max_s) {
-        stop = "t_max";
+        stop = StopReason::t_max;
         done = true;
       }
     }
     if (vtk_every > 0 && s.steps % vtk_every == 0) {
       char name[64];
-      std::snprintf(name, sizeof name, "/vtk/grains_%010llu.vtk", static_cast<unsigned long long>(s.steps));
+      std::snprintf(name, sizeof name, "/vtk/grains_%010llu.vtk",
+                    static_cast<unsigned long long>(s.steps));
       write_vtk(c.out_dir + name, s.p);
     }
     if (progress && s.t_s >= st.next_progress_t) {
@@ -421,7 +462,8 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
 
   CaseResult r;
   // Grains in the settled bed (or, if stopped while settling, those present now).
-  r.particles = static_cast<std::size_t>(st.phase == 1 ? st.particles_settled : st.n_active);
+  r.particles = static_cast<std::size_t>(st.phase == RunPhase::discharging ? st.particles_settled
+                                                                           : st.n_active);
   r.porosity = st.porosity;
   r.bulk_density_kg_m3 = c.density_kg_m3 * (1.0 - st.porosity);
   if (const auto fit = steady_rate_fit(st.discharge, c.fit_lo, c.fit_hi)) {
@@ -434,8 +476,8 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
     r.mass_rate_ci95_kg_s = std::numeric_limits<double>::quiet_NaN();
   }
   r.stop_reason = stop;
-  r.jammed = stop == "jammed";
-  if (stop == "empty") r.t_empty_s = st.last_discharge_t - st.t_open;
+  r.jammed = stop == StopReason::jammed;
+  if (stop == StopReason::empty) r.t_empty_s = st.last_discharge_t - st.t_open;
   r.mass_initial_kg = st.mass_initial;
   r.mass_discharged_kg = st.mass_out;
   r.settle_time_s = st.settle_time;
@@ -498,7 +540,7 @@ std::string result_to_json(const CaseResult& r) {
   o += ",\"fit_points\":" + std::to_string(r.fit_points);
   o += ",\"t_empty_s\":" + (r.t_empty_s ? num(*r.t_empty_s) : std::string("null"));
   o += std::string(",\"jammed\":") + (r.jammed ? "true" : "false");
-  o += ",\"stop_reason\":\"" + r.stop_reason + "\"";
+  o += ",\"stop_reason\":\"" + std::string(to_string(r.stop_reason)) + "\"";
   o += ",\"mass_initial_kg\":" + num(r.mass_initial_kg);
   o += ",\"mass_discharged_kg\":" + num(r.mass_discharged_kg);
   o += ",\"settle_time_s\":" + num(r.settle_time_s);
@@ -527,9 +569,12 @@ void write_outputs(const std::string& dir, const CaseConfig& cfg, const CaseResu
   if (f == nullptr) throw std::runtime_error("cannot write '" + dir + "/case.json'");
   std::string note;
   for (char ch : r.coarse_graining_note) note += ch == '"' ? '\'' : ch;
-  std::fprintf(f, "{\"dosekit_version\":\"%s\",\"command\":\"dem run\",\"seed\":%llu,\n\"coarse_graining\":\"%s\",\n\"config\":%s,\n\"result\":%s}\n",
-               code_version(), static_cast<unsigned long long>(cfg.seed), note.c_str(),
-               config_to_json(cfg).c_str(), result_to_json(r).c_str());
+  std::fprintf(
+      f,
+      "{\"dosekit_version\":\"%s\",\"command\":\"dem "
+      "run\",\"seed\":%llu,\n\"coarse_graining\":\"%s\",\n\"config\":%s,\n\"result\":%s}\n",
+      code_version(), static_cast<unsigned long long>(cfg.seed), note.c_str(),
+      config_to_json(cfg).c_str(), result_to_json(r).c_str());
   std::fclose(f);
 }
 

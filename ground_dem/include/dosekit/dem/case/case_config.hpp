@@ -4,13 +4,26 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
 
 #include "dosekit/flight/units.hpp"
 
 namespace dosekit::dem {
+
+/// The normal contact law of a case (the tangential, rolling and cohesion parts compose with
+/// either).
+enum class ContactLaw : std::uint8_t {
+  linear,  ///< linear spring-dashpot (Table 1)
+  hertz,   ///< Hertz-Mindlin
+};
+/// "linear" | "hertz": the name in TOML, on the command line and in JSON.
+[[nodiscard]] const char* to_string(ContactLaw law);
+/// The law named `name`; nullopt for any other text.
+[[nodiscard]] std::optional<ContactLaw> contact_law_from_string(std::string_view name);
 
 /// Invalid case input. `field()` is the CaseConfig field at fault (e.g. "dt_s"), so a front end
 /// can name its own option for it.
@@ -50,7 +63,7 @@ struct CaseConfig {
   double friction = 0.6;                    ///< grain-grain Coulomb friction
   double wall_friction = 0.6;               ///< grain-wall Coulomb friction
   double restitution = 0.5;                 ///< normal restitution (damping from it)
-  std::string contact = "linear";           ///< "linear" spring-dashpot | "hertz" (Hertz-Mindlin)
+  ContactLaw contact = ContactLaw::linear;  ///< normal contact law
   double stiffness_n_m = 1.0e4;             ///< linear normal stiffness kn (N/m)
   double tangential_stiffness_ratio = 1.0;  ///< kt / kn (Table 1: ks = kn)
   double young_pa = 5.0e6;                  ///< Hertz: Young's modulus (Pa)

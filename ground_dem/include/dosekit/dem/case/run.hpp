@@ -14,21 +14,31 @@
 
 namespace dosekit::dem {
 
+/// Why a run ended.
+enum class StopReason : std::uint8_t {
+  empty,   ///< every grain left, or none is left above the outlet
+  jammed,  ///< no discharge for jam_window_s with grains above the outlet
+  t_max,   ///< the discharge time limit t_max_s
+  killed,  ///< kill_after_steps (test aid): the run stops as if killed
+};
+/// "empty" | "jammed" | "t_max" | "killed": the name in JSON and messages.
+[[nodiscard]] const char* to_string(StopReason reason);
+
 struct CaseResult {
-  std::size_t particles = 0;          ///< grains in the settled bed
-  double porosity = 0.0;              ///< settled bed (slab away from the surface and floor)
-  double bulk_density_kg_m3 = 0.0;    ///< density * (1 - porosity)
-  double mass_rate_kg_s = 0.0;        ///< steady rate, slope of the linear fit
-  double mass_rate_ci95_kg_s = 0.0;   ///< half-width of its 95 % confidence interval
+  std::size_t particles = 0;              ///< grains in the settled bed
+  double porosity = 0.0;                  ///< settled bed (slab away from the surface and floor)
+  double bulk_density_kg_m3 = 0.0;        ///< density * (1 - porosity)
+  double mass_rate_kg_s = 0.0;            ///< steady rate, slope of the linear fit
+  double mass_rate_ci95_kg_s = 0.0;       ///< half-width of its 95 % confidence interval
   double fit_t0_s = 0.0, fit_t1_s = 0.0;  ///< time window of the fit (after the gate opened)
   std::size_t fit_points = 0;
-  std::optional<double> t_empty_s;    ///< time of the last discharge when emptied
+  std::optional<double> t_empty_s;  ///< time of the last discharge when emptied
   bool jammed = false;
-  std::string stop_reason;            ///< "empty" | "jammed" | "t_max"
+  StopReason stop_reason = StopReason::t_max;
   double mass_initial_kg = 0.0;
   double mass_discharged_kg = 0.0;
   double settle_time_s = 0.0;
-  double worst_overlap_rel = 0.0;     ///< largest overlap / diameter seen in the run
+  double worst_overlap_rel = 0.0;  ///< largest overlap / diameter seen in the run
   double dt_s = 0.0;
   double t_contact_s = 0.0;
   std::uint64_t steps = 0;
@@ -40,7 +50,7 @@ struct CaseResult {
   /// results do not depend on it, only the speed.
   std::string contact_kernel;
   std::vector<std::pair<double, double>> discharge;  ///< (t_s after opening, discharged mass kg)
-  std::string coarse_graining_note;   ///< the stiffness / upscaling statement for every output
+  std::string coarse_graining_note;  ///< the stiffness / upscaling statement for every output
 };
 
 /// Called about every 0.01 s of simulated time (never from a worker thread).

@@ -1,48 +1,13 @@
 // Gravity profiles: CSV loading with line-numbered errors, and the built-in scenarios.
 #include "dosekit/hil/profile.hpp"
 
-#include <cerrno>
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <numbers>
 #include <sstream>
 
 namespace dosekit::hil {
 namespace {
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return "";
-  const auto e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
-std::vector<std::string> split_commas(const std::string& line) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (true) {
-    const auto comma = line.find(',', start);
-    out.push_back(trim(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
-
-double parse_field(const std::string& text, const std::string& where, const std::string& column) {
-  const char* begin = text.c_str();
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(begin, &end);
-  if (text.empty() || end != begin + text.size()) {
-    throw ProfileError(where + ": column " + column + ": expected a number, got '" + text + "'");
-  }
-  if (errno == ERANGE || !std::isfinite(v)) {
-    throw ProfileError(where + ": column " + column + ": not a finite number: '" + text + "'");
-  }
-  return v;
-}
 
 // A piecewise-linear builder in (t, g axial) with constant lateral components.
 class Builder {
@@ -89,7 +54,8 @@ std::vector<GravityPoint> surface(double g, double tilt0_deg, double tilt_amp_de
   const int n = static_cast<int>(std::lround(duration_s / 0.01));
   for (int i = 0; i <= n; ++i) {
     const double t = 0.01 * i;
-    const double tilt = (tilt0_deg + tilt_amp_deg * std::sin(2.0 * std::numbers::pi * t / 60.0)) * deg;
+    const double tilt =
+        (tilt0_deg + tilt_amp_deg * std::sin(2.0 * std::numbers::pi * t / 60.0)) * deg;
     const double vib = vib_m_s2 * std::sin(2.0 * std::numbers::pi * vib_hz * t);
     b.point(t, g * std::cos(tilt) + vib, g * std::sin(tilt), 0.0);
   }
@@ -122,50 +88,17 @@ GravityProfile GravityProfile::from_csv(const std::string& path) {
 }
 
 GravityProfile GravityProfile::from_csv_text(const std::string& text, const std::string& origin) {
-  std::istringstream in(text);
-  std::string line;
-  int line_no = 0;
-  bool header_seen = false;
-  bool lateral = false;
   std::vector<GravityPoint> points;
-  while (std::getline(in, line)) {
-    ++line_no;
-    const std::string t = trim(line);
-    if (t.empty() || t[0] == '#') continue;
-    const std::string where = origin + ":" + std::to_string(line_no);
-    const auto cols = split_commas(t);
-    if (!header_seen) {
-      if (cols.size() == 2 && cols[0] == "t_s" && cols[1] == "g_m_s2") {
-        lateral = false;
-      } else if (cols.size() == 4 && cols[0] == "t_s" && cols[1] == "g_m_s2" && cols[2] == "gx" &&
-                 cols[3] == "gy") {
-        lateral = true;
-      } else {
-        throw ProfileError(where + ": expected the header 't_s,g_m_s2' or 't_s,g_m_s2,gx,gy', got '" +
-                           t + "'");
-      }
-      header_seen = true;
-      continue;
-    }
-    const std::size_t want = lateral ? 4 : 2;
-    if (cols.size() != want) {
-      throw ProfileError(where + ": expected " + std::to_string(want) + " columns, got " +
-                         std::to_string(cols.size()));
-    }
-    GravityPoint p;
-    p.t_s = parse_field(cols[0], where, "t_s");
-    p.g_m_s2 = parse_field(cols[1], where, "g_m_s2");
-    if (lateral) {
-      p.gx_m_s2 = parse_field(cols[2], where, "gx");
-      p.gy_m_s2 = parse_field(cols[3], where, "gy");
-    }
-    if (!points.empty() && !(p.t_s > points.back().t_s)) {
-      throw ProfileError(where + ": t_s must increase strictly (previous " +
-                         std::to_string(points.back().t_s) + ", got " + cols[0] + ")");
-    }
-    points.push_back(p);
+  const flight::ProfileCsvResult r =
+      flight::read_profile_csv(text, [&points](const GravityPoint& p) {
+        points.push_back(p);
+        return flight::Status::ok;
+      });
+  if (!r.ok()) {
+    char message[512];
+    (void)flight::format_profile_csv_fault(r, origin, message);
+    throw ProfileError(message);
   }
-  if (!header_seen) throw ProfileError(origin + ": empty profile (no header 't_s,g_m_s2')");
   if (points.size() < 2) {
     throw ProfileError(origin + ": a profile needs at least two data lines, got " +
                        std::to_string(points.size()));
@@ -174,8 +107,9 @@ GravityProfile GravityProfile::from_csv_text(const std::string& text, const std:
 }
 
 const std::vector<std::string>& GravityProfile::builtin_names() {
-  static const std::vector<std::string> names = {"parabolic-zero", "parabolic-moon", "parabolic-mars",
-                                                 "mars-surface",   "moon-surface",   "fig11"};
+  static const std::vector<std::string> names = {"parabolic-zero", "parabolic-moon",
+                                                 "parabolic-mars", "mars-surface",
+                                                 "moon-surface",   "fig11"};
   return names;
 }
 
@@ -183,8 +117,10 @@ GravityProfile GravityProfile::builtin(const std::string& name) {
   if (name == "parabolic-zero") return GravityProfile(name, parabola(0.0, 22.0));
   if (name == "parabolic-moon") return GravityProfile(name, parabola(0.16, 25.0));
   if (name == "parabolic-mars") return GravityProfile(name, parabola(0.38, 32.0));
-  if (name == "mars-surface") return GravityProfile(name, surface(3.721, 8.0, 4.0, 0.3, 4.0, 120.0));
-  if (name == "moon-surface") return GravityProfile(name, surface(1.625, 5.0, 0.0, 0.0, 0.0, 120.0));
+  if (name == "mars-surface")
+    return GravityProfile(name, surface(3.721, 8.0, 4.0, 0.3, 4.0, 120.0));
+  if (name == "moon-surface")
+    return GravityProfile(name, surface(1.625, 5.0, 0.0, 0.0, 0.0, 120.0));
   if (name == "fig11") {
     // Fig. 11 of the seed paper: discharge under lunar gravity (1/6 g0), then a sudden rise
     // to 2 g0 that ejects what stayed blocked in the funnel.
@@ -221,7 +157,8 @@ ScenarioDefaults scenario_defaults(const GravityProfile& profile) {
   if (n == "parabolic-mars") return {65.0, "parabola, 32 s at 0.38 g; dose ends at Martian g"};
   if (n == "mars-surface") return {70.0, "Mars 3.721 m/s^2, tilt 8+-4 deg, 0.3 m/s^2 at 4 Hz"};
   if (n == "moon-surface") return {70.0, "Moon 1.625 m/s^2, tilt 5 deg"};
-  if (n == "fig11") return {45.0, "paper Fig. 11: 30 s at g0/6, then 2 g0, no vibrator; dose ends at 2 g0", false};
+  if (n == "fig11")
+    return {45.0, "paper Fig. 11: 30 s at g0/6, then 2 g0, no vibrator; dose ends at 2 g0", false};
   return {profile.start_s() + 0.6 * profile.duration_s(), "CSV profile"};
 }
 

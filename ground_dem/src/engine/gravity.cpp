@@ -1,5 +1,7 @@
 #include "dosekit/dem/engine/gravity.hpp"
 
+#include "dosekit/flight/profile_csv.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -8,10 +10,13 @@
 
 namespace dosekit::dem {
 
-GravityProfile GravityProfile::constant(Vec3 g) { return from_table({0.0}, {g}); }
+GravityProfile GravityProfile::constant(Vec3 g) {
+  return from_table({0.0}, {g});
+}
 
 GravityProfile GravityProfile::from_table(std::vector<double> t, std::vector<Vec3> g) {
-  if (t.empty() || t.size() != g.size()) throw std::invalid_argument("gravity table: empty or ragged");
+  if (t.empty() || t.size() != g.size())
+    throw std::invalid_argument("gravity table: empty or ragged");
   for (std::size_t k = 1; k < t.size(); ++k) {
     if (!(t[k] > t[k - 1])) throw std::invalid_argument("gravity table: times must increase");
   }
@@ -22,48 +27,22 @@ GravityProfile GravityProfile::from_table(std::vector<double> t, std::vector<Vec
 }
 
 GravityProfile GravityProfile::from_csv(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot open gravity profile '" + path + "'");
-  std::string line;
-  std::size_t line_no = 0;
-  std::size_t columns = 0;
+  std::stringstream text;
+  text << in.rdbuf();
   std::vector<double> t;
   std::vector<Vec3> g;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) cells.push_back(cell);
-    if (columns == 0) {
-      if (cells.size() == 2 && cells[0] == "t_s" && cells[1] == "g") columns = 2;
-      else if (cells.size() == 4 && cells[0] == "t_s" && cells[1] == "gx" && cells[2] == "gy" && cells[3] == "gz")
-        columns = 4;
-      else
-        throw std::runtime_error(path + ":" + std::to_string(line_no) +
-                                 ": header must be 't_s,g' or 't_s,gx,gy,gz'");
-      continue;
-    }
-    if (cells.size() != columns) {
-      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": expected " +
-                               std::to_string(columns) + " columns");
-    }
-    std::vector<double> v;
-    for (const auto& c : cells) {
-      char* end = nullptr;
-      const double d = std::strtod(c.c_str(), &end);
-      if (c.empty() || end != c.c_str() + c.size() || !std::isfinite(d)) {
-        throw std::runtime_error(path + ":" + std::to_string(line_no) + ": not a number '" + c + "'");
-      }
-      v.push_back(d);
-    }
-    if (!t.empty() && !(v[0] > t.back())) {
-      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": t_s must increase");
-    }
-    t.push_back(v[0]);
-    g.push_back(columns == 2 ? Vec3{0.0, 0.0, -v[1]} : Vec3{v[1], v[2], v[3]});
+  const flight::ProfileCsvResult r =
+      flight::read_profile_csv(text.str(), [&](const flight::GravityPoint& p) {
+        t.push_back(p.t_s);
+        g.push_back({p.gx_m_s2, p.gy_m_s2, -p.g_m_s2});  // z up the hopper axis
+        return flight::Status::ok;
+      });
+  if (!r.ok()) {
+    char message[512];
+    (void)flight::format_profile_csv_fault(r, path, message);
+    throw std::runtime_error(message);
   }
   if (t.empty()) throw std::runtime_error(path + ": no data rows");
   return from_table(std::move(t), std::move(g));

@@ -1,13 +1,14 @@
 // Gravity profiles for the bench: g(t) along the hopper axis plus optional lateral
-// components, from CSV (`t_s,g_m_s2[,gx,gy]`) or built-in scenarios (parabolic flights, Mars
-// and Moon surface, the paper's Fig. 11). Linear interpolation between points; held at the
-// ends.
+// components, from CSV (flightlib's one form, profile_csv.hpp) or built-in scenarios (parabolic
+// flights, Mars and Moon surface, the paper's Fig. 11). Linear interpolation between points; held
+// at the ends.
 #pragma once
 
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "dosekit/flight/profile_csv.hpp"
 #include "dosekit/flight/units.hpp"
 
 namespace dosekit::hil {
@@ -20,12 +21,9 @@ class ProfileError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-struct GravityPoint {
-  double t_s = 0.0;      ///< (s)
-  double g_m_s2 = 0.0;   ///< along the hopper axis, positive towards the outlet (m/s^2)
-  double gx_m_s2 = 0.0;  ///< lateral (m/s^2)
-  double gy_m_s2 = 0.0;  ///< lateral (m/s^2)
-};
+/// t_s, g along the hopper axis (positive towards the outlet), lateral gx, gy: flightlib's
+/// point type, which its CSV reader (profile_csv.hpp) fills.
+using flight::GravityPoint;
 
 class GravityProfile {
  public:

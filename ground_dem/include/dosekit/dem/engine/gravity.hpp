@@ -13,8 +13,9 @@ class GravityProfile {
  public:
   GravityProfile() = default;
   static GravityProfile constant(Vec3 g);
-  /// CSV with header `t_s,gx,gy,gz` or `t_s,g` (g along -z, m/s^2). Times strictly increasing.
-  /// Throws std::runtime_error naming the file and line.
+  /// A profile in flightlib's CSV form (profile_csv.hpp: `t_s,g_m_s2[,gx_m_s2,gy_m_s2]`, g
+  /// along the hopper axis, i.e. -z here; also `t_s,g` and `t_s,gx,gy,gz`). Throws
+  /// std::runtime_error naming the file, the line and the column.
   static GravityProfile from_csv(const std::string& path);
 
   [[nodiscard]] Vec3 at(double t_s) const;

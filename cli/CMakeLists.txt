@@ -1,7 +1,9 @@
 # The `dosekit` executable: one contract (DESIGN.md "One executable, one contract").
 # Each command is a src/cmd_*.cpp that registers itself; adding a command adds a file.
-# Everything else in src/ (argument parsing, JSON, CSV helpers) forms dosekit_cli_core, which
-# the CLI tests link directly.
+# Everything else in src/ (option helpers over CLI11, JSON output over nlohmann-json, CSV
+# helpers) forms dosekit_cli_core, which the CLI tests link directly.
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 file(GLOB DOSEKIT_CLI_ALL CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 file(GLOB DOSEKIT_CLI_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cmd_*.cpp)
 set(DOSEKIT_CLI_CORE ${DOSEKIT_CLI_ALL})
@@ -9,7 +11,7 @@ list(REMOVE_ITEM DOSEKIT_CLI_CORE ${DOSEKIT_CLI_COMMANDS} ${CMAKE_CURRENT_SOURCE
 
 add_library(dosekit_cli_core STATIC ${DOSEKIT_CLI_CORE})
 target_include_directories(dosekit_cli_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(dosekit_cli_core PUBLIC dosekit::flight)
+target_link_libraries(dosekit_cli_core PUBLIC dosekit::flight CLI11::CLI11 nlohmann_json::nlohmann_json)
 foreach(part dosekit::dem dosekit::hil)
   if(TARGET ${part})
     target_link_libraries(dosekit_cli_core PUBLIC ${part})

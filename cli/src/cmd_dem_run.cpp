@@ -2,6 +2,8 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -10,118 +12,149 @@
 
 namespace {
 
-using dosekit::cli::Args;
+using dosekit::cli::add_json_flag;
+using dosekit::cli::add_string;
 using dosekit::cli::Json;
+using dosekit::cli::parse_int;
+using dosekit::cli::RunFn;
 using dosekit::cli::UsageError;
 namespace dem = dosekit::dem;
 
-// flag -> CaseConfig field (flags override the TOML file).
-const std::vector<std::pair<std::string, std::string>>& flag_fields() {
-  static const std::vector<std::pair<std::string, std::string>> m = {
-      {"g", "g_m_s2"},           {"g-profile", "g_profile_csv"},
-      {"diameter", "diameter_m"}, {"orifice", "orifice_m"},
-      {"width", "width_m"},      {"particles", "particles"},
-      {"friction", "friction"},  {"wall-friction", "wall_friction"},
-      {"restitution", "restitution"}, {"stiffness", "stiffness_n_m"},
-      {"contact", "contact"},    {"young", "young_pa"},
-      {"cohesion", "cohesion_n"}, {"rolling-friction", "rolling_friction"},
-      {"dt", "dt_s"},            {"seed", "seed"},
-      {"threads", "threads"},    {"t-max", "t_max_s"},
-      {"jam-window", "jam_window_s"}, {"throat-angle", "throat_angle_deg"},
-      {"slot-thickness", "slot_thickness_m"}, {"init", "init_bed_csv"},
-      {"out", "out_dir"},        {"vtk-every", "vtk_every"},
-      {"checkpoint-every", "checkpoint_every"}, {"kill-after-steps", "kill_after_steps"},
-      {"density", "density_kg_m3"}, {"settle-t-max", "settle_t_max_s"},
+// flag -> CaseConfig field (flags override the TOML file), and what --help says of it. The
+// values go to dem::set_field as written: ground_dem parses and validates them (dem::validate),
+// so the ranges live in one place.
+struct RunFlag {
+  const char* flag;
+  const char* field;
+  const char* help;
+};
+
+const std::vector<RunFlag>& run_flags() {
+  static const std::vector<RunFlag> m = {
+      {"g", "g_m_s2", "gravity along the hopper axis (m/s^2)"},
+      {"g-profile", "g_profile_csv", "gravity against time, CSV t_s,g (s, m/s^2)"},
+      {"diameter", "diameter_m", "mean grain diameter (m)"},
+      {"orifice", "orifice_m", "outlet width (m)"},
+      {"width", "width_m", "box width (m)"},
+      {"particles", "particles", "number of grains"},
+      {"friction", "friction", "grain-grain friction coefficient (-)"},
+      {"wall-friction", "wall_friction", "grain-wall friction coefficient (-)"},
+      {"restitution", "restitution", "normal restitution coefficient, 0..1 (-)"},
+      {"stiffness", "stiffness_n_m", "normal contact stiffness, linear law (N/m)"},
+      {"contact", "contact", "contact law: linear or hertz"},
+      {"young", "young_pa", "Young's modulus, hertz law (Pa)"},
+      {"cohesion", "cohesion_n", "constant cohesive pull-off force (N)"},
+      {"rolling-friction", "rolling_friction", "rolling friction coefficient (-)"},
+      {"dt", "dt_s", "time step (s; default from the contact time)"},
+      {"seed", "seed", "random seed of the fill"},
+      {"threads", "threads", "worker threads"},
+      {"t-max", "t_max_s", "longest discharge after the gate opens (s)"},
+      {"jam-window", "jam_window_s", "no outflow for this long is a jam (s)"},
+      {"throat-angle", "throat_angle_deg", "hopper throat half-angle (deg)"},
+      {"slot-thickness", "slot_thickness_m", "slot scenario: thickness of the slab (m)"},
+      {"init", "init_bed_csv", "start from this settled bed (bed.csv) instead of filling"},
+      {"out", "out_dir", "directory for discharge.csv, case.json, bed.csv, VTK"},
+      {"vtk-every", "vtk_every", "write a VTK frame every N steps (0: none)"},
+      {"checkpoint-every", "checkpoint_every", "write a checkpoint every N steps (0: none)"},
+      {"kill-after-steps", "kill_after_steps", "test hook: stop as if killed after N steps"},
+      {"density", "density_kg_m3", "grain density (kg/m^3)"},
+      {"settle-t-max", "settle_t_max_s", "longest settling before the gate opens (s)"},
   };
   return m;
 }
 
 std::string flag_of(const std::string& field) {
-  for (const auto& [flag, f] : flag_fields()) {
-    if (f == field) return "--" + flag;
+  for (const RunFlag& f : run_flags()) {
+    if (f.field == field) return std::string("--") + f.flag;
   }
   return field;
 }
 
 Json to_json(const dem::CaseResult& r, const dem::CaseConfig& c) {
   Json j = Json::object();
-  j.set("scenario", c.scenario);
-  j.set("particles", r.particles);
-  j.set("porosity", r.porosity);
-  j.set("mass_rate_kg_s", r.mass_rate_kg_s);
-  j.set("mass_rate_ci95_kg_s", r.mass_rate_ci95_kg_s);
-  if (c.scenario == "slot") j.set("mass_rate_per_m_kg_s_m", r.mass_rate_kg_s / c.slot_thickness_m);
-  j.set("t_empty_s", r.t_empty_s);
-  j.set("jammed", r.jammed);
-  j.set("stop_reason", r.stop_reason);
-  j.set("dt_s", r.dt_s);
-  j.set("steps", r.steps);
-  j.set("wall_s", r.wall_s);
-  j.set("particle_steps_per_s", r.particle_steps_per_s);
-  j.set("threads", r.threads);
-  j.set("contact_kernel", r.contact_kernel);
-  j.set("bulk_density_kg_m3", r.bulk_density_kg_m3);
-  j.set("fit_t0_s", r.fit_t0_s);
-  j.set("fit_t1_s", r.fit_t1_s);
-  j.set("fit_points", r.fit_points);
-  j.set("mass_initial_kg", r.mass_initial_kg);
-  j.set("mass_discharged_kg", r.mass_discharged_kg);
-  j.set("settle_time_s", r.settle_time_s);
-  j.set("worst_overlap_rel", r.worst_overlap_rel);
-  j.set("t_contact_s", r.t_contact_s);
-  j.set("neighbor_rebuilds", r.neighbor_rebuilds);
-  j.set("seed", static_cast<unsigned long long>(c.seed));
-  j.set("stiffness_n_m", c.stiffness_n_m);
-  j.set("coarse_graining", r.coarse_graining_note);
-  j.set("version", DOSEKIT_VERSION_STRING);
+  j["scenario"] = c.scenario;
+  j["particles"] = r.particles;
+  j["porosity"] = r.porosity;
+  j["mass_rate_kg_s"] = r.mass_rate_kg_s;
+  j["mass_rate_ci95_kg_s"] = r.mass_rate_ci95_kg_s;
+  if (c.scenario == "slot") j["mass_rate_per_m_kg_s_m"] = r.mass_rate_kg_s / c.slot_thickness_m;
+  j["t_empty_s"] = dosekit::cli::opt_json(r.t_empty_s);
+  j["jammed"] = r.jammed;
+  j["stop_reason"] = r.stop_reason;
+  j["dt_s"] = r.dt_s;
+  j["steps"] = r.steps;
+  j["wall_s"] = r.wall_s;
+  j["particle_steps_per_s"] = r.particle_steps_per_s;
+  j["threads"] = r.threads;
+  j["contact_kernel"] = r.contact_kernel;
+  j["bulk_density_kg_m3"] = r.bulk_density_kg_m3;
+  j["fit_t0_s"] = r.fit_t0_s;
+  j["fit_t1_s"] = r.fit_t1_s;
+  j["fit_points"] = r.fit_points;
+  j["mass_initial_kg"] = r.mass_initial_kg;
+  j["mass_discharged_kg"] = r.mass_discharged_kg;
+  j["settle_time_s"] = r.settle_time_s;
+  j["worst_overlap_rel"] = r.worst_overlap_rel;
+  j["t_contact_s"] = r.t_contact_s;
+  j["neighbor_rebuilds"] = r.neighbor_rebuilds;
+  j["seed"] = static_cast<unsigned long long>(c.seed);
+  j["stiffness_n_m"] = c.stiffness_n_m;
+  j["coarse_graining"] = r.coarse_graining_note;
+  j["version"] = DOSEKIT_VERSION_STRING;
   return j;
 }
 
-int run_dem(const std::vector<std::string>& args) {
-  Args a(args, {"json"});
-  const bool json = a.flag("json");
-  const auto resume = a.opt_string("resume");
+struct DemRunCmd {
+  std::optional<std::string> config, scenario, resume;
+  std::map<std::string, std::string> values;  // flag -> text, as given
+  std::vector<CLI::Option*> options;          // one per run_flags() entry
+  bool json = false;
+};
+
+int run_dem(const DemRunCmd& o) {
+  const bool json = o.json;
+  const auto& resume = o.resume;
   dem::CaseConfig cfg;
   std::int64_t resume_kill = 0, resume_threads = 0;
   if (resume) {
-    resume_kill = a.get_int("kill-after-steps", 0);
-    resume_threads = a.get_int("threads", 0);
+    // Only --threads and --kill-after-steps may come with --resume (CLI11 excludes the rest).
+    if (const auto it = o.values.find("kill-after-steps"); it != o.values.end()) {
+      resume_kill = parse_int(it->second, "--kill-after-steps");
+    }
+    if (const auto it = o.values.find("threads"); it != o.values.end()) {
+      resume_threads = parse_int(it->second, "--threads");
+    }
     if (resume_kill < 0) throw UsageError("--kill-after-steps must be >= 0");
     if (resume_threads < 0) throw UsageError("--threads must be >= 1");
-    a.finish();  // any other flag with --resume is rejected: the checkpoint holds the case
     try {
       cfg = dem::checkpoint_config(*resume);
     } catch (const std::runtime_error& e) {
       throw UsageError(std::string("--resume: ") + e.what());
     }
   } else {
-    const auto config = a.opt_string("config");
-    const std::string scenario = a.opt_string("scenario").value_or("");
-    if (!scenario.empty() && scenario != "fig8" && scenario != "slot" && scenario != "silo") {
-      throw UsageError("--scenario: expected one of fig8|slot|silo, got '" + scenario + "'");
-    }
-    if (config) {
+    const std::string scenario = o.scenario.value_or("");
+    if (o.config) {
       try {
-        cfg = dem::load_case_toml(*config);
+        cfg = dem::load_case_toml(*o.config);
       } catch (const std::runtime_error& e) {
         throw UsageError(std::string("--config: ") + e.what());
       }
       if (!scenario.empty() && scenario != cfg.scenario) {
-        throw UsageError("--scenario " + scenario + " contradicts scenario = \"" + cfg.scenario + "\" in " + *config);
+        throw UsageError("--scenario " + scenario + " contradicts scenario = \"" + cfg.scenario +
+                         "\" in " + *o.config);
       }
     } else {
       cfg = dem::default_case(scenario.empty() ? "fig8" : scenario);
     }
-    for (const auto& [flag, field] : flag_fields()) {
-      if (const auto v = a.opt_string(flag)) {
+    for (const RunFlag& f : run_flags()) {
+      if (const auto it = o.values.find(f.flag); it != o.values.end()) {
         try {
-          dem::set_field(cfg, field, *v);
+          dem::set_field(cfg, f.field, it->second);
         } catch (const dem::ConfigError& e) {
-          throw UsageError("--" + flag + ": " + e.what());
+          throw UsageError(std::string("--") + f.flag + ": " + e.what());
         }
       }
     }
-    a.finish();
     try {
       dem::validate(cfg);
     } catch (const dem::ConfigError& e) {
@@ -148,6 +181,31 @@ int run_dem(const std::vector<std::string>& args) {
   return 0;
 }
 
+RunFn setup_dem_run(CLI::App& app) {
+  auto o = std::make_shared<DemRunCmd>();
+  add_string(app, "--config", o->config, "case file (TOML); the flags below override it");
+  add_string(app, "--scenario", o->scenario, "hopper: fig8 (default), slot or silo")
+      ->check(CLI::IsMember({"fig8", "slot", "silo"}));
+  for (const RunFlag& f : run_flags()) {
+    const std::string flag = f.flag;
+    o->options.push_back(app.add_option_function<std::string>(
+        "--" + flag, [o, flag](const std::string& v) { o->values[flag] = v; }, f.help));
+  }
+  CLI::Option* resume = add_string(app, "--resume", o->resume,
+                                   "continue the checkpointed case in this directory; only "
+                                   "--threads and --kill-after-steps may come with it");
+  resume->excludes(app.get_option("--config"))->excludes(app.get_option("--scenario"));
+  for (CLI::Option* opt : o->options) {
+    const std::string n = opt->get_name();
+    if (n != "--threads" && n != "--kill-after-steps") resume->excludes(opt);
+  }
+  add_json_flag(app, o->json);
+  app.footer(
+      "One DEM hopper discharge: fill, settle, open, discharge, steady-rate fit.\n"
+      "docs/ground_dem.md");
+  return [o] { return run_dem(*o); };
+}
+
 }  // namespace
 
-DOSEKIT_COMMAND("dem run", "one DEM hopper discharge (fig8 | slot | silo): flow rate, emptying, jam", run_dem);
+DOSEKIT_COMMAND("dem run", "one DEM hopper discharge (fig8 | slot | silo): flow rate, emptying, jam", setup_dem_run);

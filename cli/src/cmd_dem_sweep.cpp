@@ -29,7 +29,12 @@
 
 namespace {
 
+using dosekit::cli::add_double;
+using dosekit::cli::add_int;
+using dosekit::cli::add_json_flag;
+using dosekit::cli::add_string;
 using dosekit::cli::Json;
+using dosekit::cli::RunFn;
 using dosekit::cli::UsageError;
 namespace dem = dosekit::dem;
 
@@ -41,19 +46,35 @@ const std::set<std::string>& excluded_fields() {
   return s;
 }
 
-/// Run flags as `dem run` names them: flag -> CaseConfig field.
-const std::vector<std::pair<std::string, std::string>>& flag_fields() {
-  static const std::vector<std::pair<std::string, std::string>> m = {
-      {"diameter", "diameter_m"}, {"orifice", "orifice_m"},
-      {"width", "width_m"},      {"particles", "particles"},
-      {"friction", "friction"},  {"wall-friction", "wall_friction"},
-      {"restitution", "restitution"}, {"stiffness", "stiffness_n_m"},
-      {"contact", "contact"},    {"young", "young_pa"},
-      {"cohesion", "cohesion_n"}, {"rolling-friction", "rolling_friction"},
-      {"dt", "dt_s"},            {"t-max", "t_max_s"},
-      {"jam-window", "jam_window_s"}, {"throat-angle", "throat_angle_deg"},
-      {"slot-thickness", "slot_thickness_m"}, {"init", "init_bed_csv"},
-      {"density", "density_kg_m3"}, {"settle-t-max", "settle_t_max_s"},
+/// Run flags as `dem run` names them: flag -> CaseConfig field, and what --help says.
+struct RunFlag {
+  const char* flag;
+  const char* field;
+  const char* help;
+};
+
+const std::vector<RunFlag>& flag_fields() {
+  static const std::vector<RunFlag> m = {
+      {"diameter", "diameter_m", "mean grain diameter (m)"},
+      {"orifice", "orifice_m", "outlet width (m)"},
+      {"width", "width_m", "box width (m)"},
+      {"particles", "particles", "number of grains"},
+      {"friction", "friction", "grain-grain friction coefficient (-)"},
+      {"wall-friction", "wall_friction", "grain-wall friction coefficient (-)"},
+      {"restitution", "restitution", "normal restitution coefficient, 0..1 (-)"},
+      {"stiffness", "stiffness_n_m", "normal contact stiffness, linear law (N/m)"},
+      {"contact", "contact", "contact law: linear or hertz"},
+      {"young", "young_pa", "Young's modulus, hertz law (Pa)"},
+      {"cohesion", "cohesion_n", "constant cohesive pull-off force (N)"},
+      {"rolling-friction", "rolling_friction", "rolling friction coefficient (-)"},
+      {"dt", "dt_s", "time step (s; default from the contact time)"},
+      {"t-max", "t_max_s", "longest discharge after the gate opens (s)"},
+      {"jam-window", "jam_window_s", "no outflow for this long is a jam (s)"},
+      {"throat-angle", "throat_angle_deg", "hopper throat half-angle (deg)"},
+      {"slot-thickness", "slot_thickness_m", "slot scenario: thickness of the slab (m)"},
+      {"init", "init_bed_csv", "start every case from this settled bed (bed.csv)"},
+      {"density", "density_kg_m3", "grain density (kg/m^3)"},
+      {"settle-t-max", "settle_t_max_s", "longest settling before the gate opens (s)"},
   };
   return m;
 }
@@ -157,25 +178,25 @@ dem::BeverlooGeometry dem_geometry(const dem::CaseConfig& base, const std::vecto
 
 Json fit_json(const dem::BeverlooFit& f, const dem::BeverlooGeometry& geo) {
   Json fit = Json::object();
-  fit.set("model", geo.form == dem::OrificeForm::slot
+  fit["model"] = geo.form == dem::OrificeForm::slot
                        ? "W = C rho_b g^n L (D - k d)^(3/2)"
                        : geo.form == dem::OrificeForm::square ? "W = (4/pi) C rho_b g^n (D - k d)^(5/2)"
-                                                              : "W = C rho_b g^n (D - k d)^(5/2)");
-  fit.set("form", geo.form == dem::OrificeForm::slot ? "slot" : geo.form == dem::OrificeForm::square ? "square" : "circle");
-  fit.set("k", geo.k);
-  fit.set("bulk_density_kg_m3", geo.bulk_density_kg_m3);
-  fit.set("orifice_m", geo.orifice_m);
-  fit.set("grain_diameter_m", geo.grain_diameter_m);
-  if (geo.form == dem::OrificeForm::slot) fit.set("slot_length_m", geo.slot_length_m);
-  fit.set("points", f.points);
-  fit.set("c_half", f.c_half);
-  fit.set("c_half_se", f.c_half_se);
-  fit.set("c_free", f.c_free);
-  fit.set("c_free_se", f.c_free_se);
-  fit.set("g_exponent", f.g_exponent);
-  fit.set("g_exponent_se", f.g_exponent_se);
-  fit.set("rms_residual_kg_s", f.rms_residual_kg_s);
-  fit.set("status", f.status);
+                                                              : "W = C rho_b g^n (D - k d)^(5/2)";
+  fit["form"] = geo.form == dem::OrificeForm::slot ? "slot" : geo.form == dem::OrificeForm::square ? "square" : "circle";
+  fit["k"] = geo.k;
+  fit["bulk_density_kg_m3"] = geo.bulk_density_kg_m3;
+  fit["orifice_m"] = geo.orifice_m;
+  fit["grain_diameter_m"] = geo.grain_diameter_m;
+  if (geo.form == dem::OrificeForm::slot) fit["slot_length_m"] = geo.slot_length_m;
+  fit["points"] = f.points;
+  fit["c_half"] = f.c_half;
+  fit["c_half_se"] = f.c_half_se;
+  fit["c_free"] = f.c_free;
+  fit["c_free_se"] = f.c_free_se;
+  fit["g_exponent"] = f.g_exponent;
+  fit["g_exponent_se"] = f.g_exponent_se;
+  fit["rms_residual_kg_s"] = f.rms_residual_kg_s;
+  fit["status"] = f.status;
   return fit;
 }
 
@@ -195,14 +216,26 @@ void write_text(const std::string& path, const std::string& text) {
   if (std::fclose(f) != 0) throw std::runtime_error("cannot write " + path);
 }
 
-int run_dem_sweep(const std::vector<std::string>& args) {
-  dosekit::cli::Args a(args, {"json", "export-only"});
-  const bool as_json = a.flag("json");
-  const bool export_only = a.flag("export-only");
+struct SweepCmd {
+  std::optional<std::string> config, scenario, g, db, export_csv;
+  std::optional<std::int64_t> seeds, seed_base;
+  std::optional<double> beverloo_k;
+  std::int64_t threads = 1;
+  std::map<std::string, std::string> values;  // run flag -> text, as given
+  std::string runner = "dem";
+  std::vector<CLI::Option*> fake_hooks;
+  dem::FakeRunnerParams fake;
+  bool export_only = false;
+  bool json = false;
+};
+
+int run_dem_sweep(SweepCmd& o) {
+  const bool as_json = o.json;
+  const bool export_only = o.export_only;
 
   const std::set<std::string> run_names = run_field_names();
   dem::SweepConfig file;
-  const std::optional<std::string> config_path = a.opt_string("config");
+  const std::optional<std::string>& config_path = o.config;
   if (config_path) {
     try {
       file = dem::load_sweep_toml(*config_path, run_names);
@@ -210,38 +243,32 @@ int run_dem_sweep(const std::vector<std::string>& args) {
       throw UsageError("--config " + std::string(e.what()));
     }
   }
-  const std::string scenario = a.opt_string("scenario").value_or(file.scenario.value_or("fig8"));
+  const std::string scenario = o.scenario.value_or(file.scenario.value_or("fig8"));
   std::vector<double> g_levels;
-  if (auto g = a.opt_string("g")) {
-    g_levels = dosekit::cli::parse_double_list(*g, "--g");
-    for (double v : g_levels) {
-      if (!(v > 0.0)) throw UsageError("--g: every level must be > 0");
-    }
+  if (o.g) {
+    g_levels = dosekit::cli::parse_double_list(*o.g, "--g");
   } else if (file.g_levels_m_s2) {
     g_levels = *file.g_levels_m_s2;
   } else {
     throw UsageError("missing required option --g (or g in the sweep file)");
   }
   std::int64_t seeds = 0;
-  if (auto s = a.opt_int("seeds")) {
-    seeds = *s;
+  if (o.seeds) {
+    seeds = *o.seeds;
   } else if (file.seeds) {
     seeds = *file.seeds;
   } else {
     throw UsageError("missing required option --seeds (or seeds in the sweep file)");
   }
   if (seeds < 1) throw UsageError("--seeds must be >= 1, got " + std::to_string(seeds));
-  const std::int64_t seed_base = a.opt_int("seed-base").value_or(file.seed_base.value_or(1));
+  const std::int64_t seed_base = o.seed_base.value_or(file.seed_base.value_or(1));
   if (seed_base < 0) throw UsageError("--seed-base must be >= 0");
-  const std::optional<std::string> db_opt = a.opt_string("db");
-  if (!db_opt && !file.db) throw UsageError("missing required option --db (or db in the sweep file)");
-  const std::string db_path = db_opt.value_or(file.db.value_or(""));
-  const std::optional<std::string> export_csv =
-      a.opt_string("export") ? a.opt_string("export") : file.export_csv;
-  const double k = a.opt_double("beverloo-k").value_or(file.beverloo_k.value_or(1.5));
+  if (!o.db && !file.db) throw UsageError("missing required option --db (or db in the sweep file)");
+  const std::string db_path = o.db.value_or(file.db.value_or(""));
+  const std::optional<std::string> export_csv = o.export_csv ? o.export_csv : file.export_csv;
+  const double k = o.beverloo_k.value_or(file.beverloo_k.value_or(1.5));
   if (!(k >= 0.0)) throw UsageError("--beverloo-k must be >= 0");
-  const std::int64_t threads = a.get_int("threads", 1);
-  if (threads < 1) throw UsageError("--threads must be >= 1");
+  const std::int64_t threads = o.threads;
 
   // Run options: the sweep file's [run] table, overridden by the command line.
   std::map<std::string, std::string> flags = file.run_flags;
@@ -249,30 +276,25 @@ int run_dem_sweep(const std::vector<std::string>& args) {
   for (const auto& [name, line] : file.run_flag_lines) {
     origin[name] = "--config " + *config_path + ":" + std::to_string(line) + ": run." + name;
   }
-  for (const auto& [flag, field] : flag_fields()) {
-    if (const auto v = a.opt_string(flag)) {
-      flags[field] = dem::canonical_value(*v);
-      origin[field] = "--" + flag;
+  for (const RunFlag& f : flag_fields()) {
+    if (const auto it = o.values.find(f.flag); it != o.values.end()) {
+      flags[f.field] = dem::canonical_value(it->second);
+      origin[f.field] = std::string("--") + f.flag;
     }
   }
 
-  const std::string runner_kind = a.get_choice("runner", "dem", {"dem", "fake"});
-  for (const char* hook : {"fake-noise", "fake-jam-g", "fake-kill-at"}) {
-    if (a.has(hook) && runner_kind != "fake") {
-      throw UsageError("--" + std::string(hook) + " is a test hook of --runner fake");
+  const std::string& runner_kind = o.runner;
+  for (const CLI::Option* hook : o.fake_hooks) {
+    if (hook->count() > 0 && runner_kind != "fake") {
+      throw UsageError(hook->get_name() + " is a test hook of --runner fake");
     }
   }
-  dem::FakeRunnerParams fake;
-  fake.noise_rel = a.get_double("fake-noise", fake.noise_rel);
-  fake.jam_g_m_s2 = a.get_double("fake-jam-g", fake.jam_g_m_s2);
-  fake.kill_at = a.get_int("fake-kill-at", -1);
+  dem::FakeRunnerParams& fake = o.fake;
   fake.geometry.k = k;
-  a.finish();
 
   dem::CaseConfig base;
   dem::CaseRunner runner;
   if (runner_kind == "fake") {
-    if (fake.noise_rel < 0.0) throw UsageError("--fake-noise must be >= 0");
     runner = dem::make_fake_runner(fake);
   } else {
     base = base_config(scenario, flags, origin);
@@ -335,53 +357,91 @@ int run_dem_sweep(const std::vector<std::string>& args) {
   Json table = Json::array();
   for (const auto& r : rows) {
     Json row = Json::object();
-    row.set("g_m_s2", r.g_m_s2);
-    row.set("mass_rate_kg_s", r.mass_rate_kg_s);
-    row.set("mass_rate_ci95_kg_s", r.mass_rate_ci95_kg_s);
-    row.set("t_empty_s", r.t_empty_s);
-    row.set("jam_fraction", r.jam_fraction);
-    row.set("runs", r.runs);
-    table.push(std::move(row));
+    row["g_m_s2"] = r.g_m_s2;
+    row["mass_rate_kg_s"] = r.mass_rate_kg_s;
+    row["mass_rate_ci95_kg_s"] = r.mass_rate_ci95_kg_s;
+    row["t_empty_s"] = r.t_empty_s;
+    row["jam_fraction"] = r.jam_fraction;
+    row["runs"] = r.runs;
+    table.push_back(std::move(row));
   }
   Json run_flags = Json::object();
-  for (const auto& [name, value] : flags) run_flags.set(name, value);
+  for (const auto& [name, value] : flags) run_flags[name] = value;
   Json g_json = Json::array();
-  for (double g : g_levels) g_json.push(g);
+  for (double g : g_levels) g_json.push_back(g);
 
   Json out = Json::object();
-  out.set("cases_total", counts.total);
-  out.set("cases_run", counts.run);
-  out.set("cases_skipped", counts.skipped);
-  out.set("cases_missing", counts.total - static_cast<std::int64_t>(done.size()));
-  out.set("ranks", mpi ? mpi->size() : 1);
-  out.set("runner", runner_kind);
-  out.set("scenario", scenario);
-  out.set("g_levels_m_s2", g_json);
-  out.set("seeds", seeds);
-  out.set("seed_base", seed_base);
-  out.set("run_flags", run_flags);
-  out.set("db", db_path);
-  out.set("code_version", dem::code_version());
-  out.set("table", table);
+  out["cases_total"] = counts.total;
+  out["cases_run"] = counts.run;
+  out["cases_skipped"] = counts.skipped;
+  out["cases_missing"] = counts.total - static_cast<std::int64_t>(done.size());
+  out["ranks"] = mpi ? mpi->size() : 1;
+  out["runner"] = runner_kind;
+  out["scenario"] = scenario;
+  out["g_levels_m_s2"] = g_json;
+  out["seeds"] = seeds;
+  out["seed_base"] = seed_base;
+  out["run_flags"] = run_flags;
+  out["db"] = db_path;
+  out["code_version"] = dem::code_version();
+  out["table"] = table;
   Json fit_out = fit_json(fit, geo);
-  fit_out.set("bulk_density_source", rho_b_measured ? "mean settled bed of the runs"
-                                                    : "grain density x (1 - 0.36), Table 1 porosity");
-  out.set("fit", fit_out);
+  fit_out["bulk_density_source"] = rho_b_measured ? "mean settled bed of the runs"
+                                                    : "grain density x (1 - 0.36), Table 1 porosity";
+  out["fit"] = fit_out;
   if (export_csv) {
     dem::write_table_csv(*export_csv, rows);
     const std::string sidecar = sidecar_path(*export_csv);
     Json side = out;
-    side.set("csv", *export_csv);
-    side.set("columns", dem::kTableCsvHeader);
-    write_text(sidecar, side.dump(2));
-    out.set("export", *export_csv);
-    out.set("sidecar", sidecar);
+    side["csv"] = *export_csv;
+    side["columns"] = dem::kTableCsvHeader;
+    write_text(sidecar, dosekit::cli::dump_json(side, 2));
+    out["export"] = *export_csv;
+    out["sidecar"] = sidecar;
   }
   dosekit::cli::emit(out, as_json);
   return 0;
 }
 
+RunFn setup_dem_sweep(CLI::App& app) {
+  auto o = std::make_shared<SweepCmd>();
+  add_string(app, "--config", o->config, "sweep file (TOML); the command line overrides it");
+  add_string(app, "--scenario", o->scenario, "hopper: fig8 (default), slot or silo");
+  add_string(app, "--g", o->g, "gravity levels, comma-separated (m/s^2)")
+      ->type_name("G1,G2,...")
+      ->check(dosekit::cli::check::positive_list());
+  add_int(app, "--seeds", o->seeds, "seeds per gravity level");
+  add_int(app, "--seed-base", o->seed_base, "first seed (default 1)");
+  add_string(app, "--db", o->db, "SQLite store of finished cases (created, resumed)");
+  add_string(app, "--export", o->export_csv, "write the reference table CSV (and a .json sidecar)");
+  app.add_flag("--export-only", o->export_only, "run nothing: table of what the store holds");
+  add_double(app, "--beverloo-k", o->beverloo_k, "k of the Beverloo fit (default 1.5) (-)")
+      ->check(dosekit::cli::check::non_negative());
+  add_int(app, "--threads", o->threads, "threads per case")->check(dosekit::cli::check::at_least(1));
+  for (const RunFlag& f : flag_fields()) {
+    const std::string flag = f.flag;
+    app.add_option_function<std::string>(
+        "--" + flag, [o, flag](const std::string& v) { o->values[flag] = v; }, f.help);
+  }
+  app.add_option("--runner", o->runner, "test hook: fake replaces the DEM by a Beverloo law")
+      ->check(CLI::IsMember({"dem", "fake"}))
+      ->capture_default_str();
+  o->fake_hooks.push_back(add_double(app, "--fake-noise", o->fake.noise_rel,
+                                     "test hook: relative noise of --runner fake (-)")
+                              ->check(dosekit::cli::check::non_negative()));
+  o->fake_hooks.push_back(add_double(app, "--fake-jam-g", o->fake.jam_g_m_s2,
+                                     "test hook: --runner fake jams below this g (m/s^2)"));
+  o->fake.kill_at = -1;
+  o->fake_hooks.push_back(add_int(app, "--fake-kill-at", o->fake.kill_at,
+                                  "test hook: SIGKILL while running the N-th case"));
+  add_json_flag(app, o->json);
+  app.footer(
+      "A resumable gravity sweep into SQLite and its reference table (also under mpirun).\n"
+      "docs/tables.md");
+  return [o] { return run_dem_sweep(*o); };
+}
+
 }  // namespace
 
 DOSEKIT_COMMAND("dem sweep", "gravity sweep into a crash-safe store; reference table + Beverloo fit",
-                run_dem_sweep);
+                setup_dem_sweep);

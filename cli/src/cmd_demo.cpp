@@ -6,11 +6,13 @@
 // Everything goes to --out (report.md, CSVs, PNGs); a summary is printed, a line per stage on
 // stderr. `--models-only` prints step 1 alone (instant). Exit 1 if the replay fails its
 // tolerances.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <thread>
 
@@ -264,33 +266,45 @@ Json dem_json(const DemPart& d, std::int64_t particles) {
   Json rows = Json::array();
   for (const auto& x : d.rows) {
     Json j = Json::object();
-    j.set("body", x.body).set("g_m_s2", x.g_m_s2).set("particles", x.r.particles);
-    j.set("porosity", x.porosity_measured ? Json(x.r.porosity) : Json());
-    j.set("bulk_density_kg_m3", x.rho_b).set("porosity_measured", x.porosity_measured);
-    j.set("mass_rate_kg_s", x.r.mass_rate_kg_s).set("mass_rate_ci95_kg_s", x.r.mass_rate_ci95_kg_s);
-    j.set("t_empty_s", x.r.t_empty_s).set("jammed", x.r.jammed).set("stop_reason", x.r.stop_reason);
-    j.set("kirya_mass_rate_kg_s", x.kirya_kg_s).set("beverloo_mass_rate_kg_s", x.beverloo_kg_s);
-    j.set("wall_s", x.r.wall_s);
-    rows.push(j);
+    j["body"] = x.body;
+    j["g_m_s2"] = x.g_m_s2;
+    j["particles"] = x.r.particles;
+    j["porosity"] = x.porosity_measured ? Json(x.r.porosity) : Json();
+    j["bulk_density_kg_m3"] = x.rho_b;
+    j["porosity_measured"] = x.porosity_measured;
+    j["mass_rate_kg_s"] = x.r.mass_rate_kg_s;
+    j["mass_rate_ci95_kg_s"] = x.r.mass_rate_ci95_kg_s;
+    j["t_empty_s"] = opt_json(x.r.t_empty_s);
+    j["jammed"] = x.r.jammed;
+    j["stop_reason"] = x.r.stop_reason;
+    j["kirya_mass_rate_kg_s"] = x.kirya_kg_s;
+    j["beverloo_mass_rate_kg_s"] = x.beverloo_kg_s;
+    j["wall_s"] = x.r.wall_s;
+    rows.push_back(j);
   }
   Json j = Json::object();
-  j.set("scenario", "fig8").set("particles_requested", particles).set("rows", rows);
-  j.set("wall_s", d.wall_s);
+  j["scenario"] = "fig8";
+  j["particles_requested"] = particles;
+  j["rows"] = rows;
+  j["wall_s"] = d.wall_s;
   return j;
 }
 
-int run_demo(const std::vector<std::string>& args) {
-  Args a(args, {"json", "models-only"});
-  const bool as_json = a.flag("json");
-  const bool models_only = a.flag("models-only");
-  const std::string out = a.get_string("out", "out");
-  const std::int64_t particles = a.get_int("particles", kDemoParticles);
-  if (particles < 100) throw UsageError("--particles must be >= 100 (a bed to discharge)");
-  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  const std::int64_t threads = a.get_int("threads", static_cast<std::int64_t>(std::min(hw, 8u)));
-  if (threads < 1) throw UsageError("--threads must be >= 1");
-  a.finish();
+struct DemoCmd {
+  std::string out = "out";
+  std::int64_t particles = kDemoParticles;
+  std::int64_t threads = std::min<std::int64_t>(
+      std::max(1U, std::thread::hardware_concurrency()), 8);
+  bool models_only = false;
+  bool json = false;
+};
 
+int run_demo(const DemoCmd& o) {
+  const bool as_json = o.json;
+  const bool models_only = o.models_only;
+  const std::string& out = o.out;
+  const std::int64_t particles = o.particles;
+  const std::int64_t threads = o.threads;
   const DemoSettings s;
   const auto bodies = default_bodies();
   const auto models = models_table(s, bodies);
@@ -328,8 +342,11 @@ int run_demo(const std::vector<std::string>& args) {
 
   if (as_json) {
     Json j = Json::object();
-    j.set("models", models_table_json(s, models)).set("dem", dem_json(d, particles));
-    j.set("hil", h.summary).set("report", report).set("wall_s", total_s);
+    j["models"] = models_table_json(s, models);
+    j["dem"] = dem_json(d, particles);
+    j["hil"] = h.summary;
+    j["report"] = report;
+    j["wall_s"] = total_s;
     emit(j, true);
   } else {
     std::printf("dosekit demo: sandstone simulant, Earth / Mars / Moon\n\n");
@@ -344,8 +361,23 @@ int run_demo(const std::vector<std::string>& args) {
   return h.r.pass ? 0 : 1;
 }
 
+RunFn setup_demo(CLI::App& app) {
+  auto o = std::make_shared<DemoCmd>();
+  app.add_option("--out", o->out, "directory for report.md, CSVs and PNGs")->capture_default_str();
+  add_int(app, "--particles", o->particles, "grains in the DEM case (a bed to discharge)")
+      ->check(check::at_least(100));
+  add_int(app, "--threads", o->threads, "DEM threads (default: cores, at most 8)")
+      ->check(check::at_least(1));
+  app.add_flag("--models-only", o->models_only, "print the models' table alone (instant)");
+  add_json_flag(app, o->json);
+  app.footer(
+      "Models at Earth/Mars/Moon, a small DEM reference case at the three gravities, an HIL\n"
+      "replay of parabolic-mars; report.md, CSVs and PNGs in --out.  docs/validation.md");
+  return [o] { return run_demo(*o); };
+}
+
 }  // namespace
 DOSEKIT_COMMAND("demo",
                 "The whole system: models, a DEM reference case and an HIL replay, into out/",
-                run_demo);
+                setup_demo);
 }  // namespace dosekit::cli

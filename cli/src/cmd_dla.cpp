@@ -1,6 +1,9 @@
 // `dosekit dla --xi XI --Q Q --a A --alpha ALPHA [--h 0.001] [--t T] [--json]`: discrete layer
 // approach (eqs 3-7): emptying time of the layer that starts at xi; with --t its position,
 // velocity and thickness at t, or `status` naming why not (e.g. "layer_exited").
+#include <memory>
+#include <optional>
+
 #include "dosekit/cli/command.hpp"
 #include "dosekit/cli/models_report.hpp"
 #include "dosekit/flight/dla.hpp"
@@ -8,23 +11,16 @@
 namespace dosekit::cli {
 namespace {
 
-int run_dla(const std::vector<std::string>& args) {
-  Args a(args, {"json"});
-  flight::DlaParams<double> p;
-  p.xi_m = a.req_positive("xi");
-  p.Q_m2_s = a.req_positive("Q");
-  p.a_m = a.req_positive("a");
-  p.alpha_rad = a.req_positive("alpha");
-  p.h_m = a.get_positive("h", p.h_m);
-  const auto t = a.opt_double("t");
-  const bool json = a.flag("json");
-  a.finish();
-  if (!(p.alpha_rad < 3.141592653589793)) {
-    model_error("--alpha must be below pi (radians)", flight::Status::out_of_domain);
-  }
-  if (t && *t < 0.0) throw UsageError("--t must be >= 0, got " + Json::number(*t));
+constexpr double kPi = 3.141592653589793;
 
-  const auto c = flight::dla_configure(p);
+struct DlaCmd {
+  flight::DlaParams<double> p;
+  std::optional<double> t;
+  bool json = false;
+};
+
+int run_dla(const DlaCmd& o) {
+  const auto c = flight::dla_configure(o.p);
   if (!c) model_error("dla rejected --xi --Q --a --alpha --h", c.error());
   const auto te = flight::dla_empty_time(*c);
   if (!te) {
@@ -33,21 +29,47 @@ int run_dla(const std::vector<std::string>& args) {
         te.error());
   }
   Json out = Json::object();
-  out.set("T_empty_s", *te).set("tan_alpha1", c->tan_a1);
-  if (t) {
-    out.set("t_s", *t);
-    const auto s = flight::dla_state(*c, *t);
+  out["T_empty_s"] = *te;
+  out["tan_alpha1"] = c->tan_a1;
+  if (o.t) {
+    out["t_s"] = *o.t;
+    const auto s = flight::dla_state(*c, *o.t);
     if (s) {
-      out.set("status", "ok").set("y_m", s->y_m).set("v_m_s", s->v_m_s).set("h1_m", s->h1_m);
+      out["status"] = "ok";
+      out["y_m"] = s->y_m;
+      out["v_m_s"] = s->v_m_s;
+      out["h1_m"] = s->h1_m;
     } else {
-      out.set("status", flight::to_string(s.error()));
+      out["status"] = flight::to_string(s.error());
     }
   }
-  emit(out, json);
+  emit(out, o.json);
   return 0;
+}
+
+RunFn setup_dla(CLI::App& app) {
+  auto o = std::make_shared<DlaCmd>();
+  add_double(app, "--xi", o->p.xi_m, "start height of the layer above the slit (m)")
+      ->required()
+      ->check(check::positive());
+  add_double(app, "--Q", o->p.Q_m2_s, "flow rate per metre of slit (m^2/s)")
+      ->required()
+      ->check(check::positive());
+  add_double(app, "--a", o->p.a_m, "slit width (m)")->required()->check(check::positive());
+  add_double(app, "--alpha", o->p.alpha_rad, "throat angle, below pi (rad)")
+      ->required()
+      ->check(check::in_range(0.0, kPi, true));
+  add_double(app, "--h", o->p.h_m, "layer thickness (m)")->check(check::positive());
+  add_double(app, "--t", o->t, "time: adds the layer's y, v and h1 at t (s)")
+      ->check(check::non_negative());
+  add_json_flag(app, o->json);
+  app.footer(
+      "DLA emptying time of the layer starting at height XI; with --t its position y,\n"
+      "speed v and thickness h1 at that time (or a status naming why not).  docs/models.md");
+  return [o] { return run_dla(*o); };
 }
 
 }  // namespace
 DOSEKIT_COMMAND("dla", "Discrete layer approach: emptying time, layer position/velocity (eqs 3-7)",
-                run_dla);
+                setup_dla);
 }  // namespace dosekit::cli

@@ -6,6 +6,7 @@
 // [--C --k --shape --length]; both: [--density 2900] [--porosity 0.36].
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "dosekit/cli/command.hpp"
 #include "dosekit/cli/csv.hpp"
@@ -34,10 +35,10 @@ void read_profile_csv(const std::string& path, Profile& profile) {
     const double g = csv.number(r, cg);
     if (g < 0.0)
       throw UsageError("--profile-csv " + csv.where(r) + ": g_m_s2 must be >= 0, got " +
-                       Json::number(g));
+                       format_number(g));
     if (r > 0 && !(t > profile.view().t_s.back())) {
       throw UsageError("--profile-csv " + csv.where(r) + ": t_s must increase, got " +
-                       Json::number(t) + " after " + Json::number(profile.view().t_s.back()));
+                       format_number(t) + " after " + format_number(profile.view().t_s.back()));
     }
     if (profile.push_back(t, g) != fl::Status::ok) {
       throw UsageError("--profile-csv " + csv.where(r) + ": invalid point");
@@ -45,62 +46,83 @@ void read_profile_csv(const std::string& path, Profile& profile) {
   }
 }
 
-int run_dose(const std::vector<std::string>& args) {
-  Args a(args, {"json"});
-  const double mass = a.req_positive("mass");
-  const auto g_const = a.opt_double("g");
-  const auto csv_path = a.opt_string("profile-csv");
-  if (g_const.has_value() == csv_path.has_value()) {
+struct DoseCmd {
+  double mass = 0.0;
+  std::optional<double> g;
+  std::optional<std::string> profile_csv;
+  std::string model = "kirya";
+  double t_start = 0.0;
+  ModelOptions opts;
+  bool json = false;
+};
+
+int run_dose(const DoseCmd& o) {
+  if (o.g.has_value() == o.profile_csv.has_value()) {
     throw UsageError("give exactly one of --g and --profile-csv");
   }
-  if (g_const && !(*g_const > 0.0))
-    throw UsageError("--g must be > 0, got " + Json::number(*g_const));
-  const double g_ref = g_const ? *g_const : kG0;
-  const std::string model = a.get_choice("model", "kirya", {"kirya", "beverloo"});
-  const double t_start = a.get_double("t-start", 0.0);
-
+  const double g_ref = o.g ? *o.g : kG0;
+  o.opts.refuse_other_model(o.model);
   fl::Result<fl::SqrtGravityRate<double>> rate = fl::fail(fl::Status::not_configured);
-  if (model == "kirya") {
-    const fl::KiryaParams<double> p = read_kirya(a, g_ref);
-    const double length = a.get_positive("length", p.a_m);
-    const fl::Material<double> m = read_material(a);
-    rate = fl::kirya_rate_model(p, length, m);
+  if (o.model == "kirya") {
+    const fl::KiryaParams<double> p = o.opts.kirya(g_ref);
+    rate = fl::kirya_rate_model(p, o.opts.length_m.value_or(p.a_m), o.opts.material());
   } else {
-    const fl::BeverlooParams<double> p = read_beverloo(a, g_ref);
-    const fl::Material<double> m = read_material(a);
-    rate = fl::beverloo_rate_model(p, m);
+    rate = fl::beverloo_rate_model(o.opts.beverloo(g_ref), o.opts.material());
   }
-  const bool json = a.flag("json");
-  a.finish();
-  if (!rate) model_error(model + " rejected the model options", rate.error());
+  if (!rate) model_error(o.model + " rejected the model options", rate.error());
 
   auto profile = std::make_unique<Profile>();  // 64 KiB: not on the stack
-  if (csv_path) {
-    read_profile_csv(*csv_path, *profile);
-  } else if (profile->push_back(0.0, *g_const) != fl::Status::ok) {
+  if (o.profile_csv) {
+    read_profile_csv(*o.profile_csv, *profile);
+  } else if (profile->push_back(0.0, *o.g) != fl::Status::ok) {
     throw UsageError("--g: invalid gravity");
   }
 
-  const auto t = fl::time_to_deliver(profile->view(), *rate, mass, t_start);
+  const auto t = fl::time_to_deliver(profile->view(), *rate, o.mass, o.t_start);
   Json out = Json::object();
-  out.set("model", model)
-      .set("g_ref_m_s2", g_ref)
-      .set("mass_rate_ref_kg_s", rate->rate_ref_kg_s)
-      .set("mass_kg", mass)
-      .set("t_start_s", t_start);
+  out["model"] = o.model;
+  out["g_ref_m_s2"] = g_ref;
+  out["mass_rate_ref_kg_s"] = rate->rate_ref_kg_s;
+  out["mass_kg"] = o.mass;
+  out["t_start_s"] = o.t_start;
   if (t) {
-    out.set("status", "ok").set("t_done_s", *t);
+    out["status"] = "ok";
+    out["t_done_s"] = *t;
   } else {
-    out.set("status", fl::to_string(t.error())).set("t_done_s", nullptr);
+    out["status"] = fl::to_string(t.error());
+    out["t_done_s"] = nullptr;
     if (t.error() == fl::Status::out_of_domain) {
-      out.set("reason", "gravity stays 0 after the profile ends: the mass is never delivered");
+      out["reason"] = "gravity stays 0 after the profile ends: the mass is never delivered";
     }
   }
-  emit(out, json);
+  emit(out, o.json);
   return 0;
+}
+
+RunFn setup_dose(CLI::App& app) {
+  auto o = std::make_shared<DoseCmd>();
+  add_double(app, "--mass", o->mass, "mass to deliver (kg)")->required()->check(check::positive());
+  add_double(app, "--g", o->g, "constant gravity, or give --profile-csv (m/s^2)")
+      ->check(check::positive());
+  add_string(app, "--profile-csv", o->profile_csv,
+             "piecewise-linear g(t), CSV columns t_s,g_m_s2 (s, m/s^2)");
+  app.add_option("--model", o->model, "flow law")
+      ->check(CLI::IsMember({"kirya", "beverloo"}))
+      ->capture_default_str();
+  add_double(app, "--t-start", o->t_start, "time the flow starts (s)");
+  o->opts.add_kirya(app, false);
+  o->opts.add_beverloo(app, false);
+  o->opts.add_length(app,
+                     "Kirya: outlet length (default --a); Beverloo: slot length, slot only (m)");
+  o->opts.add_material(app);
+  add_json_flag(app, o->json);
+  app.footer(
+      "Time at which M kg are delivered under constant g or a piecewise-linear g(t)\n"
+      "(CSV t_s,g_m_s2). Kirya needs --mu --a --d, Beverloo --D --d.  docs/models.md");
+  return [o] { return run_dose(*o); };
 }
 
 }  // namespace
 DOSEKIT_COMMAND("dose", "Time to deliver a mass under constant gravity or a g(t) profile",
-                run_dose);
+                setup_dose);
 }  // namespace dosekit::cli

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -33,30 +34,30 @@ struct Prior {
 
 // Both laws are exact in sqrt(g): evaluate them once at g0 and let the prior scale with
 // sqrt(g / g0). The options and their checks are those of `dosekit kirya` / `dosekit beverloo`.
-Prior kirya_prior(Args& a) {
-  const fl::KiryaParams<double> p = read_kirya(a, kG0);
-  const double length = a.get_positive("length", p.a_m);  // default: square orifice a x a
-  const fl::Material<double> m = read_material(a);
+Prior kirya_prior(const ModelOptions& o) {
+  const fl::KiryaParams<double> p = o.kirya(kG0);
+  const double length = o.length_m.value_or(p.a_m);  // default: square orifice a x a
+  const fl::Material<double> m = o.material();
   const auto r = fl::kirya_orifice_rate(p, length, m);
   if (!r) model_error("kirya model rejected --mu --a --d --kappa --k2 --length --density --porosity", r.error());
   Prior out;
   out.prior = fl::FlowPrior<double>::sqrt_law(r->mass_rate_kg_s, kG0).value();
-  out.info.set("kind", "kirya");
-  out.info.set("rate_ref_kg_s", r->mass_rate_kg_s);
-  out.info.set("g_ref_m_s2", kG0);
+  out.info["kind"] = "kirya";
+  out.info["rate_ref_kg_s"] = r->mass_rate_kg_s;
+  out.info["g_ref_m_s2"] = kG0;
   return out;
 }
 
-Prior beverloo_prior(Args& a) {
-  const fl::BeverlooParams<double> p = read_beverloo(a, kG0);
-  const fl::Material<double> m = read_material(a);
+Prior beverloo_prior(const ModelOptions& o) {
+  const fl::BeverlooParams<double> p = o.beverloo(kG0);
+  const fl::Material<double> m = o.material();
   const auto r = fl::beverloo_mass_rate(p, m);
   if (!r) model_error("beverloo model rejected --D --d --C --k --shape --length --density --porosity", r.error());
   Prior out;
   out.prior = fl::FlowPrior<double>::sqrt_law(*r, kG0).value();
-  out.info.set("kind", "beverloo");
-  out.info.set("rate_ref_kg_s", *r);
-  out.info.set("g_ref_m_s2", kG0);
+  out.info["kind"] = "beverloo";
+  out.info["rate_ref_kg_s"] = *r;
+  out.info["g_ref_m_s2"] = kG0;
   return out;
 }
 
@@ -79,9 +80,9 @@ Prior table_prior(const std::string& path, fl::FlowTable<double>& storage) {
   }
   Prior out;
   out.prior = fl::FlowPrior<double>::table(storage.view()).value();
-  out.info.set("kind", "table");
-  out.info.set("table", path);
-  out.info.set("points", g.size());
+  out.info["kind"] = "table";
+  out.info["table"] = path;
+  out.info["points"] = g.size();
   return out;
 }
 
@@ -123,33 +124,37 @@ std::string num(double v) {
   return buf;
 }
 
-int run_estimate(const std::vector<std::string>& args) {
-  Args a(args, {"json"});
-  const bool json = a.flag("json");
-  const std::string samples = a.req_string("samples");
-  const auto table_path = a.opt_string("table");
-  const std::string model = a.get_choice("model", table_path ? "table" : "kirya", {"kirya", "beverloo", "table"});
+struct EstimateCmd {
+  std::string samples;
+  std::optional<std::string> table, model, out;
+  ModelOptions opts;
+  fl::DoseConfig<double> cfg;
+  bool json = false;
+};
+
+int run_estimate(EstimateCmd& o) {
+  const bool json = o.json;
+  const std::string& samples = o.samples;
+  const auto& table_path = o.table;
+  const std::string model = o.model.value_or(table_path ? "table" : "kirya");
   fl::FlowTable<double> table_storage;
   Prior prior;
   if (model == "table") {
     if (!table_path) throw UsageError("--model table needs --table T.csv");
+    o.opts.refuse_other_model("table");
     prior = table_prior(*table_path, table_storage);
   } else if (table_path) {
     throw UsageError("--table is only used with --model table");
   } else if (model == "kirya") {
-    prior = kirya_prior(a);
+    o.opts.refuse_other_model(model);
+    prior = kirya_prior(o.opts);
   } else {
-    prior = beverloo_prior(a);
+    o.opts.refuse_other_model(model);
+    prior = beverloo_prior(o.opts);
   }
-  fl::DoseConfig<double> cfg;
+  fl::DoseConfig<double>& cfg = o.cfg;
   cfg.prior = prior.prior;
-  cfg.target_mass_kg = a.req_positive("target-mass");
-  cfg.mass_sigma_kg = a.get_positive("mass-sigma", cfg.mass_sigma_kg);
-  cfg.accel_sigma_m_s2 = a.get_positive("accel-sigma", cfg.accel_sigma_m_s2);
-  cfg.jam_window_s = a.get_positive("jam-window", cfg.jam_window_s);
-  cfg.stale_after_s = a.get_positive("stale-after", cfg.stale_after_s);
-  const auto out_path = a.opt_string("out");
-  a.finish();
+  const auto& out_path = o.out;
 
   const std::vector<LogRow> log = read_log(samples);
   // Tick period: the median sample spacing of the log (robust to a few dropouts).
@@ -184,8 +189,8 @@ int run_estimate(const std::vector<std::string>& args) {
     const auto& e = est->estimate();
     if (e.jam_detected_now) {
       Json j = Json::object();
-      j.set("t_detect_s", e.t_s);
-      jams.push(j);
+      j["t_detect_s"] = e.t_s;
+      jams.push_back(j);
     }
     if (trace) {
       trace << num(e.t_s) << ',' << num(e.mass_kg) << ',' << num(e.mass_sd_kg) << ',' << num(e.flow_kg_s) << ','
@@ -202,29 +207,61 @@ int run_estimate(const std::vector<std::string>& args) {
   }
   const auto& e = est->estimate();
   Json r = Json::object();
-  r.set("ticks", log.size());
-  r.set("t_last_s", e.t_s);
-  r.set("target_mass_kg", cfg.target_mass_kg);
-  r.set("t_done_est_s", e.t_done_valid ? Json(e.t_done_s) : Json());
-  r.set("t_done_sd_s", e.t_done_valid ? Json(e.t_done_sd_s) : Json());
-  r.set("dose_complete", e.dose_complete);
-  r.set("mass_kg", e.mass_kg);
-  r.set("flow_kg_s", e.flow_kg_s);
-  r.set("flow_sd_kg_s", e.flow_sd_kg_s);
-  r.set("correction", e.correction);
-  r.set("health", fl::to_string(e.health));
-  r.set("jam_events", jams);
-  r.set("stale_samples", stale);
-  r.set("implausible_samples", implausible);
-  r.set("tick_s", cfg.tick_s);
-  r.set("model", prior.info);
-  if (out_path) r.set("trace", *out_path);
+  r["ticks"] = log.size();
+  r["t_last_s"] = e.t_s;
+  r["target_mass_kg"] = cfg.target_mass_kg;
+  r["t_done_est_s"] = e.t_done_valid ? Json(e.t_done_s) : Json();
+  r["t_done_sd_s"] = e.t_done_valid ? Json(e.t_done_sd_s) : Json();
+  r["dose_complete"] = e.dose_complete;
+  r["mass_kg"] = e.mass_kg;
+  r["flow_kg_s"] = e.flow_kg_s;
+  r["flow_sd_kg_s"] = e.flow_sd_kg_s;
+  r["correction"] = e.correction;
+  r["health"] = fl::to_string(e.health);
+  r["jam_events"] = jams;
+  r["stale_samples"] = stale;
+  r["implausible_samples"] = implausible;
+  r["tick_s"] = cfg.tick_s;
+  r["model"] = prior.info;
+  if (out_path) r["trace"] = *out_path;
   emit(r, json);
   return 0;
 }
 
+RunFn setup_estimate(CLI::App& app) {
+  auto o = std::make_shared<EstimateCmd>();
+  fl::DoseConfig<double>& cfg = o->cfg;
+  app.add_option("--samples", o->samples, "sensor log CSV: t_s,accel_m_s2,mass_kg,gate[,...]")
+      ->required();
+  add_string(app, "--model", o->model, "flow prior: kirya, beverloo, or table (default: table "
+                                       "with --table, else kirya)")
+      ->check(CLI::IsMember({"kirya", "beverloo", "table"}));
+  add_string(app, "--table", o->table, "ground table CSV (g_m_s2, mass_rate_kg_s), --model table");
+  add_double(app, "--target-mass", cfg.target_mass_kg, "dose to deliver (kg)")
+      ->required()
+      ->check(check::positive());
+  add_double(app, "--mass-sigma", cfg.mass_sigma_kg, "load cell noise, 1 sigma (kg)")
+      ->check(check::positive());
+  add_double(app, "--accel-sigma", cfg.accel_sigma_m_s2, "accelerometer noise, 1 sigma (m/s^2)")
+      ->check(check::positive());
+  add_double(app, "--jam-window", cfg.jam_window_s, "jam detection window (s)")
+      ->check(check::positive());
+  add_double(app, "--stale-after", cfg.stale_after_s, "inputs older than this are stale (s)")
+      ->check(check::positive());
+  o->opts.add_kirya(app, false);
+  o->opts.add_beverloo(app, false);
+  o->opts.add_length(app, "Kirya: outlet length (default --a); Beverloo: slot length (m)");
+  o->opts.add_material(app);
+  add_string(app, "--out", o->out, "CSV of every tick's estimate");
+  add_json_flag(app, o->json);
+  app.footer(
+      "The flight dose estimator over a recorded log (t_s,accel_m_s2,mass_kg,gate).\n"
+      "docs/estimator.md");
+  return [o] { return run_estimate(*o); };
+}
+
 }  // namespace
 
-DOSEKIT_COMMAND("estimate", "replay a sensor log through the flight dose estimator", run_estimate);
+DOSEKIT_COMMAND("estimate", "replay a sensor log through the flight dose estimator", setup_estimate);
 
 }  // namespace dosekit::cli

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <algorithm>
 #include <filesystem>
+#include <memory>
 #include <set>
 #include <string>
 #include <vector>
@@ -167,30 +168,48 @@ FigureInfo fig7(const std::string& dir) {
   return info;
 }
 
-int run_figures(const std::vector<std::string>& argv) {
-  Args args(argv, {"json", "quick"});
-  const bool json = args.flag("json");
-  const bool quick = args.flag("quick");
-  const std::string dir = args.get_string("out", "out/figures");
-  const std::string only = args.get_string("only", "");
-  const std::int64_t threads = args.get_int("threads", 0);
-  args.finish();
-  if (threads < 0) throw UsageError("--threads must be >= 0");
+const std::vector<std::string> kFigureNames = {"fig2", "fig3",  "fig4",  "fig5",
+                                                "fig7", "fig9", "fig10", "fig11"};
+
+struct FiguresCmd {
+  std::string out = "out/figures";
+  std::string only;
+  std::int64_t threads = 0;
+  bool quick = false;
+  bool json = false;
+};
+
+/// --only fig7 or a comma list (fig9,fig10): each a figure this command makes.
+CLI::Validator figure_list() {
+  return {[](std::string& only) {
+            for (std::size_t b = 0; !only.empty() && b <= only.size();) {
+              const std::size_t e = std::min(only.find(',', b), only.size());
+              const std::string name = only.substr(b, e - b);
+              if (std::find(kFigureNames.begin(), kFigureNames.end(), name) ==
+                  kFigureNames.end()) {
+                return "no figure named '" + name +
+                       "' (fig2, fig3, fig4, fig5, fig7, fig9, fig10, fig11)";
+              }
+              b = e + 1;
+            }
+            return std::string();
+          },
+          ""};
+}
+
+int run_figures(const FiguresCmd& o) {
+  const bool json = o.json;
+  const bool quick = o.quick;
+  const std::string& dir = o.out;
+  const std::string& only = o.only;
+  const std::int64_t threads = o.threads;
   if (!gnuplot_available()) {
     throw std::runtime_error("gnuplot not found (Debian: apt-get install gnuplot-nox)");
   }
-  // --only fig7 or a comma list (fig9,fig10), checked before anything runs.
   std::set<std::string> picked;
   for (std::size_t b = 0; !only.empty() && b <= only.size();) {
     const std::size_t e = std::min(only.find(',', b), only.size());
-    const std::string name = only.substr(b, e - b);
-    static const std::set<std::string> known = {"fig2", "fig3", "fig4", "fig5",
-                                                "fig7", "fig9", "fig10", "fig11"};
-    if (!known.contains(name)) {
-      throw UsageError("--only: no figure named '" + name +
-                       "' (fig2, fig3, fig4, fig5, fig7, fig9, fig10, fig11)");
-    }
-    picked.insert(name);
+    picked.insert(only.substr(b, e - b));
     b = e + 1;
   }
   std::filesystem::create_directories(dir);
@@ -209,25 +228,44 @@ int run_figures(const std::vector<std::string>& argv) {
   }
   progress_done();
   Json out = Json::object();
-  out.set("out_dir", dir).set("quick", quick);
+  out["out_dir"] = dir;
+  out["quick"] = quick;
   Json figs = Json::array();
   for (const auto& f : done) {
     Json files = Json::array();
-    for (const auto& p : f.png) files.push(p);
+    for (const auto& p : f.png) files.push_back(p);
     Json csvs = Json::array();
-    for (const auto& p : f.csv) csvs.push(p);
+    for (const auto& p : f.csv) csvs.push_back(p);
     Json j = Json::object();
-    j.set("name", f.name).set("what", f.what).set("png", files).set("csv", csvs);
-    if (f.extra.is_object()) j.set("results", f.extra);
-    figs.push(j);
+    j["name"] = f.name;
+    j["what"] = f.what;
+    j["png"] = files;
+    j["csv"] = csvs;
+    if (f.extra.is_object()) j["results"] = f.extra;
+    figs.push_back(j);
   }
-  out.set("figures", figs);
+  out["figures"] = figs;
   emit(out, json);
   return 0;
 }
 
+RunFn setup_figures(CLI::App& app) {
+  auto o = std::make_shared<FiguresCmd>();
+  app.add_option("--out", o->out, "directory for the PNGs and CSVs")->capture_default_str();
+  app.add_option("--only", o->only, "comma list of figures, e.g. fig7,fig9 (default: all)")
+      ->check(figure_list());
+  app.add_flag("--quick", o->quick, "small DEM cases: 600 grains, 4 gravity levels");
+  add_int(app, "--threads", o->threads, "DEM threads (0: one)")->check(check::at_least(0));
+  add_json_flag(app, o->json);
+  app.footer(
+      "The seed paper's figures as PNG + CSV (9-11 from DEM runs). Full set: 2000 grains,\n"
+      "7 g levels (16 min on 2 cores, 25 min of CPU); --quick: 600 grains, 4 levels.\n"
+      "docs/validation.md");
+  return [o] { return run_figures(*o); };
+}
+
 }  // namespace
 
-DOSEKIT_COMMAND("figures", "regenerate the seed paper's figures (PNG + CSV)", run_figures);
+DOSEKIT_COMMAND("figures", "regenerate the seed paper's figures (PNG + CSV)", setup_figures);
 
 }  // namespace dosekit::cli

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <optional>
 
 #include "dosekit/cli/command.hpp"
 #include "dosekit/cli/hil_report.hpp"
@@ -18,65 +20,48 @@ namespace {
 
 namespace hil = dosekit::hil;
 
-double probability(Args& a, const std::string& name) {
-  const double p = a.get_double(name, 0.0);
-  if (!(p >= 0.0 && p <= 1.0)) {
-    throw UsageError("--" + name + " must be a probability in [0, 1], got " + Json::number(p));
-  }
-  return p;
-}
+struct ReplayCmd {
+  std::optional<std::string> profile, profile_csv, table, out, flight_exe;
+  std::optional<double> dose_mass, kill_flight_at;
+  std::int64_t seed = 1;
+  std::string mode = "lockstep";
+  std::string plant_flow = "table";
+  std::string vibrator;
+  hil::ReplayConfig cfg;
+  bool json = false;
+};
 
-int run_hil_replay(const std::vector<std::string>& args) {
-  Args a(args, {"json"});
-  const bool as_json = a.flag("json");
-  const auto profile_name = a.opt_string("profile");
-  const auto profile_csv = a.opt_string("profile-csv");
-  if (profile_name.has_value() == profile_csv.has_value()) {
+int run_hil_replay(ReplayCmd& o) {
+  hil::ReplayConfig& cfg = o.cfg;
+  if (o.profile.has_value() == o.profile_csv.has_value()) {
     throw UsageError("give exactly one of --profile NAME or --profile-csv FILE");
   }
-  hil::ReplayConfig cfg;
   try {
-    cfg.profile = profile_name ? hil::GravityProfile::builtin(*profile_name)
-                               : hil::GravityProfile::from_csv(*profile_csv);
+    cfg.profile = o.profile ? hil::GravityProfile::builtin(*o.profile)
+                            : hil::GravityProfile::from_csv(*o.profile_csv);
   } catch (const hil::ProfileError& e) {
-    throw UsageError(std::string(profile_name ? "--profile: " : "--profile-csv: ") + e.what());
+    throw UsageError(std::string(o.profile ? "--profile: " : "--profile-csv: ") + e.what());
   }
-  if (auto table = a.opt_string("table")) {
+  if (o.table) {
     try {
-      cfg.table = hil::GroundTable::from_csv(*table);
+      cfg.table = hil::GroundTable::from_csv(*o.table);
     } catch (const hil::TableError& e) {
       throw UsageError(std::string("--table: ") + e.what());
     }
-    cfg.table_path = *table;
+    cfg.table_path = *o.table;
   }
-  if (a.has("dose-mass")) cfg.dose_mass_kg = a.req_positive("dose-mass");
-  const std::int64_t seed = a.get_int("seed", 1);
-  if (seed < 0) throw UsageError("--seed must be >= 0");
-  cfg.seed = static_cast<std::uint64_t>(seed);
-  cfg.mode = a.get_choice("mode", "lockstep", {"lockstep", "realtime"}) == "lockstep" ? hil::Mode::lockstep
-                                                                                       : hil::Mode::realtime;
-  cfg.faults.drop_p = probability(a, "drop");
-  cfg.faults.duplicate_p = probability(a, "duplicate");
-  cfg.faults.reorder_p = probability(a, "reorder");
-  cfg.faults.corrupt_p = probability(a, "corrupt");
-  cfg.sensor_dropout_p = probability(a, "sensor-dropout");
-  cfg.sensor_spike_p = probability(a, "sensor-spike");
-  cfg.plant.flow_scale = a.get_positive("flow-scale", 1.0);
-  const std::string plant_flow = a.get_choice("plant-flow", "table", {"table", "beverloo"});
-  if (plant_flow == "beverloo") cfg.plant.flow_law = hil::beverloo_station_rate_kg_s;
-  cfg.plant.hopper_mass_kg = a.get_positive("hopper-mass", cfg.plant.hopper_mass_kg);
-  cfg.tol.lead_time_s = a.get_positive("lead-time", cfg.tol.lead_time_s);
-  cfg.flight_timeout_s = a.get_positive("flight-timeout", cfg.flight_timeout_s);
-  if (a.has("kill-flight-at")) cfg.kill_flight_at_s = a.req_double("kill-flight-at");
-  cfg.flight_exe = a.get_string("flight-exe", "");
-  if (a.has("vibrator")) cfg.vibrator = a.get_choice("vibrator", "on", {"on", "off"}) == "on";
-  const auto out = a.opt_string("out");
-  if (out) cfg.flight_log = *out + "/flight.log";
-  a.finish();
-  if (out) {
+  if (o.dose_mass) cfg.dose_mass_kg = *o.dose_mass;
+  cfg.seed = static_cast<std::uint64_t>(o.seed);
+  cfg.mode = o.mode == "lockstep" ? hil::Mode::lockstep : hil::Mode::realtime;
+  if (o.plant_flow == "beverloo") cfg.plant.flow_law = hil::beverloo_station_rate_kg_s;
+  if (o.kill_flight_at) cfg.kill_flight_at_s = *o.kill_flight_at;
+  cfg.flight_exe = o.flight_exe.value_or("");
+  if (!o.vibrator.empty()) cfg.vibrator = o.vibrator == "on";
+  if (o.out) {
+    cfg.flight_log = *o.out + "/flight.log";
     std::error_code ec;
-    std::filesystem::create_directories(*out, ec);
-    if (ec) throw UsageError("--out: cannot create directory " + *out + ": " + ec.message());
+    std::filesystem::create_directories(*o.out, ec);
+    if (ec) throw UsageError("--out: cannot create directory " + *o.out + ": " + ec.message());
   }
 
   const hil::ReplayResult r = run_replay(cfg, [](double f) {
@@ -86,22 +71,73 @@ int run_hil_replay(const std::vector<std::string>& args) {
   });
   progress_done();
 
-  Json j = hil_replay_json(cfg, r, plant_flow);
-  if (out) {
+  Json j = hil_replay_json(cfg, r, o.plant_flow);
+  if (o.out) {
     Json files = Json::array();
     Json plot_errors = Json::array();
-    write_hil_outputs(*out, r, j, files, plot_errors);
-    files.push(cfg.flight_log);
-    j.set("files", files).set("plot_errors", plot_errors);
+    write_hil_outputs(*o.out, r, j, files, plot_errors);
+    files.push_back(cfg.flight_log);
+    j["files"] = files;
+    j["plot_errors"] = plot_errors;
   }
-  emit(j, as_json);
+  emit(j, o.json);
   if (!r.error.empty()) std::fprintf(stderr, "dosekit hil replay: %s\n", r.error.c_str());
   return r.pass ? 0 : 1;
+}
+
+RunFn setup_hil_replay(CLI::App& app) {
+  auto o = std::make_shared<ReplayCmd>();
+  hil::ReplayConfig& cfg = o->cfg;
+  add_string(app, "--profile", o->profile,
+             "built-in gravity profile: parabolic-zero, parabolic-moon, parabolic-mars, "
+             "mars-surface, moon-surface, fig11");
+  add_string(app, "--profile-csv", o->profile_csv, "gravity profile file, columns t_s,g_m_s2");
+  app.add_option("--mode", o->mode, "lockstep: as fast as the link allows; realtime: paced")
+      ->check(CLI::IsMember({"lockstep", "realtime"}))
+      ->capture_default_str();
+  add_int(app, "--seed", o->seed, "seed of the plant, sensor and link faults")
+      ->check(check::at_least(0));
+  add_string(app, "--table", o->table, "ground table CSV (g_m_s2, mass_rate_kg_s) for the plant");
+  add_double(app, "--dose-mass", o->dose_mass, "target dose (kg)")->check(check::positive());
+  const auto probability = [&app](const char* name, double& p, const char* what) {
+    add_double(app, name, p, std::string("probability of ") + what + " (-)")
+        ->check(check::in_range(0.0, 1.0));
+  };
+  probability("--drop", cfg.faults.drop_p, "dropping a packet");
+  probability("--duplicate", cfg.faults.duplicate_p, "duplicating a packet");
+  probability("--reorder", cfg.faults.reorder_p, "reordering a packet");
+  probability("--corrupt", cfg.faults.corrupt_p, "corrupting a packet");
+  probability("--sensor-dropout", cfg.sensor_dropout_p, "a sensor sample missing");
+  probability("--sensor-spike", cfg.sensor_spike_p, "a sensor sample spiking");
+  add_double(app, "--flow-scale", cfg.plant.flow_scale, "factor on the plant's flow rate (-)")
+      ->check(check::positive());
+  app.add_option("--plant-flow", o->plant_flow, "the plant's flow law")
+      ->check(CLI::IsMember({"table", "beverloo"}))
+      ->capture_default_str();
+  add_double(app, "--hopper-mass", cfg.plant.hopper_mass_kg, "mass in the hopper (kg)")
+      ->check(check::positive());
+  add_double(app, "--lead-time", cfg.tol.lead_time_s,
+             "how long before the dose the estimate is judged (s)")
+      ->check(check::positive());
+  add_double(app, "--flight-timeout", cfg.flight_timeout_s,
+             "longest wait for a dosekit-flight frame (s)")
+      ->check(check::positive());
+  add_double(app, "--kill-flight-at", o->kill_flight_at,
+             "test hook: kill dosekit-flight at this simulated time (s)");
+  add_string(app, "--flight-exe", o->flight_exe, "dosekit-flight executable to run");
+  app.add_option("--vibrator", o->vibrator, "vibrator (default: the profile's scenario)")
+      ->check(CLI::IsMember({"on", "off"}));
+  add_string(app, "--out", o->out, "directory for trace.csv, summary.json, flight.log, PNGs");
+  add_json_flag(app, o->json);
+  app.footer(
+      "Replays a gravity profile through the plant and sensors against dosekit-flight\n"
+      "over UDP; exit 0 pass, 1 fail.  docs/hil.md");
+  return [o] { return run_hil_replay(*o); };
 }
 
 }  // namespace
 
 DOSEKIT_COMMAND("hil replay", "replay a gravity profile through the HIL bench against dosekit-flight",
-                run_hil_replay);
+                setup_hil_replay);
 
 }  // namespace dosekit::cli

@@ -4,6 +4,7 @@
 // header is still worth reading), 2 naming the fault for a structurally malformed packet.
 #include <cctype>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -62,12 +63,29 @@ std::int64_t parse_uint(const std::string& text, const std::string& what, std::i
   return v;
 }
 
-int run_packet_decode(const std::vector<std::string>& args) {
-  Args a(args, {"json"});
-  const bool json = a.flag("json");
-  a.finish();
-  if (a.positional().size() != 1) throw UsageError("expected one packet as hex (dosekit packet decode HEX)");
-  const auto bytes = parse_hex(a.positional()[0], "HEX");
+/// An unsigned integer in 0..max, decimal or 0x hex, as parse_uint reads it.
+CLI::Validator uint_at_most(std::int64_t max) {
+  return {[max](std::string& text) {
+            try {
+              (void)parse_uint(text, "", max);
+              return std::string();
+            } catch (const UsageError& e) {
+              const std::string m = e.what();
+              return m.rfind(": ", 0) == 0 ? m.substr(2) : m.substr(1);  // drop the empty name
+            }
+          },
+          "0.." + std::to_string(max)};
+}
+
+struct DecodeCmd {
+  std::string hex;
+  bool json = false;
+};
+
+int run_packet_decode(const DecodeCmd& o) {
+  const bool json = o.json;
+  if (o.hex.empty()) throw UsageError("expected one packet as hex (dosekit packet decode HEX)");
+  const auto bytes = parse_hex(o.hex, "HEX");
   const auto d = fl::decode_space_packet(bytes);
   if (!d && d.error() != fl::Status::bad_crc) {
     // Name the structural fault precisely.
@@ -87,36 +105,39 @@ int run_packet_decode(const std::vector<std::string>& args) {
   const std::uint16_t crc_rx = fl::get_u16_be(in.subspan(body).first<2>());
   const std::uint16_t crc_calc = fl::crc16_ccitt(in.first(body), 0xFFFF);
   Json r = Json::object();
-  r.set("version", h.version);
-  r.set("type", h.type == fl::PacketType::tc ? "tc" : "tm");
-  r.set("sec_hdr", h.sec_hdr);
-  r.set("apid", h.apid);
-  r.set("seq_flags", h.seq_flags);
-  r.set("seq_count", h.seq_count);
-  r.set("data_length", h.data_length);
-  r.set("crc_ok", crc_rx == crc_calc);
+  r["version"] = h.version;
+  r["type"] = h.type == fl::PacketType::tc ? "tc" : "tm";
+  r["sec_hdr"] = h.sec_hdr;
+  r["apid"] = h.apid;
+  r["seq_flags"] = h.seq_flags;
+  r["seq_count"] = h.seq_count;
+  r["data_length"] = h.data_length;
+  r["crc_ok"] = crc_rx == crc_calc;
   char buf[8];
   std::snprintf(buf, sizeof buf, "%04x", crc_rx);
-  r.set("crc", buf);
+  r["crc"] = buf;
   std::snprintf(buf, sizeof buf, "%04x", crc_calc);
-  r.set("crc_computed", buf);
-  r.set("payload_hex", to_hex(in.subspan(fl::kPrimaryHeaderSize, body - fl::kPrimaryHeaderSize)));
+  r["crc_computed"] = buf;
+  r["payload_hex"] = to_hex(in.subspan(fl::kPrimaryHeaderSize, body - fl::kPrimaryHeaderSize));
   emit(r, json);
   return 0;
 }
 
-int run_packet_encode(const std::vector<std::string>& args) {
-  Args a(args, {"json", "sec-hdr"});
-  const bool json = a.flag("json");
+struct EncodeCmd {
+  std::string apid, type, seq = "0", seq_flags = "3", data;
+  bool sec_hdr = false;
+  bool json = false;
+};
+
+int run_packet_encode(const EncodeCmd& o) {
+  const bool json = o.json;
   fl::SpacePacketHeader h;
-  h.apid = static_cast<std::uint16_t>(parse_uint(a.req_string("apid"), "--apid", fl::kMaxApid));
-  h.type = a.get_choice("type", "", {"tm", "tc"}) == "tc" ? fl::PacketType::tc : fl::PacketType::tm;
-  if (!a.has("type")) throw UsageError("missing required option --type (tm or tc)");
-  h.seq_count = static_cast<std::uint16_t>(parse_uint(a.get_string("seq", "0"), "--seq", fl::kMaxSeqCount));
-  h.seq_flags = static_cast<std::uint8_t>(parse_uint(a.get_string("seq-flags", "3"), "--seq-flags", 3));
-  h.sec_hdr = a.flag("sec-hdr");
-  const auto payload = parse_hex(a.req_string("data"), "--data");
-  a.finish();
+  h.apid = static_cast<std::uint16_t>(parse_uint(o.apid, "--apid", fl::kMaxApid));
+  h.type = o.type == "tc" ? fl::PacketType::tc : fl::PacketType::tm;
+  h.seq_count = static_cast<std::uint16_t>(parse_uint(o.seq, "--seq", fl::kMaxSeqCount));
+  h.seq_flags = static_cast<std::uint8_t>(parse_uint(o.seq_flags, "--seq-flags", 3));
+  h.sec_hdr = o.sec_hdr;
+  const auto payload = parse_hex(o.data, "--data");
   if (payload.size() > fl::kMaxPayloadSize) {
     throw UsageError("--data: " + std::to_string(payload.size()) + " octets, at most " +
                      std::to_string(fl::kMaxPayloadSize) + " fit one packet");
@@ -128,8 +149,8 @@ int run_packet_encode(const std::vector<std::string>& args) {
   const std::string hex = to_hex(out);
   if (json) {
     Json r = Json::object();
-    r.set("hex", hex);
-    r.set("length", out.size());
+    r["hex"] = hex;
+    r["length"] = out.size();
     emit(r, true);
   } else {
     std::printf("%s\n", hex.c_str());
@@ -137,18 +158,49 @@ int run_packet_encode(const std::vector<std::string>& args) {
   return 0;
 }
 
-int run_packet(const std::vector<std::string>& args) {
-  Args a(args, {"json"});
-  (void)a.flag("json");
-  a.finish();
-  throw UsageError(a.positional().empty() ? "expected a subcommand: decode or encode"
-                                          : "unknown subcommand '" + a.positional()[0] + "' (decode or encode)");
+RunFn setup_packet(CLI::App& app) {
+  app.footer(
+      "dosekit packet decode HEX [--json]\n"
+      "dosekit packet encode --apid N --type tm|tc [--seq N] --data HEX [--json]\n"
+      "  CCSDS Space Packet tool (see `dosekit packet decode --help`).  docs/estimator.md");
+  return {};
+}
+
+RunFn setup_packet_decode(CLI::App& app) {
+  auto o = std::make_shared<DecodeCmd>();
+  app.add_option("HEX", o->hex, "the packet as hex digits (0x prefix and ' ', ':', '_' allowed)");
+  add_json_flag(app, o->json);
+  app.footer(
+      "CCSDS Space Packet header fields and CRC check of a packet given as hex; a CRC\n"
+      "mismatch exits 0 with crc_ok false, a malformed packet exits 2.  docs/estimator.md");
+  return [o] { return run_packet_decode(*o); };
+}
+
+RunFn setup_packet_encode(CLI::App& app) {
+  auto o = std::make_shared<EncodeCmd>();
+  app.add_option("--apid", o->apid, "application process id, decimal or 0x hex")
+      ->required()
+      ->check(uint_at_most(fl::kMaxApid));
+  app.add_option("--type", o->type, "packet type: telemetry or telecommand")
+      ->required()
+      ->check(CLI::IsMember({"tm", "tc"}));
+  app.add_option("--seq", o->seq, "sequence count")
+      ->check(uint_at_most(fl::kMaxSeqCount))
+      ->capture_default_str();
+  app.add_option("--seq-flags", o->seq_flags, "sequence flags (3: unsegmented)")
+      ->check(uint_at_most(3))
+      ->capture_default_str();
+  app.add_flag("--sec-hdr", o->sec_hdr, "set the secondary header flag");
+  app.add_option("--data", o->data, "payload as hex digits")->required();
+  add_json_flag(app, o->json);
+  app.footer("A Space Packet with CRC-16 trailer, as hex.  docs/estimator.md");
+  return [o] { return run_packet_encode(*o); };
 }
 
 }  // namespace
 
-DOSEKIT_COMMAND("packet", "CCSDS Space Packet tool: packet decode HEX | packet encode ...", run_packet);
-DOSEKIT_COMMAND("packet decode", "decode a CCSDS Space Packet given as hex (header fields, CRC check)", run_packet_decode);
-DOSEKIT_COMMAND("packet encode", "encode a CCSDS Space Packet (CRC-16-CCITT trailer) and print it as hex", run_packet_encode);
+DOSEKIT_COMMAND("packet", "CCSDS Space Packet tool: packet decode HEX | packet encode ...", setup_packet);
+DOSEKIT_COMMAND("packet decode", "decode a CCSDS Space Packet given as hex (header fields, CRC check)", setup_packet_decode);
+DOSEKIT_COMMAND("packet encode", "encode a CCSDS Space Packet (CRC-16-CCITT trailer) and print it as hex", setup_packet_encode);
 
 }  // namespace dosekit::cli

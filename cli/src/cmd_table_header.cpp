@@ -5,6 +5,8 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -77,14 +79,17 @@ std::string render(const std::string& name, const std::string& source, std::uint
   return h;
 }
 
-int run_table_header(const std::vector<std::string>& args) {
-  Args a(args, {"json"});
-  const bool json = a.flag("json");
-  const auto name_opt = a.opt_string("name");
-  a.finish();
-  if (a.positional().size() != 1) throw UsageError("expected one table file (dosekit table-header T.csv)");
-  const std::string path = a.positional()[0];
-  const std::string name = name_opt ? *name_opt : default_name(path);
+struct TableHeaderCmd {
+  std::string table;
+  std::optional<std::string> name;
+  bool json = false;
+};
+
+int run_table_header(const TableHeaderCmd& o) {
+  const bool json = o.json;
+  if (o.table.empty()) throw UsageError("expected one table file (dosekit table-header T.csv)");
+  const std::string& path = o.table;
+  const std::string name = o.name ? *o.name : default_name(path);
   if (!is_identifier(name)) throw UsageError("--name: '" + name + "' is not a C++ identifier");
 
   const CsvTable t = CsvTable::read(path);
@@ -124,13 +129,13 @@ int run_table_header(const std::vector<std::string>& args) {
   const std::string header = render(name, base_name(path), sum, pts);
   if (json) {
     Json j = Json::object();
-    j.set("name", name);
-    j.set("source", base_name(path));
-    j.set("fnv1a64", hex64(sum));
-    j.set("points", pts.size());
-    j.set("g_min_m_s2", pts.front().g);
-    j.set("g_max_m_s2", pts.back().g);
-    j.set("header", header);
+    j["name"] = name;
+    j["source"] = base_name(path);
+    j["fnv1a64"] = hex64(sum);
+    j["points"] = pts.size();
+    j["g_min_m_s2"] = pts.front().g;
+    j["g_max_m_s2"] = pts.back().g;
+    j["header"] = header;
     emit(j, true);
   } else {
     std::fwrite(header.data(), 1, header.size(), stdout);
@@ -139,8 +144,20 @@ int run_table_header(const std::vector<std::string>& args) {
   return 0;
 }
 
+RunFn setup_table_header(CLI::App& app) {
+  auto o = std::make_shared<TableHeaderCmd>();
+  app.add_option("TABLE", o->table, "ground table CSV, columns g_m_s2 (m/s^2), mass_rate_kg_s "
+                                    "(kg/s)");
+  add_string(app, "--name", o->name, "C++ namespace of the arrays (default: from the file name)");
+  add_json_flag(app, o->json);
+  app.footer(
+      "Writes the header to stdout: dosekit table-header T.csv > table.hpp\n"
+      "A ground table as a flightlib header of constexpr arrays.  docs/estimator.md");
+  return [o] { return run_table_header(*o); };
+}
+
 }  // namespace
 
-DOSEKIT_COMMAND("table-header", "ground table CSV -> generated flight header (constexpr arrays)", run_table_header);
+DOSEKIT_COMMAND("table-header", "ground table CSV -> generated flight header (constexpr arrays)", setup_table_header);
 
 }  // namespace dosekit::cli

@@ -5,7 +5,7 @@
 #include <set>
 #include <sstream>
 
-#include "dosekit/cli/args.hpp"
+#include "dosekit/cli/options.hpp"
 
 namespace dosekit::cli {
 namespace {

@@ -81,12 +81,18 @@ std::vector<FigureInfo> gravity_sweep(const std::string& dir, bool quick, int th
                      fig8_beverloo_mass_rate(c.g_m_s2, c.diameter_m, rho_b, c.orifice_m),
                      measured ? r.porosity : NAN, r.jammed ? 1.0 : 0.0}});
     Json j = Json::object();
-    j.set("g_m_s2", c.g_m_s2).set("particles", r.particles);
-    j.set("porosity", measured ? Json(r.porosity) : Json()).set("bulk_density_kg_m3", rho_b);
-    j.set("mass_rate_kg_s", r.mass_rate_kg_s).set("mass_rate_ci95_kg_s", r.mass_rate_ci95_kg_s);
-    j.set("t_empty_s", r.t_empty_s).set("jammed", r.jammed).set("stop_reason", r.stop_reason);
-    j.set("wall_s", r.wall_s).set("particle_steps_per_s", r.particle_steps_per_s);
-    runs.push(j);
+    j["g_m_s2"] = c.g_m_s2;
+    j["particles"] = r.particles;
+    j["porosity"] = measured ? Json(r.porosity) : Json();
+    j["bulk_density_kg_m3"] = rho_b;
+    j["mass_rate_kg_s"] = r.mass_rate_kg_s;
+    j["mass_rate_ci95_kg_s"] = r.mass_rate_ci95_kg_s;
+    j["t_empty_s"] = opt_json(r.t_empty_s);
+    j["jammed"] = r.jammed;
+    j["stop_reason"] = r.stop_reason;
+    j["wall_s"] = r.wall_s;
+    j["particle_steps_per_s"] = r.particle_steps_per_s;
+    runs.push_back(j);
   }
   std::sort(by_g.begin(), by_g.end(),
             [](const auto& x, const auto& y) { return x.first < y.first; });
@@ -118,10 +124,12 @@ std::vector<FigureInfo> gravity_sweep(const std::string& dir, bool quick, int th
             "t_empty_g_one_s",
             rows);
   Json extra = Json::object();
-  extra.set("scenario", "fig8").set("particles_requested", pl.particles);
-  extra.set("coarse_graining", "1 mm grains, kn = 1e4 N/m (Table 1: 100 um, 1e8 N/m)");
-  extra.set("runs", runs);
-  extra.set("t_empty_g_exponent", slope(4)).set("mass_rate_g_exponent", slope(2));
+  extra["scenario"] = "fig8";
+  extra["particles_requested"] = pl.particles;
+  extra["coarse_graining"] = "1 mm grains, kn = 1e4 N/m (Table 1: 100 um, 1e8 N/m)";
+  extra["runs"] = runs;
+  extra["t_empty_g_exponent"] = slope(4);
+  extra["mass_rate_g_exponent"] = slope(2);
   std::vector<FigureInfo> out;
   if (fig9) {
     render_plot({dir + "/fig9.png", "Fig. 9: DEM emptying time against gravity (fig8 hopper)",
@@ -186,10 +194,14 @@ FigureInfo fig11(const std::string& dir, bool quick, int threads) {
                "t after gate opening (s)", "discharged mass (kg)", false, false, extra_cmd,
                {{csv, 1, 2, "DEM (dosekit), Bo = 4 at lunar g", "lines lw 2"}}});
   Json extra = Json::object();
-  extra.set("t_switch_s", t_switch).set("cohesion_n", c.cohesion_n).set("bond_lunar", bond_lunar);
-  extra.set("mass_initial_kg", r.mass_initial_kg).set("mass_at_switch_kg", mass_at_switch);
-  extra.set("mass_discharged_kg", r.mass_discharged_kg).set("stop_reason", r.stop_reason);
-  extra.set("particles", r.particles);
+  extra["t_switch_s"] = t_switch;
+  extra["cohesion_n"] = c.cohesion_n;
+  extra["bond_lunar"] = bond_lunar;
+  extra["mass_initial_kg"] = r.mass_initial_kg;
+  extra["mass_at_switch_kg"] = mass_at_switch;
+  extra["mass_discharged_kg"] = r.mass_discharged_kg;
+  extra["stop_reason"] = r.stop_reason;
+  extra["particles"] = r.particles;
   return {"fig11", "DEM discharge under lunar, then 2 g gravity (cohesion)", {dir + "/fig11.png"},
           {csv, prof}, extra};
 }

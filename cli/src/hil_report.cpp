@@ -17,8 +17,11 @@ Json opt(const std::optional<double>& v) { return v ? Json(*v) : Json(); }
 
 Json fault_json(const hil::FaultCounts& c) {
   Json j = Json::object();
-  j.set("packets_in", c.packets_in).set("dropped", c.dropped).set("duplicated", c.duplicated);
-  j.set("reordered", c.reordered).set("corrupted", c.corrupted);
+  j["packets_in"] = c.packets_in;
+  j["dropped"] = c.dropped;
+  j["duplicated"] = c.duplicated;
+  j["reordered"] = c.reordered;
+  j["corrupted"] = c.corrupted;
   return j;
 }
 
@@ -48,13 +51,13 @@ void write_hil_outputs(const std::string& dir, const hil::ReplayResult& r, const
             "flow_true_kg_s,flow_est_kg_s,flow_sigma_kg_s,ttd_true_s,ttd_est_s,ttd_sigma_s,health,"
             "tm_received,stale,gate_open,vibrator_on,jammed_true",
             rows);
-  files.push(csv);
+  files.push_back(csv);
   {
     const std::string path = dir + "/summary.json";
     std::ofstream f(path);
-    f << summary.dump(2) << "\n";
+    f << dump_json(summary, 2) << "\n";
     if (!f) throw std::runtime_error("cannot write " + path);
-    files.push(path);
+    files.push_back(path);
   }
   if (!gnuplot_available()) return;  // the CSV is the record; PNGs are a convenience
   auto plot = [&](const std::string& name, const std::string& title, const std::string& ylabel,
@@ -69,9 +72,9 @@ void write_hil_outputs(const std::string& dir, const hil::ReplayResult& r, const
     s.series = std::move(series);
     try {
       render_plot(s);
-      files.push(s.png_path);
+      files.push_back(s.png_path);
     } catch (const std::runtime_error& e) {
-      plot_errors.push(e.what());  // e.g. a series with no finite point; the CSV still has it
+      plot_errors.push_back(e.what());  // e.g. a series with no finite point; the CSV still has it
     }
   };
   plot("gravity.png", "Gravity along the hopper axis", "g (m/s^2)",
@@ -94,46 +97,68 @@ void write_hil_outputs(const std::string& dir, const hil::ReplayResult& r, const
 Json hil_replay_json(const hil::ReplayConfig& cfg, const hil::ReplayResult& r,
                      const std::string& plant_flow) {
   Json tol = Json::object();
-  tol.set("lead_time_s", cfg.tol.lead_time_s).set("dose_time_s", cfg.tol.dose_time_s);
-  tol.set("dose_mass_rel", cfg.tol.dose_mass_rel).set("jam_min_duration_s", cfg.tol.jam_min_duration_s);
-  tol.set("jam_latency_s", cfg.tol.jam_latency_s);
+  tol["lead_time_s"] = cfg.tol.lead_time_s;
+  tol["dose_time_s"] = cfg.tol.dose_time_s;
+  tol["dose_mass_rel"] = cfg.tol.dose_mass_rel;
+  tol["jam_min_duration_s"] = cfg.tol.jam_min_duration_s;
+  tol["jam_latency_s"] = cfg.tol.jam_latency_s;
   Json jams = Json::array();
   for (const auto& j : r.jams) {
     Json e = Json::object();
-    e.set("t_start_s", j.t_start_s).set("t_end_s", j.t_end_s >= 0.0 ? Json(j.t_end_s) : Json());
-    e.set("cleared_by", j.cleared_by.empty() ? Json() : Json(j.cleared_by)).set("g_m_s2", j.g_start_m_s2);
-    jams.push(e);
+    e["t_start_s"] = j.t_start_s;
+    e["t_end_s"] = j.t_end_s >= 0.0 ? Json(j.t_end_s) : Json();
+    e["cleared_by"] = j.cleared_by.empty() ? Json() : Json(j.cleared_by);
+    e["g_m_s2"] = j.g_start_m_s2;
+    jams.push_back(e);
   }
   Json failures = Json::array();
-  for (const auto& f : r.failures) failures.push(f);
+  for (const auto& f : r.failures) failures.push_back(f);
   Json faults = Json::object();
-  faults.set("bench_to_flight", fault_json(r.faults_up)).set("flight_to_bench", fault_json(r.faults_down));
+  faults["bench_to_flight"] = fault_json(r.faults_up);
+  faults["flight_to_bench"] = fault_json(r.faults_down);
 
   Json j = Json::object();
-  j.set("pass", r.pass);
-  j.set("profile", cfg.profile.name()).set("mode", cfg.mode == hil::Mode::lockstep ? "lockstep" : "realtime");
-  j.set("seed", cfg.seed).set("table", cfg.table_path).set("plant_flow", plant_flow);
-  j.set("flow_scale", cfg.plant.flow_scale);
-  j.set("vibrator", cfg.vibrator.value_or(hil::scenario_defaults(cfg.profile).vibrator));
-  j.set("dose_mass_kg", r.dose_mass_kg).set("delivered_kg", r.delivered_kg);
-  j.set("t_dose_true_s", opt(r.t_dose_true_s)).set("t_dose_est_s", opt(r.t_dose_est_s));
-  j.set("lead_time_s", cfg.tol.lead_time_s).set("t_estimate_made_s", opt(r.t_estimate_made_s));
-  j.set("dose_error_s", opt(r.dose_error_s)).set("t_dose_oracle_s", opt(r.t_dose_oracle_s));
-  j.set("dose_error_vs_oracle_s", opt(r.dose_error_vs_oracle_s)).set("t_gate_closed_s", opt(r.t_gate_closed_s));
-  j.set("jam_events_true", r.jam_events_true).set("jam_events_detectable", r.jam_events_detectable);
-  j.set("jam_events_detected", r.jam_events_detected).set("jam_detect_latency_s", opt(r.jam_detect_latency_s));
-  j.set("jam_false_alarms", r.jam_false_alarms).set("jam_alarms_no_gravity", r.jam_alarms_no_gravity);
-  j.set("jams", jams);
-  j.set("packets_sent", r.packets_sent).set("packets_received", r.packets_received);
-  j.set("packets_rejected", r.packets_rejected).set("packets_rejected_bench", r.packets_rejected_bench);
-  j.set("flight_frames_accepted", r.flight_frames_accepted).set("flight_stale_steps", r.flight_stale_steps);
-  j.set("faults", faults);
-  j.set("flight_exit_code", r.flight_exit_code ? Json(*r.flight_exit_code) : Json());
-  j.set("flight_exit", r.flight_exit);
-  j.set("ticks", r.ticks).set("sim_time_s", r.sim_time_s).set("wall_time_s", r.wall_time_s);
-  j.set("speedup", r.wall_time_s > 0.0 ? Json(r.sim_time_s / r.wall_time_s) : Json());
-  j.set("tolerances", tol).set("failures", failures);
-  j.set("error", r.error.empty() ? Json() : Json(r.error));
+  j["pass"] = r.pass;
+  j["profile"] = cfg.profile.name();
+  j["mode"] = cfg.mode == hil::Mode::lockstep ? "lockstep" : "realtime";
+  j["seed"] = cfg.seed;
+  j["table"] = cfg.table_path;
+  j["plant_flow"] = plant_flow;
+  j["flow_scale"] = cfg.plant.flow_scale;
+  j["vibrator"] = cfg.vibrator.value_or(hil::scenario_defaults(cfg.profile).vibrator);
+  j["dose_mass_kg"] = r.dose_mass_kg;
+  j["delivered_kg"] = r.delivered_kg;
+  j["t_dose_true_s"] = opt(r.t_dose_true_s);
+  j["t_dose_est_s"] = opt(r.t_dose_est_s);
+  j["lead_time_s"] = cfg.tol.lead_time_s;
+  j["t_estimate_made_s"] = opt(r.t_estimate_made_s);
+  j["dose_error_s"] = opt(r.dose_error_s);
+  j["t_dose_oracle_s"] = opt(r.t_dose_oracle_s);
+  j["dose_error_vs_oracle_s"] = opt(r.dose_error_vs_oracle_s);
+  j["t_gate_closed_s"] = opt(r.t_gate_closed_s);
+  j["jam_events_true"] = r.jam_events_true;
+  j["jam_events_detectable"] = r.jam_events_detectable;
+  j["jam_events_detected"] = r.jam_events_detected;
+  j["jam_detect_latency_s"] = opt(r.jam_detect_latency_s);
+  j["jam_false_alarms"] = r.jam_false_alarms;
+  j["jam_alarms_no_gravity"] = r.jam_alarms_no_gravity;
+  j["jams"] = jams;
+  j["packets_sent"] = r.packets_sent;
+  j["packets_received"] = r.packets_received;
+  j["packets_rejected"] = r.packets_rejected;
+  j["packets_rejected_bench"] = r.packets_rejected_bench;
+  j["flight_frames_accepted"] = r.flight_frames_accepted;
+  j["flight_stale_steps"] = r.flight_stale_steps;
+  j["faults"] = faults;
+  j["flight_exit_code"] = r.flight_exit_code ? Json(*r.flight_exit_code) : Json();
+  j["flight_exit"] = r.flight_exit;
+  j["ticks"] = r.ticks;
+  j["sim_time_s"] = r.sim_time_s;
+  j["wall_time_s"] = r.wall_time_s;
+  j["speedup"] = r.wall_time_s > 0.0 ? Json(r.sim_time_s / r.wall_time_s) : Json();
+  j["tolerances"] = tol;
+  j["failures"] = failures;
+  j["error"] = r.error.empty() ? Json() : Json(r.error);
   return j;
 }
 

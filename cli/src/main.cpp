@@ -1,11 +1,12 @@
-// `dosekit <command> [options]`: dispatches to the registered commands (src/cmd_*.cpp).
+// `dosekit <command> [options]`: one CLI::App whose subcommands are the registered commands
+// (src/cmd_*.cpp). Bad input: exit 2 and one line "dosekit <command>: <message>" on stderr.
 #include <cstdio>
 #include <exception>
+#include <iostream>
 #include <string>
 #include <vector>
 
 #include "dosekit/cli/command.hpp"
-#include "dosekit/cli/usage.hpp"
 
 namespace {
 
@@ -17,12 +18,19 @@ void print_help() {
   }
   std::printf("\nEvery command takes --json (one JSON object on stdout). SI units throughout.\n");
   std::printf("Bad input: exit code 2 and one line on stderr naming the option.\n");
+  std::printf("dosekit <command> --help lists the command's options.\n");
+}
+
+void usage_line(const std::string& command, const std::string& message) {
+  std::fprintf(stderr, "dosekit%s%s: %s\n", command.empty() ? "" : " ", command.c_str(),
+               message.c_str());
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<std::string> words(argv + 1, argv + argc);
+  namespace cli = dosekit::cli;
+  const std::vector<std::string> words(argv + 1, argv + argc);
   if (words.empty() || words[0] == "--help" || words[0] == "-h" || words[0] == "help") {
     print_help();
     return words.empty() ? 2 : 0;
@@ -31,45 +39,45 @@ int main(int argc, char** argv) {
     std::printf("dosekit %s\n", DOSEKIT_VERSION_STRING);
     return 0;
   }
-  // Longest match of command words: "dem run" wins over "dem".
-  const dosekit::cli::Command* best = nullptr;
-  std::size_t best_words = 0;
-  for (const auto& c : dosekit::cli::commands()) {
-    std::vector<std::string> parts;
-    std::size_t start = 0;
-    while (start <= c.name.size()) {
-      auto sp = c.name.find(' ', start);
-      if (sp == std::string::npos) sp = c.name.size();
-      parts.push_back(c.name.substr(start, sp - start));
-      start = sp + 1;
+
+  CLI::App app("granular flow in spacecraft dosing stations under low gravity", "dosekit");
+  app.get_formatter()->column_width(32);
+  const auto runs = cli::add_commands(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    if (&cli::parsed_app(app) == &app) {
+      print_help();
+    } else {
+      std::cout << app.help() << std::flush;
     }
-    if (parts.size() > words.size() || parts.size() <= best_words) continue;
-    bool match = true;
-    for (std::size_t i = 0; i < parts.size(); ++i) match = match && parts[i] == words[i];
-    if (match) {
-      best = &c;
-      best_words = parts.size();
-    }
-  }
-  if (best == nullptr) {
-    std::fprintf(stderr, "dosekit: unknown command '%s' (see dosekit --help)\n", words[0].c_str());
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    usage_line(cli::parsed_command(app), cli::parse_error_message(app, e));
+    return 2;
+  } catch (const cli::UsageError& e) {
+    usage_line(cli::parsed_command(app), e.what());
     return 2;
   }
-  std::vector<std::string> rest(words.begin() + static_cast<std::ptrdiff_t>(best_words), words.end());
-  for (const auto& w : rest) {
-    if (w == "--help" || w == "-h") {
-      const char* u = dosekit::cli::command_usage(best->name);
-      std::printf("%s\n\n%s\n", best->summary.c_str(), u ? u : ("dosekit " + best->name).c_str());
-      return 0;
+
+  const CLI::App& cmd = cli::parsed_app(app);
+  const std::string name = cli::parsed_command(app);
+  const auto it = runs.find(&cmd);
+  if (it == runs.end()) {
+    std::string subs;
+    for (const CLI::App* s : cmd.get_subcommands([](const CLI::App*) { return true; })) {
+      subs += (subs.empty() ? "" : " or ") + s->get_name();
     }
+    usage_line(name, "expected a subcommand: " + subs);
+    return 2;
   }
   try {
-    return best->run(rest);
-  } catch (const dosekit::cli::UsageError& e) {
-    std::fprintf(stderr, "dosekit %s: %s\n", best->name.c_str(), e.what());
+    return it->second();
+  } catch (const cli::UsageError& e) {
+    usage_line(name, e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "dosekit %s: error: %s\n", best->name.c_str(), e.what());
+    usage_line(name, std::string("error: ") + e.what());
     return 1;
   }
 }

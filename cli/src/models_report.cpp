@@ -11,52 +11,97 @@ void model_error(const std::string& what, fl::Status s) {
   throw UsageError(what + " (" + fl::to_string(s) + ")");
 }
 
-fl::Material<double> read_material(Args& a) {
-  fl::Material<double> m;
-  m.density_kg_m3 = a.get_positive("density", m.density_kg_m3);
-  m.porosity = a.get_double("porosity", m.porosity);
-  if (!(m.porosity >= 0.0 && m.porosity < 1.0)) {
-    throw UsageError("--porosity must be in [0, 1), got " + Json::number(m.porosity));
+void ModelOptions::add_material(CLI::App& app) {
+  add_double(app, "--density", density_kg_m3, "grain density (kg/m^3)")->check(check::positive());
+  add_double(app, "--porosity", porosity, "bed porosity (-), bulk density = density (1 - porosity)")
+      ->check(check::half_open(0.0, 1.0));
+}
+
+void ModelOptions::add_kirya(CLI::App& app, bool required) {
+  CLI::Option* o = add_double(app, "--mu", mu, "inter-particle friction coefficient (-)");
+  kirya_only.push_back(o->check(check::positive())->required(required));
+  o = add_double(app, "--a", a_m, "slit width a (m)");
+  kirya_only.push_back(o->check(check::positive())->required(required));
+  add_double(app, "--d", d_m, "grain diameter d (m)")->check(check::positive())->required(required);
+  kirya_only.push_back(add_double(app, "--kappa", kappa, "Kirya kappa (-)")->check(check::positive()));
+  kirya_only.push_back(add_double(app, "--k2", k2, "Kirya k2 (-)")->check(check::positive()));
+}
+
+void ModelOptions::add_beverloo(CLI::App& app, bool required) {
+  CLI::Option* o = add_double(app, "--D", D_m, "orifice size D: diameter, square side or slot width (m)");
+  beverloo_only.push_back(o->check(check::positive())->required(required));
+  if (app.get_option_no_throw("--d") == nullptr) {
+    add_double(app, "--d", d_m, "grain diameter d (m)")->check(check::positive())->required(required);
   }
+  beverloo_only.push_back(add_double(app, "--C", C, "Beverloo discharge coefficient C (-)")
+                              ->check(check::positive()));
+  beverloo_only.push_back(
+      add_double(app, "--k", k, "Beverloo empty-annulus factor k (-)")->check(check::non_negative()));
+  beverloo_only.push_back(app.add_option("--shape", shape, "orifice shape")
+                              ->check(CLI::IsMember({"circle", "square", "slot"}))
+                              ->capture_default_str());
+}
+
+void ModelOptions::add_length(CLI::App& app, const std::string& description) {
+  add_double(app, "--length", length_m, description)->check(check::positive());
+}
+
+namespace {
+double need(const std::optional<double>& v, const char* name, const char* model) {
+  if (!v) throw UsageError(std::string(name) + " is required (" + model + ")");
+  return *v;
+}
+}  // namespace
+
+fl::Material<double> ModelOptions::material() const {
+  fl::Material<double> m;
+  m.density_kg_m3 = density_kg_m3;
+  m.porosity = porosity;
   return m;
 }
 
-fl::KiryaParams<double> read_kirya(Args& a, double g_m_s2) {
+fl::KiryaParams<double> ModelOptions::kirya(double g_m_s2) const {
   fl::KiryaParams<double> p;
   p.g_m_s2 = g_m_s2;
-  p.mu = a.req_positive("mu");
-  p.a_m = a.req_positive("a");
-  p.d_m = a.req_positive("d");
-  p.kappa = a.get_positive("kappa", p.kappa);
-  p.k2 = a.get_positive("k2", p.k2);
+  p.mu = need(mu, "--mu", "--model kirya");
+  p.a_m = need(a_m, "--a", "--model kirya");
+  p.d_m = need(d_m, "--d", "--model kirya");
+  p.kappa = kappa;
+  p.k2 = k2;
   if (!(p.d_m < p.a_m)) model_error("--d must be smaller than --a", fl::Status::out_of_domain);
   return p;
 }
 
-fl::BeverlooParams<double> read_beverloo(Args& a, double g_m_s2) {
+fl::BeverlooParams<double> ModelOptions::beverloo(double g_m_s2) const {
   fl::BeverlooParams<double> p;
   p.g_m_s2 = g_m_s2;
-  p.D_m = a.req_positive("D");
-  p.d_m = a.req_positive("d");
-  p.C = a.get_positive("C", p.C);
-  p.k = a.get_double("k", p.k);
-  if (p.k < 0.0) throw UsageError("--k must be >= 0, got " + Json::number(p.k));
-  const std::string shape = a.get_choice("shape", "circle", {"circle", "square", "slot"});
+  p.D_m = need(D_m, "--D", "--model beverloo");
+  p.d_m = need(d_m, "--d", "--model beverloo");
+  p.C = C;
+  p.k = k;
   p.shape = shape == "circle"
                 ? fl::OrificeShape::circle
                 : (shape == "square" ? fl::OrificeShape::square : fl::OrificeShape::slot);
-  const auto length = a.opt_double("length");
   if (p.shape == fl::OrificeShape::slot) {
-    if (!length) throw UsageError("--shape slot requires --length");
-    if (!(*length > 0.0)) throw UsageError("--length must be > 0, got " + Json::number(*length));
-    p.length_m = *length;
-  } else if (length) {
+    if (!length_m) throw UsageError("--shape slot requires --length");
+    p.length_m = *length_m;
+  } else if (length_m) {
     throw UsageError("--length applies to --shape slot only");
   }
   if (!(p.D_m > p.k * p.d_m)) {
     model_error("--D must be larger than --k times --d", fl::Status::out_of_domain);
   }
   return p;
+}
+
+void ModelOptions::refuse_other_model(const std::string& model) const {
+  const auto refuse = [](const std::vector<CLI::Option*>& opts, const char* owner) {
+    for (const CLI::Option* o : opts) {
+      if (o->count() > 0) throw UsageError(o->get_name() + " applies to --model " + owner);
+    }
+  };
+  if (model != "kirya") refuse(kirya_only, "kirya");
+  if (model != "beverloo") refuse(beverloo_only, "beverloo");
 }
 
 std::vector<std::pair<std::string, double>> default_bodies() {
@@ -97,31 +142,33 @@ std::vector<BodyRow> models_table(const DemoSettings& s,
 
 Json models_table_json(const DemoSettings& s, const std::vector<BodyRow>& rows) {
   Json settings = Json::object();
-  settings.set("material", "sandstone simulant (Table 1)")
-      .set("density_kg_m3", s.density_kg_m3)
-      .set("porosity", s.porosity)
-      .set("mu", s.mu)
-      .set("orifice_m", s.orifice_m)
-      .set("orifice", "square; Kirya as a slit of width a with length L = a (volume rate Q L)")
-      .set("d_m", s.grain_m)
-      .set("beverloo_C", s.C)
-      .set("beverloo_k", s.k)
-      .set("dla_xi_m", s.xi_m)
-      .set("dla_alpha_rad", s.alpha_rad)
-      .set("dla_h_m", s.h_m)
-      .set("dla_Q", "Kirya Q at each gravity, slit a = orifice");
+  settings["material"] = "sandstone simulant (Table 1)";
+  settings["density_kg_m3"] = s.density_kg_m3;
+  settings["porosity"] = s.porosity;
+  settings["mu"] = s.mu;
+  settings["orifice_m"] = s.orifice_m;
+  settings["orifice"] = "square; Kirya as a slit of width a with length L = a (volume rate Q L)";
+  settings["d_m"] = s.grain_m;
+  settings["beverloo_C"] = s.C;
+  settings["beverloo_k"] = s.k;
+  settings["dla_xi_m"] = s.xi_m;
+  settings["dla_alpha_rad"] = s.alpha_rad;
+  settings["dla_h_m"] = s.h_m;
+  settings["dla_Q"] = "Kirya Q at each gravity, slit a = orifice";
   Json bodies = Json::array();
   for (const BodyRow& r : rows) {
-    bodies.push(Json::object()
-                    .set("body", r.body)
-                    .set("g_m_s2", r.g_m_s2)
-                    .set("kirya_Q_m2_s", r.kirya_Q_m2_s)
-                    .set("kirya_mass_rate_kg_s", r.kirya_mass_rate_kg_s)
-                    .set("beverloo_mass_rate_kg_s", r.beverloo_mass_rate_kg_s)
-                    .set("dla_T_empty_s", r.dla_T_empty_s));
+    Json b = Json::object();
+    b["body"] = r.body;
+    b["g_m_s2"] = r.g_m_s2;
+    b["kirya_Q_m2_s"] = r.kirya_Q_m2_s;
+    b["kirya_mass_rate_kg_s"] = r.kirya_mass_rate_kg_s;
+    b["beverloo_mass_rate_kg_s"] = r.beverloo_mass_rate_kg_s;
+    b["dla_T_empty_s"] = r.dla_T_empty_s;
+    bodies.push_back(std::move(b));
   }
   Json out = Json::object();
-  out.set("settings", settings).set("bodies", bodies);
+  out["settings"] = settings;
+  out["bodies"] = bodies;
   return out;
 }
 

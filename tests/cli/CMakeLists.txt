@@ -1,4 +1,4 @@
-# CLI tests: unit tests of the argument/JSON helpers, and end-to-end runs of the dosekit
+# CLI tests: unit tests of the option/JSON helpers, and end-to-end runs of the dosekit
 find_package(nlohmann_json 3 REQUIRED)
 # executable (DOSEKIT_EXE) that check the contract: JSON fields, exit code 2 on bad input.
 file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)

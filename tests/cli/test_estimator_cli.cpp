@@ -14,7 +14,7 @@
 #include <string>
 
 #include "dosekit/cli/csv.hpp"
-#include "dosekit/cli/args.hpp"
+#include "dosekit/cli/options.hpp"
 #include "support/run_process.hpp"
 
 namespace {

@@ -1,28 +1,41 @@
 // The `dosekit` command registry. Each command lives in its own src/cmd_*.cpp and registers
-// itself with DOSEKIT_COMMAND; main() dispatches on the longest matching command words
-// ("dem run" before "dem").
+// itself with DOSEKIT_COMMAND: a function that declares the command's options on its CLI11
+// subcommand ("dem run" is subcommand `run` of `dem`) and returns what runs it once the command
+// line has parsed. main() builds the CLI::App from the registry, so adding a command is adding
+// a file.
 #pragma once
 
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
-#include "dosekit/cli/args.hpp"
 #include "dosekit/cli/json.hpp"
+#include "dosekit/cli/options.hpp"
 
 namespace dosekit::cli {
 
-/// A command gets the words after its name; returns the process exit code. It throws
-/// UsageError for bad input (→ exit 2, one line on stderr, nothing on stdout).
-using CommandFn = int (*)(const std::vector<std::string>& args);
+/// Runs a parsed command; returns the process exit code. It throws UsageError for bad input
+/// found after parsing (-> exit 2, one line on stderr, nothing on stdout).
+using RunFn = std::function<int()>;
+/// Declares a command's options on `app` (bound to state the returned RunFn owns). A command
+/// that only groups subcommands ("packet") returns an empty RunFn.
+using SetupFn = RunFn (*)(CLI::App& app);
 
 struct Command {
   std::string name;     ///< "kirya", "dem run"
-  std::string summary;  ///< one line for `dosekit --help`
-  CommandFn run;
+  std::string summary;  ///< one line for `dosekit --help` and the command's own --help
+  SetupFn setup;
 };
 
 bool register_command(Command cmd);
 const std::vector<Command>& commands();
+
+/// Adds every registered command to `root` (intermediate words such as "dem" become groups)
+/// and returns the run function of each command's subcommand.
+std::map<const CLI::App*, RunFn> add_commands(CLI::App& root);
 
 /// Prints a result: with --json exactly one JSON object on stdout; otherwise "key  value" lines.
 void emit(const Json& result, bool json);
@@ -39,7 +52,7 @@ void progress_done();
 
 #define DOSEKIT_CLI_CONCAT2(a, b) a##b
 #define DOSEKIT_CLI_CONCAT(a, b) DOSEKIT_CLI_CONCAT2(a, b)
-/// DOSEKIT_COMMAND("kirya", "Kirya flow rate (eq 18)", run_kirya);
-#define DOSEKIT_COMMAND(name, summary, fn)                                    \
+/// DOSEKIT_COMMAND("kirya", "Kirya flow rate (eq 18)", setup_kirya);
+#define DOSEKIT_COMMAND(name, summary, setup)                              \
   static const bool DOSEKIT_CLI_CONCAT(dosekit_cmd_registered_, __LINE__) = \
-      ::dosekit::cli::register_command(::dosekit::cli::Command{name, summary, fn})
+      ::dosekit::cli::register_command(::dosekit::cli::Command{name, summary, setup})

@@ -3,11 +3,12 @@
 // Kirya / Beverloo flow rates and DLA emptying times that `dosekit demo` prints.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
-#include "dosekit/cli/args.hpp"
-#include "dosekit/cli/json.hpp"
+#include "dosekit/cli/command.hpp"
+#include "dosekit/cli/options.hpp"
 #include "dosekit/flight/beverloo.hpp"
 #include "dosekit/flight/dla.hpp"
 #include "dosekit/flight/kirya.hpp"
@@ -15,12 +16,43 @@
 
 namespace dosekit::cli {
 
-/// --density (2900) and --porosity (0.36, in [0, 1)).
-flight::Material<double> read_material(Args& a);
-/// --mu --a --d [--kappa 10] [--k2 1] with g given; d >= a is refused naming --d and --a.
-flight::KiryaParams<double> read_kirya(Args& a, double g_m_s2);
-/// --D --d [--C 0.58] [--k 1.5] [--shape circle|square|slot] [--length L] (slot requires it).
-flight::BeverlooParams<double> read_beverloo(Args& a, double g_m_s2);
+/// The options of the flow models, shared by kirya, beverloo, dose and estimate. Each add_*
+/// declares its options on a command; the getters check what the options cannot check alone
+/// (a required option of the --model chosen, d < a, D > k d, slot length) and throw UsageError.
+struct ModelOptions {
+  // Kirya
+  std::optional<double> mu, a_m;
+  double kappa = flight::KiryaParams<double>{}.kappa;
+  double k2 = flight::KiryaParams<double>{}.k2;
+  // Beverloo
+  std::optional<double> D_m;
+  double C = flight::BeverlooParams<double>{}.C;
+  double k = flight::BeverlooParams<double>{}.k;
+  std::string shape = "circle";
+  // both
+  std::optional<double> d_m, length_m;
+  double density_kg_m3 = flight::Material<double>{}.density_kg_m3;
+  double porosity = flight::Material<double>{}.porosity;
+
+  std::vector<CLI::Option*> kirya_only, beverloo_only;
+
+  /// --density --porosity.
+  void add_material(CLI::App& app);
+  /// --mu --a --d [--kappa] [--k2]; `required` makes --mu --a --d required options.
+  void add_kirya(CLI::App& app, bool required);
+  /// --D [--C] [--k] [--shape]; --d too unless add_kirya added it.
+  void add_beverloo(CLI::App& app, bool required);
+  /// --length L with `description`.
+  void add_length(CLI::App& app, const std::string& description);
+
+  /// Kirya parameters at gravity g; d >= a is refused naming --d and --a.
+  [[nodiscard]] flight::KiryaParams<double> kirya(double g_m_s2) const;
+  /// Beverloo parameters at gravity g (slot requires --length, others refuse it).
+  [[nodiscard]] flight::BeverlooParams<double> beverloo(double g_m_s2) const;
+  [[nodiscard]] flight::Material<double> material() const;
+  /// Refuses the options of the model not chosen ("--D applies to --model beverloo").
+  void refuse_other_model(const std::string& model) const;
+};
 
 /// Throws UsageError "<what> (<status>)" for a flightlib error, e.g.
 /// "--d must be smaller than --a (out_of_domain)".

@@ -26,3 +26,7 @@ foreach(part dosekit::dem dosekit::hil)
     target_link_libraries(dosekit PRIVATE ${part})
   endif()
 endforeach()
+# GCC 12 reports a false -Wnull-dereference inside CLI11's split() (std::string moves inlined
+# into main's CLI::App construction); nothing of ours is involved.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp PROPERTIES COMPILE_OPTIONS
+                            -Wno-null-dereference)

@@ -29,6 +29,18 @@ struct RunFlag {
   const char* help;
 };
 
+/// --help's type of a run flag's value (ground_dem parses it).
+const char* value_type(const std::string& field) {
+  for (const char* text : {"g_profile_csv", "contact", "init_bed_csv", "out_dir"}) {
+    if (field == text) return "TEXT";
+  }
+  for (const char* count :
+       {"particles", "seed", "threads", "vtk_every", "checkpoint_every", "kill_after_steps"}) {
+    if (field == count) return "INT";
+  }
+  return "NUM";
+}
+
 const std::vector<RunFlag>& run_flags() {
   static const std::vector<RunFlag> m = {
       {"g", "g_m_s2", "gravity along the hopper axis (m/s^2)"},
@@ -108,6 +120,7 @@ struct DemRunCmd {
   std::optional<std::string> config, scenario, resume;
   std::map<std::string, std::string> values;  // flag -> text, as given
   std::vector<CLI::Option*> options;          // one per run_flags() entry
+  std::vector<CLI::Option*> not_with_resume;  // the case's options: the checkpoint holds them
   bool json = false;
 };
 
@@ -117,7 +130,13 @@ int run_dem(const DemRunCmd& o) {
   dem::CaseConfig cfg;
   std::int64_t resume_kill = 0, resume_threads = 0;
   if (resume) {
-    // Only --threads and --kill-after-steps may come with --resume (CLI11 excludes the rest).
+    for (const CLI::Option* opt : o.not_with_resume) {
+      if (opt->count() > 0) {
+        throw UsageError(opt->get_name() +
+                         " cannot be combined with --resume (the checkpoint "
+                         "holds the case)");
+      }
+    }
     if (const auto it = o.values.find("kill-after-steps"); it != o.values.end()) {
       resume_kill = parse_int(it->second, "--kill-after-steps");
     }
@@ -163,14 +182,16 @@ int run_dem(const DemRunCmd& o) {
   }
   auto progress = [](double t, double m, std::size_t left) {
     char line[128];
-    std::snprintf(line, sizeof line, "dem run: t = %.3f s  discharged %.4g kg  grains left %zu", t, m, left);
+    std::snprintf(line, sizeof line, "dem run: t = %.3f s  discharged %.4g kg  grains left %zu", t,
+                  m, left);
     dosekit::cli::progress(line);
   };
   dem::ProgressFn fn;
   if (dosekit::cli::stderr_is_terminal()) fn = progress;
   dem::CaseResult r;
   try {
-    r = resume ? dem::resume_case(*resume, fn, resume_kill, resume_threads) : dem::run_case(cfg, fn);
+    r = resume ? dem::resume_case(*resume, fn, resume_kill, resume_threads)
+               : dem::run_case(cfg, fn);
   } catch (const dem::ConfigError& e) {
     throw UsageError(flag_of(e.field()) + ": " + e.what());
   }
@@ -188,16 +209,18 @@ RunFn setup_dem_run(CLI::App& app) {
       ->check(CLI::IsMember({"fig8", "slot", "silo"}));
   for (const RunFlag& f : run_flags()) {
     const std::string flag = f.flag;
-    o->options.push_back(app.add_option_function<std::string>(
-        "--" + flag, [o, flag](const std::string& v) { o->values[flag] = v; }, f.help));
+    o->options.push_back(
+        app.add_option_function<std::string>(
+               "--" + flag, [o, flag](const std::string& v) { o->values[flag] = v; }, f.help)
+            ->type_name(value_type(f.field)));
   }
-  CLI::Option* resume = add_string(app, "--resume", o->resume,
-                                   "continue the checkpointed case in this directory; only "
-                                   "--threads and --kill-after-steps may come with it");
-  resume->excludes(app.get_option("--config"))->excludes(app.get_option("--scenario"));
+  add_string(app, "--resume", o->resume,
+             "continue the checkpointed case in this directory; only --threads and "
+             "--kill-after-steps may come with it");
+  o->not_with_resume = {app.get_option("--config"), app.get_option("--scenario")};
   for (CLI::Option* opt : o->options) {
     const std::string n = opt->get_name();
-    if (n != "--threads" && n != "--kill-after-steps") resume->excludes(opt);
+    if (n != "--threads" && n != "--kill-after-steps") o->not_with_resume.push_back(opt);
   }
   add_json_flag(app, o->json);
   app.footer(
@@ -208,4 +231,6 @@ RunFn setup_dem_run(CLI::App& app) {
 
 }  // namespace
 
-DOSEKIT_COMMAND("dem run", "one DEM hopper discharge (fig8 | slot | silo): flow rate, emptying, jam", setup_dem_run);
+DOSEKIT_COMMAND("dem run",
+                "one DEM hopper discharge (fig8 | slot | silo): flow rate, emptying, jam",
+                setup_dem_run);

@@ -40,9 +40,9 @@ namespace dem = dosekit::dem;
 
 /// CaseConfig fields that a sweep sets itself per case, or that make no sense per case.
 const std::set<std::string>& excluded_fields() {
-  static const std::set<std::string> s = {"scenario", "g_m_s2", "seed", "threads",
-                                          "g_profile_csv", "out_dir", "vtk_every",
-                                          "checkpoint_every", "kill_after_steps"};
+  static const std::set<std::string> s = {"scenario",  "g_m_s2",           "seed",
+                                          "threads",   "g_profile_csv",    "out_dir",
+                                          "vtk_every", "checkpoint_every", "kill_after_steps"};
   return s;
 }
 
@@ -52,6 +52,18 @@ struct RunFlag {
   const char* field;
   const char* help;
 };
+
+/// --help's type of a run flag's value (ground_dem parses it).
+const char* value_type(const std::string& field) {
+  for (const char* text : {"g_profile_csv", "contact", "init_bed_csv", "out_dir"}) {
+    if (field == text) return "TEXT";
+  }
+  for (const char* count :
+       {"particles", "seed", "threads", "vtk_every", "checkpoint_every", "kill_after_steps"}) {
+    if (field == count) return "INT";
+  }
+  return "NUM";
+}
 
 const std::vector<RunFlag>& flag_fields() {
   static const std::vector<RunFlag> m = {
@@ -90,7 +102,8 @@ std::set<std::string> run_field_names() {
 }
 
 /// The base config of every case: scenario defaults plus the run options, validated.
-dem::CaseConfig base_config(const std::string& scenario, const std::map<std::string, std::string>& flags,
+dem::CaseConfig base_config(const std::string& scenario,
+                            const std::map<std::string, std::string>& flags,
                             const std::map<std::string, std::string>& origin) {
   dem::CaseConfig cfg;
   try {
@@ -144,9 +157,11 @@ dem::CaseRunner make_dem_runner(const dem::CaseConfig& base, std::int64_t thread
 }
 
 /// Beverloo geometry of a DEM sweep: the scenario's outlet, the mean settled bulk density.
-/// Falls back to Table 1's porosity (kTable1Porosity) when no run measured its bed (bulk_density_measured).
-dem::BeverlooGeometry dem_geometry(const dem::CaseConfig& base, const std::vector<dem::FinishedCase>& done,
-                                   double k, bool& bulk_density_measured) {
+/// Falls back to Table 1's porosity (kTable1Porosity) when no run measured its bed
+/// (bulk_density_measured).
+dem::BeverlooGeometry dem_geometry(const dem::CaseConfig& base,
+                                   const std::vector<dem::FinishedCase>& done, double k,
+                                   bool& bulk_density_measured) {
   dem::BeverlooGeometry geo;
   geo.orifice_m = base.orifice_m;
   geo.grain_diameter_m = base.diameter_m;
@@ -178,11 +193,12 @@ dem::BeverlooGeometry dem_geometry(const dem::CaseConfig& base, const std::vecto
 
 Json fit_json(const dem::BeverlooFit& f, const dem::BeverlooGeometry& geo) {
   Json fit = Json::object();
-  fit["model"] = geo.form == dem::OrificeForm::slot
-                       ? "W = C rho_b g^n L (D - k d)^(3/2)"
-                       : geo.form == dem::OrificeForm::square ? "W = (4/pi) C rho_b g^n (D - k d)^(5/2)"
-                                                              : "W = C rho_b g^n (D - k d)^(5/2)";
-  fit["form"] = geo.form == dem::OrificeForm::slot ? "slot" : geo.form == dem::OrificeForm::square ? "square" : "circle";
+  fit["model"] = geo.form == dem::OrificeForm::slot     ? "W = C rho_b g^n L (D - k d)^(3/2)"
+                 : geo.form == dem::OrificeForm::square ? "W = (4/pi) C rho_b g^n (D - k d)^(5/2)"
+                                                        : "W = C rho_b g^n (D - k d)^(5/2)";
+  fit["form"] = geo.form == dem::OrificeForm::slot     ? "slot"
+                : geo.form == dem::OrificeForm::square ? "square"
+                                                       : "circle";
   fit["k"] = geo.k;
   fit["bulk_density_kg_m3"] = geo.bulk_density_kg_m3;
   fit["orifice_m"] = geo.orifice_m;
@@ -305,7 +321,8 @@ int run_dem_sweep(SweepCmd& o) {
       dem::plan_cases(scenario, flags, g_levels, seeds, static_cast<std::uint64_t>(seed_base));
 
   auto progress = [](std::int64_t done, std::int64_t total) {
-    dosekit::cli::progress("dem sweep: " + std::to_string(done) + "/" + std::to_string(total) + " cases");
+    dosekit::cli::progress("dem sweep: " + std::to_string(done) + "/" + std::to_string(total) +
+                           " cases");
   };
   std::unique_ptr<dem::MpiSession> mpi;
   if (dem::launched_by_mpi()) mpi = std::make_unique<dem::MpiSession>();
@@ -387,7 +404,7 @@ int run_dem_sweep(SweepCmd& o) {
   out["table"] = table;
   Json fit_out = fit_json(fit, geo);
   fit_out["bulk_density_source"] = rho_b_measured ? "mean settled bed of the runs"
-                                                    : "grain density x (1 - 0.36), Table 1 porosity";
+                                                  : "grain density x (1 - 0.36), Table 1 porosity";
   out["fit"] = fit_out;
   if (export_csv) {
     dem::write_table_csv(*export_csv, rows);
@@ -417,11 +434,13 @@ RunFn setup_dem_sweep(CLI::App& app) {
   app.add_flag("--export-only", o->export_only, "run nothing: table of what the store holds");
   add_double(app, "--beverloo-k", o->beverloo_k, "k of the Beverloo fit (default 1.5) (-)")
       ->check(dosekit::cli::check::non_negative());
-  add_int(app, "--threads", o->threads, "threads per case")->check(dosekit::cli::check::at_least(1));
+  add_int(app, "--threads", o->threads, "threads per case")
+      ->check(dosekit::cli::check::at_least(1));
   for (const RunFlag& f : flag_fields()) {
     const std::string flag = f.flag;
     app.add_option_function<std::string>(
-        "--" + flag, [o, flag](const std::string& v) { o->values[flag] = v; }, f.help);
+           "--" + flag, [o, flag](const std::string& v) { o->values[flag] = v; }, f.help)
+        ->type_name(value_type(f.field));
   }
   app.add_option("--runner", o->runner, "test hook: fake replaces the DEM by a Beverloo law")
       ->check(CLI::IsMember({"dem", "fake"}))
@@ -443,5 +462,6 @@ RunFn setup_dem_sweep(CLI::App& app) {
 
 }  // namespace
 
-DOSEKIT_COMMAND("dem sweep", "gravity sweep into a crash-safe store; reference table + Beverloo fit",
+DOSEKIT_COMMAND("dem sweep",
+                "gravity sweep into a crash-safe store; reference table + Beverloo fit",
                 setup_dem_sweep);

@@ -56,10 +56,10 @@ struct DemRow {
   std::string body;
   double g_m_s2;
   dem::CaseResult r;
-  double rho_b;          ///< bulk density the models use (kg/m^3)
+  double rho_b;            ///< bulk density the models use (kg/m^3)
   bool porosity_measured;  ///< false: bed too thin to measure, Table 1 porosity used
-  double kirya_kg_s;     ///< with the DEM bed's bulk density and grain size
-  double beverloo_kg_s;  ///< square form, C = 0.58, k = 1.5, same bulk density
+  double kirya_kg_s;       ///< with the DEM bed's bulk density and grain size
+  double beverloo_kg_s;    ///< square form, C = 0.58, k = 1.5, same bulk density
 };
 
 struct DemPart {
@@ -102,9 +102,15 @@ DemPart run_dem(const std::string& out, std::int64_t particles, int threads,
     dem::write_outputs(c.out_dir, c, r);
     bool measured = false;
     const double rho_b = dem_bulk_density(c.density_kg_m3, r.porosity, &measured);
-    d.rows.push_back({body, g, r, rho_b, measured,
-                      fig8_kirya_mass_rate(g, c.diameter_m, c.friction, rho_b, c.orifice_m),
-                      fig8_beverloo_mass_rate(g, c.diameter_m, rho_b, c.orifice_m), });
+    d.rows.push_back({
+        body,
+        g,
+        r,
+        rho_b,
+        measured,
+        fig8_kirya_mass_rate(g, c.diameter_m, c.friction, rho_b, c.orifice_m),
+        fig8_beverloo_mass_rate(g, c.diameter_m, rho_b, c.orifice_m),
+    });
   }
   progress_done();
 
@@ -112,9 +118,9 @@ DemPart run_dem(const std::string& out, std::int64_t particles, int threads,
   std::vector<std::vector<double>> rows;
   for (const auto& x : d.rows) {
     rows.push_back({x.g_m_s2, x.r.mass_rate_kg_s, x.r.mass_rate_ci95_kg_s,
-                    x.r.t_empty_s.value_or(NAN), x.porosity_measured ? x.r.porosity : NAN, x.kirya_kg_s, x.beverloo_kg_s,
-                    x.r.mass_rate_kg_s / x.kirya_kg_s, x.r.mass_rate_kg_s / x.beverloo_kg_s,
-                    x.r.jammed ? 1.0 : 0.0});
+                    x.r.t_empty_s.value_or(NAN), x.porosity_measured ? x.r.porosity : NAN,
+                    x.kirya_kg_s, x.beverloo_kg_s, x.r.mass_rate_kg_s / x.kirya_kg_s,
+                    x.r.mass_rate_kg_s / x.beverloo_kg_s, x.r.jammed ? 1.0 : 0.0});
   }
   write_csv(d.table_csv,
             "g_m_s2,dem_mass_rate_kg_s,dem_mass_rate_ci95_kg_s,dem_t_empty_s,porosity,"
@@ -126,24 +132,33 @@ DemPart run_dem(const std::string& out, std::int64_t particles, int threads,
   std::vector<std::vector<double>> curve;
   for (int i = 0; i <= 40; ++i) {
     const double g = 1.0 + 9.5 * i / 40.0;
-    curve.push_back({g, fig8_kirya_mass_rate(g, d.base.diameter_m, d.base.friction, rho_b,
-                                             d.base.orifice_m),
-                     fig8_beverloo_mass_rate(g, d.base.diameter_m, rho_b, d.base.orifice_m)});
+    curve.push_back(
+        {g, fig8_kirya_mass_rate(g, d.base.diameter_m, d.base.friction, rho_b, d.base.orifice_m),
+         fig8_beverloo_mass_rate(g, d.base.diameter_m, rho_b, d.base.orifice_m)});
   }
   write_csv(d.curve_csv, "g_m_s2,kirya_mass_rate_kg_s,beverloo_mass_rate_kg_s", curve);
   if (gnuplot_available()) {
     d.flow_png = out + "/dem_flow_vs_g.png";
-    render_plot({d.flow_png, "Mass flow rate against gravity: DEM (fig8 hopper) and the models",
-                 "g (m/s^2)", "mass flow rate (kg/s)", false, false,
-                 "set key top left\nset xrange [0:11]\nset yrange [0:*]",
-                 {{d.table_csv, 1, 2, "DEM, 95 % interval", "yerrorbars pt 7 ps 1.5 lw 2", 3},
-                  {d.curve_csv, 1, 2, "Kirya eq 18 x L", "lines lw 2", 0},
-                  {d.curve_csv, 1, 3, "Beverloo (square, C = 0.58, k = 1.5)", "lines lw 2 dt 2",
-                   0}}});
+    render_plot(
+        {d.flow_png,
+         "Mass flow rate against gravity: DEM (fig8 hopper) and the models",
+         "g (m/s^2)",
+         "mass flow rate (kg/s)",
+         false,
+         false,
+         "set key top left\nset xrange [0:11]\nset yrange [0:*]",
+         {{d.table_csv, 1, 2, "DEM, 95 % interval", "yerrorbars pt 7 ps 1.5 lw 2", 3},
+          {d.curve_csv, 1, 2, "Kirya eq 18 x L", "lines lw 2", 0},
+          {d.curve_csv, 1, 3, "Beverloo (square, C = 0.58, k = 1.5)", "lines lw 2 dt 2", 0}}});
     d.discharge_png = out + "/dem_discharge.png";
-    PlotSpec p{d.discharge_png, "DEM discharged mass after the gate opens (same bed)",
-               "t after gate opening (s)", "discharged mass (kg)", false, false,
-               "set key bottom right", {}};
+    PlotSpec p{d.discharge_png,
+               "DEM discharged mass after the gate opens (same bed)",
+               "t after gate opening (s)",
+               "discharged mass (kg)",
+               false,
+               false,
+               "set key bottom right",
+               {}};
     for (const auto& x : d.rows) {
       p.series.push_back({out + "/dem/" + x.body + "/discharge.csv", 1, 2,
                           x.body + fmt(" (%.2f m/s^2)", x.g_m_s2), "lines lw 2", 0});
@@ -190,13 +205,13 @@ std::string dem_table_text(const DemPart& d) {
        "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& x : d.rows) {
     o << "| " << x.body << " | " << fmt("%.2f", x.g_m_s2) << " | "
-      << fmt("%.2f", x.r.mass_rate_kg_s * 1e3) << " | " << fmt("± %.2f", x.r.mass_rate_ci95_kg_s * 1e3)
-      << " | " << opt_s(x.r.t_empty_s, "%.3f") << " | "
-      << (x.porosity_measured ? fmt("%.3f", x.r.porosity) : std::string("(0.36)")) << " | "
+      << fmt("%.2f", x.r.mass_rate_kg_s * 1e3) << " | "
+      << fmt("± %.2f", x.r.mass_rate_ci95_kg_s * 1e3) << " | " << opt_s(x.r.t_empty_s, "%.3f")
+      << " | " << (x.porosity_measured ? fmt("%.3f", x.r.porosity) : std::string("(0.36)")) << " | "
       << fmt("%.2f", x.kirya_kg_s * 1e3) << " | " << fmt("%.2f", x.beverloo_kg_s * 1e3) << " | "
       << fmt("%.2f", x.r.mass_rate_kg_s / x.kirya_kg_s) << " | "
-      << fmt("%.2f", x.r.mass_rate_kg_s / x.beverloo_kg_s) << " |"
-      << (x.r.jammed ? " jammed" : "") << "\n";
+      << fmt("%.2f", x.r.mass_rate_kg_s / x.beverloo_kg_s) << " |" << (x.r.jammed ? " jammed" : "")
+      << "\n";
   }
   return o.str();
 }
@@ -213,11 +228,10 @@ std::string hil_text(const HilPart& h) {
     << "prediction " << opt_s(r.dose_error_vs_oracle_s, "%+.2f s") << ")\n"
     << "- jams: " << r.jam_events_true << " true, " << r.jam_events_detectable << " detectable, "
     << r.jam_events_detected << " detected (worst latency "
-    << opt_s(r.jam_detect_latency_s, "%.2f s") << "), " << r.jam_false_alarms
-    << " false alarms\n"
-    << "- link: " << r.packets_sent << " packets sent, " << r.packets_received
-    << " received; " << r.ticks << " ticks, " << fmt("%.1f s", r.sim_time_s)
-    << " simulated in " << fmt("%.2f s", r.wall_time_s) << "\n";
+    << opt_s(r.jam_detect_latency_s, "%.2f s") << "), " << r.jam_false_alarms << " false alarms\n"
+    << "- link: " << r.packets_sent << " packets sent, " << r.packets_received << " received; "
+    << r.ticks << " ticks, " << fmt("%.1f s", r.sim_time_s) << " simulated in "
+    << fmt("%.2f s", r.wall_time_s) << "\n";
   for (const auto& f : r.failures) o << "- failure: " << f << "\n";
   return o.str();
 }
@@ -230,8 +244,8 @@ void write_report(const std::string& path, const DemoSettings& s,
     << "Made by `dosekit demo` (dosekit " << DOSEKIT_VERSION_STRING << ", DEM code "
     << dem::code_version() << ") in " << fmt("%.0f s", total_s) << " with " << threads
     << " thread(s).\n\n"
-    << "## 1. Flow models (flightlib)\n\nSandstone simulant (Table 1): density "
-    << s.density_kg_m3 << " kg/m^3, porosity " << s.porosity << ", friction mu = " << s.mu
+    << "## 1. Flow models (flightlib)\n\nSandstone simulant (Table 1): density " << s.density_kg_m3
+    << " kg/m^3, porosity " << s.porosity << ", friction mu = " << s.mu
     << ", grains d = " << s.grain_m * 1e3 << " mm, square orifice " << s.orifice_m * 1e3
     << " mm (Kirya: slit a = L = orifice; Beverloo C = " << s.C << ", k = " << s.k
     << "); DLA emptying time of a layer starting xi = " << s.xi_m << " m above a slit of the "
@@ -293,8 +307,8 @@ Json dem_json(const DemPart& d, std::int64_t particles) {
 struct DemoCmd {
   std::string out = "out";
   std::int64_t particles = kDemoParticles;
-  std::int64_t threads = std::min<std::int64_t>(
-      std::max(1U, std::thread::hardware_concurrency()), 8);
+  std::int64_t threads =
+      std::min<std::int64_t>(std::max(1U, std::thread::hardware_concurrency()), 8);
   bool models_only = false;
   bool json = false;
 };
@@ -309,8 +323,10 @@ int run_demo(const DemoCmd& o) {
   const auto bodies = default_bodies();
   const auto models = models_table(s, bodies);
   if (models_only) {
-    if (as_json) emit(models_table_json(s, models), true);
-    else std::fputs(models_table_text(s, models).c_str(), stdout);
+    if (as_json)
+      emit(models_table_json(s, models), true);
+    else
+      std::fputs(models_table_text(s, models).c_str(), stdout);
     return 0;
   }
 

@@ -39,7 +39,9 @@ Prior kirya_prior(const ModelOptions& o) {
   const double length = o.length_m.value_or(p.a_m);  // default: square orifice a x a
   const fl::Material<double> m = o.material();
   const auto r = fl::kirya_orifice_rate(p, length, m);
-  if (!r) model_error("kirya model rejected --mu --a --d --kappa --k2 --length --density --porosity", r.error());
+  if (!r)
+    model_error("kirya model rejected --mu --a --d --kappa --k2 --length --density --porosity",
+                r.error());
   Prior out;
   out.prior = fl::FlowPrior<double>::sqrt_law(r->mass_rate_kg_s, kG0).value();
   out.info["kind"] = "kirya";
@@ -52,7 +54,9 @@ Prior beverloo_prior(const ModelOptions& o) {
   const fl::BeverlooParams<double> p = o.beverloo(kG0);
   const fl::Material<double> m = o.material();
   const auto r = fl::beverloo_mass_rate(p, m);
-  if (!r) model_error("beverloo model rejected --D --d --C --k --shape --length --density --porosity", r.error());
+  if (!r)
+    model_error("beverloo model rejected --D --d --C --k --shape --length --density --porosity",
+                r.error());
   Prior out;
   out.prior = fl::FlowPrior<double>::sqrt_law(*r, kG0).value();
   out.info["kind"] = "beverloo";
@@ -75,8 +79,9 @@ Prior table_prior(const std::string& path, fl::FlowTable<double>& storage) {
   }
   if (const auto s = storage.configure(g, rate); s != fl::Status::ok) {
     throw UsageError("--table " + path + ": not a valid flight table (2.." +
-                     std::to_string(fl::kMaxTablePoints) + " points, g > 0 and distinct, rate >= 0): " +
-                     fl::to_string(s) + " (dosekit table-header names the line)");
+                     std::to_string(fl::kMaxTablePoints) +
+                     " points, g > 0 and distinct, rate >= 0): " + fl::to_string(s) +
+                     " (dosekit table-header names the line)");
   }
   Prior out;
   out.prior = fl::FlowPrior<double>::table(storage.view()).value();
@@ -110,8 +115,9 @@ std::vector<LogRow> read_log(const std::string& path) {
     row.s.accel_valid = cav ? t.boolean(r, *cav) : true;
     row.s.mass_valid = cmv ? t.boolean(r, *cmv) : true;
     if (r > 0 && !(row.s.t_s > rows.back().s.t_s)) {
-      throw UsageError(t.where(r) + ": t_s " + t.field(r, ct) + " is not after the previous sample's " +
-                       t.field(r - 1, ct) + " (time must increase)");
+      throw UsageError(t.where(r) + ": t_s " + t.field(r, ct) +
+                       " is not after the previous sample's " + t.field(r - 1, ct) +
+                       " (time must increase)");
     }
     rows.push_back(row);
   }
@@ -161,14 +167,16 @@ int run_estimate(EstimateCmd& o) {
   std::vector<double> dts;
   for (std::size_t i = 1; i < log.size(); ++i) dts.push_back(log[i].s.t_s - log[i - 1].s.t_s);
   if (!dts.empty()) {
-    std::nth_element(dts.begin(), dts.begin() + static_cast<std::ptrdiff_t>(dts.size() / 2), dts.end());
+    std::nth_element(dts.begin(), dts.begin() + static_cast<std::ptrdiff_t>(dts.size() / 2),
+                     dts.end());
     cfg.tick_s = dts[dts.size() / 2];
   }
   auto est = std::make_unique<fl::DoseEstimator<double>>();
   if (const auto s = est->configure(cfg); s != fl::Status::ok) {
     if (s == fl::Status::capacity_exceeded) {
-      throw UsageError("--jam-window " + num(cfg.jam_window_s) + " s spans more than 126 ticks of " +
-                       num(cfg.tick_s) + " s (the estimator's fixed window)");
+      throw UsageError("--jam-window " + num(cfg.jam_window_s) +
+                       " s spans more than 126 ticks of " + num(cfg.tick_s) +
+                       " s (the estimator's fixed window)");
     }
     throw UsageError(std::string("estimator rejected the configuration: ") + fl::to_string(s));
   }
@@ -177,8 +185,9 @@ int run_estimate(EstimateCmd& o) {
   if (out_path) {
     trace.open(*out_path);
     if (!trace) throw std::runtime_error("--out " + *out_path + ": cannot write");
-    trace << "t_s,mass_kg,mass_sd_kg,flow_kg_s,flow_sd_kg_s,correction,prior_flow_kg_s,t_done_est_s,"
-             "t_done_sd_s,status\n";
+    trace
+        << "t_s,mass_kg,mass_sd_kg,flow_kg_s,flow_sd_kg_s,correction,prior_flow_kg_s,t_done_est_s,"
+           "t_done_sd_s,status\n";
   }
   Json jams = Json::array();
   std::size_t stale = 0, implausible = 0;
@@ -193,12 +202,13 @@ int run_estimate(EstimateCmd& o) {
       jams.push_back(j);
     }
     if (trace) {
-      trace << num(e.t_s) << ',' << num(e.mass_kg) << ',' << num(e.mass_sd_kg) << ',' << num(e.flow_kg_s) << ','
-            << num(e.flow_sd_kg_s) << ',' << num(e.correction) << ',' << num(e.prior_flow_kg_s) << ','
-            << (e.t_done_valid ? num(e.t_done_s) : "") << ',' << (e.t_done_valid ? num(e.t_done_sd_s) : "") << ','
-            << fl::to_string(e.health) << '\n';
+      trace << num(e.t_s) << ',' << num(e.mass_kg) << ',' << num(e.mass_sd_kg) << ','
+            << num(e.flow_kg_s) << ',' << num(e.flow_sd_kg_s) << ',' << num(e.correction) << ','
+            << num(e.prior_flow_kg_s) << ',' << (e.t_done_valid ? num(e.t_done_s) : "") << ','
+            << (e.t_done_valid ? num(e.t_done_sd_s) : "") << ',' << fl::to_string(e.health) << '\n';
     }
-    if ((i & 1023U) == 0) progress("estimate: tick " + std::to_string(i) + "/" + std::to_string(log.size()));
+    if ((i & 1023U) == 0)
+      progress("estimate: tick " + std::to_string(i) + "/" + std::to_string(log.size()));
   }
   progress_done();
   if (trace) {
@@ -233,8 +243,9 @@ RunFn setup_estimate(CLI::App& app) {
   fl::DoseConfig<double>& cfg = o->cfg;
   app.add_option("--samples", o->samples, "sensor log CSV: t_s,accel_m_s2,mass_kg,gate[,...]")
       ->required();
-  add_string(app, "--model", o->model, "flow prior: kirya, beverloo, or table (default: table "
-                                       "with --table, else kirya)")
+  add_string(app, "--model", o->model,
+             "flow prior: kirya, beverloo, or table (default: table "
+             "with --table, else kirya)")
       ->check(CLI::IsMember({"kirya", "beverloo", "table"}));
   add_string(app, "--table", o->table, "ground table CSV (g_m_s2, mass_rate_kg_s), --model table");
   add_double(app, "--target-mass", cfg.target_mass_kg, "dose to deliver (kg)")
@@ -262,6 +273,7 @@ RunFn setup_estimate(CLI::App& app) {
 
 }  // namespace
 
-DOSEKIT_COMMAND("estimate", "replay a sensor log through the flight dose estimator", setup_estimate);
+DOSEKIT_COMMAND("estimate", "replay a sensor log through the flight dose estimator",
+                setup_estimate);
 
 }  // namespace dosekit::cli

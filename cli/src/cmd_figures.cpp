@@ -1,8 +1,8 @@
 // `dosekit figures`: regenerates the seed paper's figures as PNG (gnuplot) with the CSV behind
 // each. Figs 2-5 (DLA) and 7 (Kirya) are analytical; 9-11 come from DEM runs (see
 // dem_figures.cpp). docs/validation.md holds each figure against the paper's claim.
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <set>
@@ -46,8 +46,14 @@ const std::vector<double> kFig2Q = {0.001, 0.002, 0.003, 0.005, 0.008};
 FigureInfo fig2(const std::string& dir) {
   // Top-layer position y(t) for several Q, H = xi = 0.2 and 0.3 m.
   FigureInfo info{"fig2", "Top-layer position against time (DLA, eq 3)", {}, {}, Json()};
-  PlotSpec plot{dir + "/fig2.png", "Fig. 2: top layer y(t), a = 0.1 m, alpha = pi/3", "t (s)",
-                "y (m)", false, false, "set key outside right", {}};
+  PlotSpec plot{dir + "/fig2.png",
+                "Fig. 2: top layer y(t), a = 0.1 m, alpha = pi/3",
+                "t (s)",
+                "y (m)",
+                false,
+                false,
+                "set key outside right",
+                {}};
   for (double H : {0.2, 0.3}) {
     for (double Q : kFig2Q) {
       const auto c = dla_config(H, Q, kA, kAlpha, kH);
@@ -67,8 +73,8 @@ FigureInfo fig2(const std::string& dir) {
       info.csv.push_back(dir + "/" + name);
       char title[64];
       std::snprintf(title, sizeof title, "H=%.1f m, Q=%.3f m^2/s", H, Q);
-      plot.series.push_back({dir + "/" + name, 1, 2, title,
-                             H < 0.25 ? "lines lw 2 dt 2" : "lines lw 2"});
+      plot.series.push_back(
+          {dir + "/" + name, 1, 2, title, H < 0.25 ? "lines lw 2 dt 2" : "lines lw 2"});
     }
   }
   render_plot(plot);
@@ -85,8 +91,13 @@ FigureInfo fig3(const std::string& dir) {
   }
   const std::string csv = dir + "/fig3.csv";
   write_csv(csv, "Q_m2_s,T_empty_H0.2_s,T_empty_H0.3_s", rows);
-  render_plot({dir + "/fig3.png", "Fig. 3: T_empty against Q (a = 0.1 m, alpha = pi/3)",
-               "Q (m^2/s)", "T_empty (s)", false, false, "",
+  render_plot({dir + "/fig3.png",
+               "Fig. 3: T_empty against Q (a = 0.1 m, alpha = pi/3)",
+               "Q (m^2/s)",
+               "T_empty (s)",
+               false,
+               false,
+               "",
                {{csv, 1, 2, "H = 0.2 m"}, {csv, 1, 3, "H = 0.3 m"}}});
   info.csv = {csv};
   info.png = {dir + "/fig3.png"};
@@ -94,17 +105,23 @@ FigureInfo fig3(const std::string& dir) {
 }
 
 FigureInfo fig4(const std::string& dir) {
-  FigureInfo info{"fig4", "Emptying time against throat angle (DLA, Q = 0.003 m^2/s)", {}, {}, Json()};
+  FigureInfo info{
+      "fig4", "Emptying time against throat angle (DLA, Q = 0.003 m^2/s)", {}, {}, Json()};
   std::vector<std::vector<double>> rows;
   for (int i = 0; i <= 60; ++i) {
     const double alpha = kPi / 12.0 + (kPi * 2.0 / 3.0 - kPi / 12.0) * i / 60.0;
-    rows.push_back({alpha, dla_t_empty(0.2, 0.003, kA, alpha, kH),
-                    dla_t_empty(0.3, 0.003, kA, alpha, kH)});
+    rows.push_back(
+        {alpha, dla_t_empty(0.2, 0.003, kA, alpha, kH), dla_t_empty(0.3, 0.003, kA, alpha, kH)});
   }
   const std::string csv = dir + "/fig4.csv";
   write_csv(csv, "alpha_rad,T_empty_H0.2_s,T_empty_H0.3_s", rows);
-  render_plot({dir + "/fig4.png", "Fig. 4: T_empty against throat angle alpha (Q = 0.003 m^2/s)",
-               "alpha (rad)", "T_empty (s)", false, false, "",
+  render_plot({dir + "/fig4.png",
+               "Fig. 4: T_empty against throat angle alpha (Q = 0.003 m^2/s)",
+               "alpha (rad)",
+               "T_empty (s)",
+               false,
+               false,
+               "",
                {{csv, 1, 2, "H = 0.2 m"}, {csv, 1, 3, "H = 0.3 m"}}});
   info.csv = {csv};
   info.png = {dir + "/fig4.png"};
@@ -124,18 +141,27 @@ FigureInfo fig5(const std::string& dir) {
   }
   const std::string csv = dir + "/fig5.csv";
   write_csv(csv, "y_m,speed_m_s,t_s", rows);
-  render_plot({dir + "/fig5.png", "Fig. 5: layer speed |v| against height y (Q = 0.003 m^2/s)",
-               "y (m)", "|v| (m/s)", false, true, "", {{csv, 1, 2, "xi = 0.3 m, alpha = pi/3"}}});
+  render_plot({dir + "/fig5.png",
+               "Fig. 5: layer speed |v| against height y (Q = 0.003 m^2/s)",
+               "y (m)",
+               "|v| (m/s)",
+               false,
+               true,
+               "",
+               {{csv, 1, 2, "xi = 0.3 m, alpha = pi/3"}}});
   info.csv = {csv};
   info.png = {dir + "/fig5.png"};
   return info;
 }
 
 // The paper's Fig. 7 case: 10 mm opening, 100 um grains.
-double kirya_Q(double g, double mu) { return kirya_slit_Q(g, mu, 0.010, 100e-6); }
+double kirya_Q(double g, double mu) {
+  return kirya_slit_Q(g, mu, 0.010, 100e-6);
+}
 
 FigureInfo fig7(const std::string& dir) {
-  FigureInfo info{"fig7", "Kirya Q/Q0 against g/g0, mu = 0.1-0.5, both normalisations", {}, {}, Json()};
+  FigureInfo info{
+      "fig7", "Kirya Q/Q0 against g/g0, mu = 0.1-0.5, both normalisations", {}, {}, Json()};
   const std::vector<double> mus = {0.1, 0.2, 0.3, 0.4, 0.5};
   constexpr double kMu0 = 0.3;  // reference friction of normalisation B (middle of the family)
   std::vector<std::vector<double>> rows;
@@ -152,10 +178,21 @@ FigureInfo fig7(const std::string& dir) {
   for (double mu : mus) header += ",refMu0.3_mu" + std::to_string(mu).substr(0, 3);
   write_csv(csv, header, rows);
   PlotSpec a{dir + "/fig7_same_mu.png",
-             "Fig. 7 (A): Q(g,mu)/Q(g0,mu) - every mu on one curve, sqrt(g/g0)", "g/g0", "Q/Q0",
-             false, false, "set key top left", {}};
-  PlotSpec b{dir + "/fig7_ref_mu.png", "Fig. 7 (B): Q(g,mu)/Q(g0,mu0 = 0.3) - the fan of curves",
-             "g/g0", "Q/Q0", false, false, "set key top left", {}};
+             "Fig. 7 (A): Q(g,mu)/Q(g0,mu) - every mu on one curve, sqrt(g/g0)",
+             "g/g0",
+             "Q/Q0",
+             false,
+             false,
+             "set key top left",
+             {}};
+  PlotSpec b{dir + "/fig7_ref_mu.png",
+             "Fig. 7 (B): Q(g,mu)/Q(g0,mu0 = 0.3) - the fan of curves",
+             "g/g0",
+             "Q/Q0",
+             false,
+             false,
+             "set key top left",
+             {}};
   for (std::size_t k = 0; k < mus.size(); ++k) {
     const std::string t = "mu = " + std::to_string(mus[k]).substr(0, 3);
     a.series.push_back({csv, 1, static_cast<int>(2 + k), t, "lines lw 2"});
@@ -168,8 +205,8 @@ FigureInfo fig7(const std::string& dir) {
   return info;
 }
 
-const std::vector<std::string> kFigureNames = {"fig2", "fig3",  "fig4",  "fig5",
-                                                "fig7", "fig9", "fig10", "fig11"};
+const std::vector<std::string> kFigureNames = {"fig2", "fig3", "fig4",  "fig5",
+                                               "fig7", "fig9", "fig10", "fig11"};
 
 struct FiguresCmd {
   std::string out = "out/figures";
@@ -185,8 +222,7 @@ CLI::Validator figure_list() {
             for (std::size_t b = 0; !only.empty() && b <= only.size();) {
               const std::size_t e = std::min(only.find(',', b), only.size());
               const std::string name = only.substr(b, e - b);
-              if (std::find(kFigureNames.begin(), kFigureNames.end(), name) ==
-                  kFigureNames.end()) {
+              if (std::find(kFigureNames.begin(), kFigureNames.end(), name) == kFigureNames.end()) {
                 return "no figure named '" + name +
                        "' (fig2, fig3, fig4, fig5, fig7, fig9, fig10, fig11)";
               }

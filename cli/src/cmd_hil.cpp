@@ -137,7 +137,8 @@ RunFn setup_hil_replay(CLI::App& app) {
 
 }  // namespace
 
-DOSEKIT_COMMAND("hil replay", "replay a gravity profile through the HIL bench against dosekit-flight",
+DOSEKIT_COMMAND("hil replay",
+                "replay a gravity profile through the HIL bench against dosekit-flight",
                 setup_hil_replay);
 
 }  // namespace dosekit::cli

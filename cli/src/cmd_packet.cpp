@@ -17,7 +17,8 @@ namespace {
 namespace fl = dosekit::flight;
 
 std::vector<std::uint8_t> parse_hex(std::string text, const std::string& what) {
-  if (text.size() >= 2 && text[0] == '0' && (text[1] == 'x' || text[1] == 'X')) text = text.substr(2);
+  if (text.size() >= 2 && text[0] == '0' && (text[1] == 'x' || text[1] == 'X'))
+    text = text.substr(2);
   std::string digits;
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
@@ -28,7 +29,8 @@ std::vector<std::uint8_t> parse_hex(std::string text, const std::string& what) {
     }
     digits += c;
   }
-  if (digits.size() % 2 != 0) throw UsageError(what + ": odd number of hex digits (" + std::to_string(digits.size()) + ")");
+  if (digits.size() % 2 != 0)
+    throw UsageError(what + ": odd number of hex digits (" + std::to_string(digits.size()) + ")");
   std::vector<std::uint8_t> out;
   for (std::size_t i = 0; i < digits.size(); i += 2) {
     out.push_back(static_cast<std::uint8_t>(std::stoul(digits.substr(i, 2), nullptr, 16)));
@@ -55,11 +57,13 @@ std::int64_t parse_uint(const std::string& text, const std::string& what, std::i
     } catch (...) {
       used = 0;
     }
-    if (used != text.size() - 2) throw UsageError(what + ": expected an integer, got '" + text + "'");
+    if (used != text.size() - 2)
+      throw UsageError(what + ": expected an integer, got '" + text + "'");
   } else {
     v = parse_int(text, what);
   }
-  if (v < 0 || v > max) throw UsageError(what + " must be in 0.." + std::to_string(max) + ", got " + text);
+  if (v < 0 || v > max)
+    throw UsageError(what + " must be in 0.." + std::to_string(max) + ", got " + text);
   return v;
 }
 
@@ -90,14 +94,18 @@ int run_packet_decode(const DecodeCmd& o) {
   if (!d && d.error() != fl::Status::bad_crc) {
     // Name the structural fault precisely.
     if (bytes.size() < fl::kPrimaryHeaderSize + fl::kCrcSize) {
-      throw UsageError("malformed packet: " + std::to_string(bytes.size()) + " octets, shorter than header + CRC (" +
+      throw UsageError("malformed packet: " + std::to_string(bytes.size()) +
+                       " octets, shorter than header + CRC (" +
                        std::to_string(fl::kPrimaryHeaderSize + fl::kCrcSize) + ")");
     }
-    const auto h = fl::parse_primary_header(std::span<const std::uint8_t>(bytes).first<fl::kPrimaryHeaderSize>());
-    if (h.version != 0) throw UsageError("malformed packet: version " + std::to_string(h.version) + " (must be 0)");
-    throw UsageError("malformed packet: length field " + std::to_string(h.data_length) + " means " +
-                     std::to_string(static_cast<std::size_t>(h.data_length) + 1 + fl::kPrimaryHeaderSize) +
-                     " octets with the header, got " + std::to_string(bytes.size()));
+    const auto h = fl::parse_primary_header(
+        std::span<const std::uint8_t>(bytes).first<fl::kPrimaryHeaderSize>());
+    if (h.version != 0)
+      throw UsageError("malformed packet: version " + std::to_string(h.version) + " (must be 0)");
+    throw UsageError(
+        "malformed packet: length field " + std::to_string(h.data_length) + " means " +
+        std::to_string(static_cast<std::size_t>(h.data_length) + 1 + fl::kPrimaryHeaderSize) +
+        " octets with the header, got " + std::to_string(bytes.size()));
   }
   const std::span<const std::uint8_t> in(bytes);
   const auto h = fl::parse_primary_header(in.first<fl::kPrimaryHeaderSize>());
@@ -199,8 +207,13 @@ RunFn setup_packet_encode(CLI::App& app) {
 
 }  // namespace
 
-DOSEKIT_COMMAND("packet", "CCSDS Space Packet tool: packet decode HEX | packet encode ...", setup_packet);
-DOSEKIT_COMMAND("packet decode", "decode a CCSDS Space Packet given as hex (header fields, CRC check)", setup_packet_decode);
-DOSEKIT_COMMAND("packet encode", "encode a CCSDS Space Packet (CRC-16-CCITT trailer) and print it as hex", setup_packet_encode);
+DOSEKIT_COMMAND("packet", "CCSDS Space Packet tool: packet decode HEX | packet encode ...",
+                setup_packet);
+DOSEKIT_COMMAND("packet decode",
+                "decode a CCSDS Space Packet given as hex (header fields, CRC check)",
+                setup_packet_decode);
+DOSEKIT_COMMAND("packet encode",
+                "encode a CCSDS Space Packet (CRC-16-CCITT trailer) and print it as hex",
+                setup_packet_encode);
 
 }  // namespace dosekit::cli

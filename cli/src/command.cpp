@@ -31,7 +31,9 @@ bool register_command(Command cmd) {
   return true;
 }
 
-const std::vector<Command>& commands() { return registry(); }
+const std::vector<Command>& commands() {
+  return registry();
+}
 
 std::map<const CLI::App*, RunFn> add_commands(CLI::App& root) {
   std::map<const CLI::App*, RunFn> runs;
@@ -88,7 +90,9 @@ void emit(const Json& result, bool json) {
   std::fflush(stdout);
 }
 
-bool stderr_is_terminal() { return ::isatty(2) == 1; }
+bool stderr_is_terminal() {
+  return ::isatty(2) == 1;
+}
 
 void progress(const std::string& line) {
   if (!stderr_is_terminal()) return;

@@ -22,7 +22,8 @@ std::vector<std::string> split(const std::string& line) {
   std::size_t start = 0;
   while (true) {
     const std::size_t comma = line.find(',', start);
-    out.push_back(trim(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
+    out.push_back(
+        trim(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
@@ -57,9 +58,11 @@ CsvTable CsvTable::parse(const std::string& text, const std::string& name) {
     if (!have_header) {
       std::set<std::string> seen;
       for (const auto& c : fields) {
-        if (c.empty()) throw UsageError(name + ":" + std::to_string(line_no) + ": empty column name in header");
+        if (c.empty())
+          throw UsageError(name + ":" + std::to_string(line_no) + ": empty column name in header");
         if (!seen.insert(c).second) {
-          throw UsageError(name + ":" + std::to_string(line_no) + ": column '" + c + "' appears twice");
+          throw UsageError(name + ":" + std::to_string(line_no) + ": column '" + c +
+                           "' appears twice");
         }
       }
       t.m_columns = std::move(fields);
@@ -67,8 +70,9 @@ CsvTable CsvTable::parse(const std::string& text, const std::string& name) {
       continue;
     }
     if (fields.size() != t.m_columns.size()) {
-      throw UsageError(name + ":" + std::to_string(line_no) + ": expected " + std::to_string(t.m_columns.size()) +
-                       " fields, got " + std::to_string(fields.size()));
+      throw UsageError(name + ":" + std::to_string(line_no) + ": expected " +
+                       std::to_string(t.m_columns.size()) + " fields, got " +
+                       std::to_string(fields.size()));
     }
     t.m_rows.push_back(std::move(fields));
     t.m_lines.push_back(line_no);
@@ -91,9 +95,13 @@ std::size_t CsvTable::require(const std::string& column) const {
   throw UsageError(m_name + ": missing column '" + column + "' (has: " + have + ")");
 }
 
-const std::string& CsvTable::field(std::size_t row, std::size_t col) const { return m_rows.at(row).at(col); }
+const std::string& CsvTable::field(std::size_t row, std::size_t col) const {
+  return m_rows.at(row).at(col);
+}
 
-std::string CsvTable::where(std::size_t row) const { return m_name + ":" + std::to_string(line(row)); }
+std::string CsvTable::where(std::size_t row) const {
+  return m_name + ":" + std::to_string(line(row));
+}
 
 double CsvTable::number(std::size_t row, std::size_t col) const {
   try {
@@ -107,7 +115,8 @@ bool CsvTable::boolean(std::size_t row, std::size_t col) const {
   const std::string& f = field(row, col);
   if (f == "1" || f == "true") return true;
   if (f == "0" || f == "false") return false;
-  throw UsageError(where(row) + ": column '" + m_columns.at(col) + "': expected 0 or 1, got '" + f + "'");
+  throw UsageError(where(row) + ": column '" + m_columns.at(col) + "': expected 0 or 1, got '" + f +
+                   "'");
 }
 
 std::vector<double> CsvTable::numbers(std::size_t col) const {

@@ -1,8 +1,8 @@
 // DEM figures of the seed paper: Fig. 9 (emptying time against g), Fig. 10 (DEM flow rate
 // against g beside Kirya and Beverloo) and Fig. 11 (discharge under lunar, then 2 g, gravity
 // with cohesion). The case sizes are stated in the JSON and in docs/validation.md.
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -60,11 +60,13 @@ std::vector<FigureInfo> gravity_sweep(const std::string& dir, bool quick, int th
   for (std::size_t i = 0; i < order.size(); ++i) {
     dem::CaseConfig c = base_case(pl, threads);
     c.g_m_s2 = order[i] * kG0;
-    if (i == 0) c.out_dir = bed_dir;  // writes bed.csv when settled
-    else c.init_bed_csv = bed_dir + "/bed.csv";
+    if (i == 0)
+      c.out_dir = bed_dir;  // writes bed.csv when settled
+    else
+      c.init_bed_csv = bed_dir + "/bed.csv";
     char label[96];
-    std::snprintf(label, sizeof label, "figures: DEM fig8 case %zu/%zu, g = %.2f g0",
-                  i + 1, order.size(), order[i]);
+    std::snprintf(label, sizeof label, "figures: DEM fig8 case %zu/%zu, g = %.2f g0", i + 1,
+                  order.size(), order[i]);
     progress(label);
     const dem::CaseResult r = dem::run_case(c, [&](double t, double m, std::size_t left) {
       char line[160];
@@ -74,12 +76,12 @@ std::vector<FigureInfo> gravity_sweep(const std::string& dir, bool quick, int th
     });
     bool measured = false;
     const double rho_b = dem_bulk_density(c.density_kg_m3, r.porosity, &measured);
-    by_g.push_back({order[i],
-                    {c.g_m_s2, order[i], r.mass_rate_kg_s, r.mass_rate_ci95_kg_s,
-                     r.t_empty_s.value_or(NAN),
-                     fig8_kirya_mass_rate(c.g_m_s2, c.diameter_m, c.friction, rho_b, c.orifice_m),
-                     fig8_beverloo_mass_rate(c.g_m_s2, c.diameter_m, rho_b, c.orifice_m),
-                     measured ? r.porosity : NAN, r.jammed ? 1.0 : 0.0}});
+    by_g.push_back(
+        {order[i],
+         {c.g_m_s2, order[i], r.mass_rate_kg_s, r.mass_rate_ci95_kg_s, r.t_empty_s.value_or(NAN),
+          fig8_kirya_mass_rate(c.g_m_s2, c.diameter_m, c.friction, rho_b, c.orifice_m),
+          fig8_beverloo_mass_rate(c.g_m_s2, c.diameter_m, rho_b, c.orifice_m),
+          measured ? r.porosity : NAN, r.jammed ? 1.0 : 0.0}});
     Json j = Json::object();
     j["g_m_s2"] = c.g_m_s2;
     j["particles"] = r.particles;
@@ -132,21 +134,35 @@ std::vector<FigureInfo> gravity_sweep(const std::string& dir, bool quick, int th
   extra["mass_rate_g_exponent"] = slope(2);
   std::vector<FigureInfo> out;
   if (fig9) {
-    render_plot({dir + "/fig9.png", "Fig. 9: DEM emptying time against gravity (fig8 hopper)",
-                 "g/g0", "T_empty (s)", true, true, "set key top right",
-                 {{csv, 2, 5, "DEM (dosekit)", "linespoints lw 2 pt 7"},
-                  {csv, 2, 10, "T(g0) (g/g0)^-1/2 (Beverloo)", "lines lw 2 dt 2"},
-                  {csv, 2, 11, "T(g0) (g/g0)^-1 (paper: inversely proportional)", "lines lw 1 dt 3"}}});
+    render_plot(
+        {dir + "/fig9.png",
+         "Fig. 9: DEM emptying time against gravity (fig8 hopper)",
+         "g/g0",
+         "T_empty (s)",
+         true,
+         true,
+         "set key top right",
+         {{csv, 2, 5, "DEM (dosekit)", "linespoints lw 2 pt 7"},
+          {csv, 2, 10, "T(g0) (g/g0)^-1/2 (Beverloo)", "lines lw 2 dt 2"},
+          {csv, 2, 11, "T(g0) (g/g0)^-1 (paper: inversely proportional)", "lines lw 1 dt 3"}}});
     out.push_back({"fig9", "DEM emptying time against g", {dir + "/fig9.png"}, {csv}, extra});
   }
   if (fig10) {
-    render_plot({dir + "/fig10.png", "Fig. 10: mass flow rate against gravity (fig8 hopper)",
-                 "g/g0", "mass flow rate (kg/s)", true, true, "set key top left",
+    render_plot({dir + "/fig10.png",
+                 "Fig. 10: mass flow rate against gravity (fig8 hopper)",
+                 "g/g0",
+                 "mass flow rate (kg/s)",
+                 true,
+                 true,
+                 "set key top left",
                  {{csv, 2, 3, "DEM (dosekit)", "linespoints lw 2 pt 7"},
                   {csv, 2, 6, "Kirya eq 18 x L", "lines lw 2"},
                   {csv, 2, 7, "Beverloo (square, C = 0.58, k = 1.5)", "lines lw 2 dt 2"}}});
-    out.push_back({"fig10", "DEM against Kirya and Beverloo flow rate against g",
-                   {dir + "/fig10.png"}, {csv}, extra});
+    out.push_back({"fig10",
+                   "DEM against Kirya and Beverloo flow rate against g",
+                   {dir + "/fig10.png"},
+                   {csv},
+                   extra});
   }
   return out;
 }
@@ -161,9 +177,10 @@ FigureInfo fig11(const std::string& dir, bool quick, int threads) {
   const std::string prof = dir + "/fig11_profile.csv";
   {
     std::ofstream f(prof);
-    f << "t_s,g\n0," << 1.62 << "\n" << t_switch << "," << 1.62 << "\n"
-      << t_switch + 0.05 << "," << 2.0 * kG0 << "\n" << t_switch + 100.0 << "," << 2.0 * kG0
-      << "\n";
+    f << "t_s,g\n0," << 1.62 << "\n"
+      << t_switch << "," << 1.62 << "\n"
+      << t_switch + 0.05 << "," << 2.0 * kG0 << "\n"
+      << t_switch + 100.0 << "," << 2.0 * kG0 << "\n";
   }
   c.g_profile_csv = prof;
   const double grain_mass = c.density_kg_m3 * 3.14159265358979 / 6.0 * std::pow(c.diameter_m, 3);
@@ -190,8 +207,13 @@ FigureInfo fig11(const std::string& dir, bool quick, int threads) {
   std::snprintf(extra_cmd, sizeof extra_cmd,
                 "set key top left\nset arrow from %g, graph 0 to %g, graph 1 nohead dt 3", t_switch,
                 t_switch);
-  render_plot({dir + "/fig11.png", "Fig. 11: mass discharged, lunar gravity then 2 g (cohesive)",
-               "t after gate opening (s)", "discharged mass (kg)", false, false, extra_cmd,
+  render_plot({dir + "/fig11.png",
+               "Fig. 11: mass discharged, lunar gravity then 2 g (cohesive)",
+               "t after gate opening (s)",
+               "discharged mass (kg)",
+               false,
+               false,
+               extra_cmd,
                {{csv, 1, 2, "DEM (dosekit), Bo = 4 at lunar g", "lines lw 2"}}});
   Json extra = Json::object();
   extra["t_switch_s"] = t_switch;
@@ -202,8 +224,11 @@ FigureInfo fig11(const std::string& dir, bool quick, int threads) {
   extra["mass_discharged_kg"] = r.mass_discharged_kg;
   extra["stop_reason"] = r.stop_reason;
   extra["particles"] = r.particles;
-  return {"fig11", "DEM discharge under lunar, then 2 g gravity (cohesion)", {dir + "/fig11.png"},
-          {csv, prof}, extra};
+  return {"fig11",
+          "DEM discharge under lunar, then 2 g gravity (cohesion)",
+          {dir + "/fig11.png"},
+          {csv, prof},
+          extra};
 }
 
 }  // namespace

@@ -13,7 +13,9 @@ namespace {
 
 namespace hil = dosekit::hil;
 
-Json opt(const std::optional<double>& v) { return v ? Json(*v) : Json(); }
+Json opt(const std::optional<double>& v) {
+  return v ? Json(*v) : Json();
+}
 
 Json fault_json(const hil::FaultCounts& c) {
   Json j = Json::object();
@@ -38,13 +40,26 @@ void write_hil_outputs(const std::string& dir, const hil::ReplayResult& r, const
   rows.reserve(r.trace.size());
   for (const auto& t : r.trace) {
     const double ttd_true = r.t_dose_true_s ? std::max(0.0, *r.t_dose_true_s - t.t_s) : NAN;
-    rows.push_back({t.t_s, t.g_m_s2, t.gx_m_s2, t.gy_m_s2, t.accel_valid ? t.accel_meas_m_s2 : NAN,
-                    t.load_valid ? t.load_meas_kg : NAN, t.mass_true_kg, t.have_tm ? t.mass_est_kg : NAN,
-                    t.flow_true_kg_s, t.have_tm ? t.flow_est_kg_s : NAN, t.have_tm ? t.flow_sigma_kg_s : NAN,
-                    ttd_true, t.have_tm && t.ttd_valid ? t.ttd_est_s : NAN,
-                    t.have_tm && t.ttd_valid ? t.ttd_sigma_s : NAN, static_cast<double>(t.health),
-                    t.have_tm ? 1.0 : 0.0, t.stale ? 1.0 : 0.0, t.gate_open ? 1.0 : 0.0,
-                    t.vibrator_on ? 1.0 : 0.0, t.jammed_true ? 1.0 : 0.0});
+    rows.push_back({t.t_s,
+                    t.g_m_s2,
+                    t.gx_m_s2,
+                    t.gy_m_s2,
+                    t.accel_valid ? t.accel_meas_m_s2 : NAN,
+                    t.load_valid ? t.load_meas_kg : NAN,
+                    t.mass_true_kg,
+                    t.have_tm ? t.mass_est_kg : NAN,
+                    t.flow_true_kg_s,
+                    t.have_tm ? t.flow_est_kg_s : NAN,
+                    t.have_tm ? t.flow_sigma_kg_s : NAN,
+                    ttd_true,
+                    t.have_tm && t.ttd_valid ? t.ttd_est_s : NAN,
+                    t.have_tm && t.ttd_valid ? t.ttd_sigma_s : NAN,
+                    static_cast<double>(t.health),
+                    t.have_tm ? 1.0 : 0.0,
+                    t.stale ? 1.0 : 0.0,
+                    t.gate_open ? 1.0 : 0.0,
+                    t.vibrator_on ? 1.0 : 0.0,
+                    t.jammed_true ? 1.0 : 0.0});
   }
   write_csv(csv,
             "t_s,g_m_s2,gx_m_s2,gy_m_s2,accel_meas_m_s2,load_meas_kg,mass_true_kg,mass_est_kg,"
@@ -78,19 +93,25 @@ void write_hil_outputs(const std::string& dir, const hil::ReplayResult& r, const
     }
   };
   plot("gravity.png", "Gravity along the hopper axis", "g (m/s^2)",
-       {{"", 1, 5, "accelerometer", "points pt 7 ps 0.2"}, {"", 1, 2, "profile (true)", "lines lw 2"}});
+       {{"", 1, 5, "accelerometer", "points pt 7 ps 0.2"},
+        {"", 1, 2, "profile (true)", "lines lw 2"}});
   plot("mass.png", "Delivered mass", "mass (kg)",
-       {{"", 1, 6, "load cell", "points pt 7 ps 0.2"}, {"", 1, 7, "true", "lines lw 2"},
+       {{"", 1, 6, "load cell", "points pt 7 ps 0.2"},
+        {"", 1, 7, "true", "lines lw 2"},
         {"", 1, 8, "estimated", "lines lw 2 dt 2"}});
   plot("flow.png", "Mass flow", "flow (kg/s)",
        {{"", 1, 9, "true", "lines lw 1"}, {"", 1, 10, "estimated", "lines lw 2"}});
   plot("time_to_dose.png", "Time to dose", "time to dose (s)",
        {{"", 1, 12, "true", "lines lw 2"}, {"", 1, 13, "estimated", "lines lw 2 dt 2"}},
        "set yrange [0:*]");
-  plot("status.png", "Health (0 nominal, 1 slow, 2 jammed, 3 resumed, 4 stale, 5 implausible), actuators, true jam",
+  plot("status.png",
+       "Health (0 nominal, 1 slow, 2 jammed, 3 resumed, 4 stale, 5 implausible), actuators, true "
+       "jam",
        "code / state",
-       {{"", 1, 15, "health", "steps lw 2"}, {"", 1, 18, "gate open", "steps lw 1"},
-        {"", 1, 19, "vibrator", "steps lw 1"}, {"", 1, 20, "jammed (true)", "steps lw 1"}},
+       {{"", 1, 15, "health", "steps lw 2"},
+        {"", 1, 18, "gate open", "steps lw 1"},
+        {"", 1, 19, "vibrator", "steps lw 1"},
+        {"", 1, 20, "jammed (true)", "steps lw 1"}},
        "set yrange [-0.2:6.2]");
 }
 

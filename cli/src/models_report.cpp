@@ -23,20 +23,24 @@ void ModelOptions::add_kirya(CLI::App& app, bool required) {
   o = add_double(app, "--a", a_m, "slit width a (m)");
   kirya_only.push_back(o->check(check::positive())->required(required));
   add_double(app, "--d", d_m, "grain diameter d (m)")->check(check::positive())->required(required);
-  kirya_only.push_back(add_double(app, "--kappa", kappa, "Kirya kappa (-)")->check(check::positive()));
+  kirya_only.push_back(
+      add_double(app, "--kappa", kappa, "Kirya kappa (-)")->check(check::positive()));
   kirya_only.push_back(add_double(app, "--k2", k2, "Kirya k2 (-)")->check(check::positive()));
 }
 
 void ModelOptions::add_beverloo(CLI::App& app, bool required) {
-  CLI::Option* o = add_double(app, "--D", D_m, "orifice size D: diameter, square side or slot width (m)");
+  CLI::Option* o =
+      add_double(app, "--D", D_m, "orifice size D: diameter, square side or slot width (m)");
   beverloo_only.push_back(o->check(check::positive())->required(required));
   if (app.get_option_no_throw("--d") == nullptr) {
-    add_double(app, "--d", d_m, "grain diameter d (m)")->check(check::positive())->required(required);
+    add_double(app, "--d", d_m, "grain diameter d (m)")
+        ->check(check::positive())
+        ->required(required);
   }
-  beverloo_only.push_back(add_double(app, "--C", C, "Beverloo discharge coefficient C (-)")
-                              ->check(check::positive()));
   beverloo_only.push_back(
-      add_double(app, "--k", k, "Beverloo empty-annulus factor k (-)")->check(check::non_negative()));
+      add_double(app, "--C", C, "Beverloo discharge coefficient C (-)")->check(check::positive()));
+  beverloo_only.push_back(add_double(app, "--k", k, "Beverloo empty-annulus factor k (-)")
+                              ->check(check::non_negative()));
   beverloo_only.push_back(app.add_option("--shape", shape, "orifice shape")
                               ->check(CLI::IsMember({"circle", "square", "slot"}))
                               ->capture_default_str());

@@ -97,16 +97,18 @@ CLI::Validator integer() {
 }
 
 CLI::Validator positive() {
-  return number_rule("POSITIVE", [](double x) { return x > 0.0; }, "be > 0");
+  return number_rule(
+      "POSITIVE", [](double x) { return x > 0.0; }, "be > 0");
 }
 
 CLI::Validator non_negative() {
-  return number_rule("NONNEGATIVE", [](double x) { return x >= 0.0; }, "be >= 0");
+  return number_rule(
+      "NONNEGATIVE", [](double x) { return x >= 0.0; }, "be >= 0");
 }
 
 CLI::Validator in_range(double lo, double hi, bool open) {
-  const std::string range = (open ? "(" : "[") + format_number(lo) + ", " + format_number(hi) +
-                            (open ? ")" : "]");
+  const std::string range =
+      (open ? "(" : "[") + format_number(lo) + ", " + format_number(hi) + (open ? ")" : "]");
   return number_rule(
       range, [lo, hi, open](double x) { return open ? (x > lo && x < hi) : (x >= lo && x <= hi); },
       "be in " + range);
@@ -122,8 +124,7 @@ CLI::Validator at_least(std::int64_t lo) {
   return {[lo](std::string& text) {
             std::int64_t x = 0;
             if (auto p = integer_problem(text, &x); !p.empty()) return p;
-            return x >= lo ? std::string()
-                           : "must be >= " + std::to_string(lo) + ", got " + text;
+            return x >= lo ? std::string() : "must be >= " + std::to_string(lo) + ", got " + text;
           },
           ">=" + std::to_string(lo)};
 }
@@ -171,8 +172,7 @@ CLI::Option* add_int(CLI::App& app, const std::string& name, std::int64_t& targe
   const std::string fallback = std::to_string(target);
   return app
       .add_option_function<std::string>(
-          name, [&target, name](const std::string& s) { target = parse_int(s, name); },
-          description)
+          name, [&target, name](const std::string& s) { target = parse_int(s, name); }, description)
       ->type_name("INT")
       ->check(check::integer())
       ->default_str(fallback);
@@ -182,14 +182,13 @@ CLI::Option* add_int(CLI::App& app, const std::string& name, std::optional<std::
                      const std::string& description) {
   return app
       .add_option_function<std::string>(
-          name, [&target, name](const std::string& s) { target = parse_int(s, name); },
-          description)
+          name, [&target, name](const std::string& s) { target = parse_int(s, name); }, description)
       ->type_name("INT")
       ->check(check::integer());
 }
 
-CLI::Option* add_string(CLI::App& app, const std::string& name,
-                        std::optional<std::string>& target, const std::string& description) {
+CLI::Option* add_string(CLI::App& app, const std::string& name, std::optional<std::string>& target,
+                        const std::string& description) {
   return app.add_option_function<std::string>(
       name, [&target](const std::string& s) { target = s; }, description);
 }
@@ -241,7 +240,9 @@ std::string parsed_command(const CLI::App& root) {
   return words;
 }
 
-const CLI::App& parsed_app(const CLI::App& root) { return *parsed_chain(root).back(); }
+const CLI::App& parsed_app(const CLI::App& root) {
+  return *parsed_chain(root).back();
+}
 
 std::string parse_error_message(const CLI::App& root, const CLI::ParseError& e) {
   if (dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr) {

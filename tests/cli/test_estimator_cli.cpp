@@ -33,7 +33,8 @@ const std::string kTable = kSrc + "/tests/data/estimator/example_table.csv";
 const double kFlow = 0.85 * 0.039 * std::sqrt(3.71 / 9.80665);
 
 std::string temp_path(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("dosekit_estimator_cli_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("dosekit_estimator_cli_" + std::to_string(::getpid()));
   fs::create_directories(d);
   return (d / name).string();
 }
@@ -74,7 +75,8 @@ TEST(EstimateCli, ExampleLogPredictsTheDoseTimeAndFlagsTheOneJam) {
   // The trace: the contract's columns, one row per tick, a status word per row.
   const auto t = dosekit::cli::CsvTable::read(trace);
   EXPECT_EQ(t.rows(), 801U);
-  for (const char* c : {"t_s", "flow_kg_s", "flow_sd_kg_s", "t_done_est_s", "status"}) EXPECT_TRUE(t.find(c)) << c;
+  for (const char* c : {"t_s", "flow_kg_s", "flow_sd_kg_s", "t_done_est_s", "status"})
+    EXPECT_TRUE(t.find(c)) << c;
   const auto st = t.require("status");
   int jammed = 0;
   for (std::size_t i = 0; i < t.rows(); ++i) jammed += t.field(i, st) == "jammed" ? 1 : 0;
@@ -86,9 +88,11 @@ TEST(EstimateCli, ALogCutShortGivesThePredictionMadeAtItsLastTick) {
   // First 2.5 s of the log: no jam yet, so the estimator predicts 0.5 + 0.2/flow.
   std::ifstream in(kLog);
   std::string line, text;
-  for (int i = 0; i < 252 && std::getline(in, line); ++i) text += line + "\n";  // header + 0..2.50 s
+  for (int i = 0; i < 252 && std::getline(in, line); ++i)
+    text += line + "\n";  // header + 0..2.50 s
   const std::string cut = write_temp("cut.csv", text);
-  const auto r = run_dosekit("estimate --samples " + cut + " --model table --table " + kTable + " --target-mass 0.2 --json");
+  const auto r = run_dosekit("estimate --samples " + cut + " --model table --table " + kTable +
+                             " --target-mass 0.2 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);
   EXPECT_EQ(j["ticks"], 251);
@@ -98,8 +102,10 @@ TEST(EstimateCli, ALogCutShortGivesThePredictionMadeAtItsLastTick) {
 }
 
 TEST(EstimateCli, KiryaAndBeverlooPriorsRunWithTheModelsOptions) {
-  for (const std::string model : {"--model kirya --mu 0.6 --a 0.01 --d 0.001", "--model beverloo --D 0.01 --d 0.001 --shape square"}) {
-    const auto r = run_dosekit("estimate --samples " + kLog + " " + model + " --target-mass 0.2 --json");
+  for (const std::string model : {"--model kirya --mu 0.6 --a 0.01 --d 0.001",
+                                  "--model beverloo --D 0.01 --d 0.001 --shape square"}) {
+    const auto r =
+        run_dosekit("estimate --samples " + kLog + " " + model + " --target-mass 0.2 --json");
     ASSERT_EQ(r.exit_code, 0) << model << r.err;
     const json j = json::parse(r.out);
     EXPECT_GT(j["model"]["rate_ref_kg_s"].get<double>(), 0.0);
@@ -112,28 +118,37 @@ TEST(EstimateCli, KiryaAndBeverlooPriorsRunWithTheModelsOptions) {
 TEST(EstimateCli, BadLogsExitTwoWithTheLineNumber) {
   const std::string base = "t_s,accel_m_s2,mass_kg,gate\n0,3.71,0,0\n0.01,3.71,0,1\n";
   const std::string unsorted = write_temp("unsorted.csv", base + "0.005,3.71,0.001,1\n");
-  expect_usage_error("estimate --samples " + unsorted + " --model table --table " + kTable + " --target-mass 0.1",
-                     "unsorted.csv:4");
+  expect_usage_error(
+      "estimate --samples " + unsorted + " --model table --table " + kTable + " --target-mass 0.1",
+      "unsorted.csv:4");
   const std::string nonnum = write_temp("nonnum.csv", base + "0.02,abc,0.001,1\n");
-  expect_usage_error("estimate --samples " + nonnum + " --model table --table " + kTable + " --target-mass 0.1",
-                     "nonnum.csv:4: column 'accel_m_s2'");
+  expect_usage_error(
+      "estimate --samples " + nonnum + " --model table --table " + kTable + " --target-mass 0.1",
+      "nonnum.csv:4: column 'accel_m_s2'");
   const std::string badgate = write_temp("badgate.csv", base + "0.02,3.71,0.001,2\n");
-  expect_usage_error("estimate --samples " + badgate + " --model table --table " + kTable + " --target-mass 0.1",
-                     "badgate.csv:4: column 'gate'");
+  expect_usage_error(
+      "estimate --samples " + badgate + " --model table --table " + kTable + " --target-mass 0.1",
+      "badgate.csv:4: column 'gate'");
   const std::string missing = write_temp("missing.csv", "t_s,accel_m_s2,gate\n0,3.71,0\n");
-  expect_usage_error("estimate --samples " + missing + " --model table --table " + kTable + " --target-mass 0.1",
-                     "missing column 'mass_kg'");
+  expect_usage_error(
+      "estimate --samples " + missing + " --model table --table " + kTable + " --target-mass 0.1",
+      "missing column 'mass_kg'");
   const std::string ragged = write_temp("ragged.csv", base + "0.02,3.71\n");
-  expect_usage_error("estimate --samples " + ragged + " --model table --table " + kTable + " --target-mass 0.1",
-                     "ragged.csv:4: expected 4 fields");
-  expect_usage_error("estimate --samples /nonexistent.csv --model table --table " + kTable + " --target-mass 0.1",
-                     "cannot open");
-  expect_usage_error("estimate --samples " + kLog + " --model table --table " + kTable, "--target-mass");
-  expect_usage_error("estimate --samples " + kLog + " --model table --table " + kTable + " --target-mass -1",
+  expect_usage_error(
+      "estimate --samples " + ragged + " --model table --table " + kTable + " --target-mass 0.1",
+      "ragged.csv:4: expected 4 fields");
+  expect_usage_error(
+      "estimate --samples /nonexistent.csv --model table --table " + kTable + " --target-mass 0.1",
+      "cannot open");
+  expect_usage_error("estimate --samples " + kLog + " --model table --table " + kTable,
                      "--target-mass");
+  expect_usage_error(
+      "estimate --samples " + kLog + " --model table --table " + kTable + " --target-mass -1",
+      "--target-mass");
   expect_usage_error("estimate --samples " + kLog + " --model table --target-mass 0.1", "--table");
   expect_usage_error("estimate --samples " + kLog + " --model kirya --target-mass 0.1", "--mu");
-  expect_usage_error("estimate --samples " + kLog + " --model table --table " + kTable + " --target-mass 0.1 --bogus 1",
+  expect_usage_error("estimate --samples " + kLog + " --model table --table " + kTable +
+                         " --target-mass 0.1 --bogus 1",
                      "--bogus");
   expect_usage_error("estimate --samples " + kLog + " --model table --table " + kTable +
                          " --target-mass 0.1 --jam-window 5",
@@ -145,7 +160,8 @@ TEST(PacketCli, EncodeProducesTheGoldenPacket) {
   auto r = run_dosekit("packet encode --apid 0x123 --type tm --seq 5 --data 010203");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.out, "0123c0050004010203de98\n");
-  r = run_dosekit("packet encode --apid 2047 --type tc --seq 16383 --seq-flags 1 --sec-hdr --data '' --json");
+  r = run_dosekit(
+      "packet encode --apid 2047 --type tc --seq 16383 --seq-flags 1 --sec-hdr --data '' --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);
   EXPECT_EQ(j["hex"].get<std::string>().substr(0, 12), "1fff7fff0001");
@@ -210,8 +226,9 @@ TEST(TableHeaderCli, CheckedInGeneratedHeaderIsUpToDate) {
 }
 
 TEST(TableHeaderCli, SortsRowsAndReportsProvenanceInJson) {
-  const std::string p = write_temp("unsorted_table.csv",
-                                   "# from a sweep\ng_m_s2,mass_rate_kg_s,runs\n9.81,0.04,3\n1.62,0.016,3\n3.71,0.024,3\n");
+  const std::string p = write_temp(
+      "unsorted_table.csv",
+      "# from a sweep\ng_m_s2,mass_rate_kg_s,runs\n9.81,0.04,3\n1.62,0.016,3\n3.71,0.024,3\n");
   const auto r = run_dosekit("table-header " + p + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);
@@ -227,7 +244,8 @@ TEST(TableHeaderCli, SortsRowsAndReportsProvenanceInJson) {
 }
 
 TEST(TableHeaderCli, BadTablesExitTwoWithTheLineNumber) {
-  const std::string dup = write_temp("dup.csv", "g_m_s2,mass_rate_kg_s\n1.62,0.01\n3.71,0.02\n1.62,0.011\n");
+  const std::string dup =
+      write_temp("dup.csv", "g_m_s2,mass_rate_kg_s\n1.62,0.01\n3.71,0.02\n1.62,0.011\n");
   expect_usage_error("table-header " + dup, "dup.csv:4: g_m_s2 1.6200000000000001 repeats line 2");
   const std::string neg = write_temp("neg.csv", "g_m_s2,mass_rate_kg_s\n1.62,0.01\n3.71,-0.02\n");
   expect_usage_error("table-header " + neg, "neg.csv:3: mass_rate_kg_s must be >= 0");

@@ -128,9 +128,9 @@ TEST(Help, EveryCommandHasASynopsis) {
   const auto top = dosekit::test::run_dosekit("--help");
   ASSERT_EQ(top.exit_code, 0);
   int seen = 0;
-  for (const char* cmd : {"kirya", "dla", "beverloo", "dose", "demo", "figures", "estimate",
-                          "packet", "packet decode", "packet encode", "table-header", "dem run",
-                          "dem sweep", "hil replay"}) {
+  for (const char* cmd :
+       {"kirya", "dla", "beverloo", "dose", "demo", "figures", "estimate", "packet",
+        "packet decode", "packet encode", "table-header", "dem run", "dem sweep", "hil replay"}) {
     EXPECT_NE(top.out.find(cmd), std::string::npos) << cmd;
     const auto p = dosekit::test::run_dosekit(std::string(cmd) + " --help");
     EXPECT_EQ(p.exit_code, 0) << cmd << ": " << p.err;

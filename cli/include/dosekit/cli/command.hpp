@@ -53,6 +53,6 @@ void progress_done();
 #define DOSEKIT_CLI_CONCAT2(a, b) a##b
 #define DOSEKIT_CLI_CONCAT(a, b) DOSEKIT_CLI_CONCAT2(a, b)
 /// DOSEKIT_COMMAND("kirya", "Kirya flow rate (eq 18)", setup_kirya);
-#define DOSEKIT_COMMAND(name, summary, setup)                              \
+#define DOSEKIT_COMMAND(name, summary, setup)                               \
   static const bool DOSEKIT_CLI_CONCAT(dosekit_cmd_registered_, __LINE__) = \
       ::dosekit::cli::register_command(::dosekit::cli::Command{name, summary, setup})

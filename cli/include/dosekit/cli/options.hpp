@@ -61,8 +61,8 @@ CLI::Option* add_int(CLI::App& app, const std::string& name, std::int64_t& targe
 CLI::Option* add_int(CLI::App& app, const std::string& name, std::optional<std::int64_t>& target,
                      const std::string& description);
 /// `--name TEXT` that may be absent.
-CLI::Option* add_string(CLI::App& app, const std::string& name,
-                        std::optional<std::string>& target, const std::string& description);
+CLI::Option* add_string(CLI::App& app, const std::string& name, std::optional<std::string>& target,
+                        const std::string& description);
 /// `--json`: exactly one JSON object on stdout.
 CLI::Option* add_json_flag(CLI::App& app, bool& target);
 

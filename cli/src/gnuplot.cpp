@@ -28,8 +28,10 @@ bool gnuplot_available() {
 static std::string quote(const std::string& s) {
   std::string out = "'";
   for (char c : s) {
-    if (c == '\'') out += "''";  // gnuplot single-quote escape
-    else out.push_back(c);
+    if (c == '\'')
+      out += "''";  // gnuplot single-quote escape
+    else
+      out.push_back(c);
   }
   return out + "'";
 }
@@ -37,8 +39,10 @@ static std::string quote(const std::string& s) {
 static std::string shell_quote(const std::string& s) {
   std::string out = "'";
   for (char c : s) {
-    if (c == '\'') out += "'\\''";
-    else out.push_back(c);
+    if (c == '\'')
+      out += "'\\''";
+    else
+      out.push_back(c);
   }
   return out + "'";
 }
@@ -62,8 +66,8 @@ void render_plot(const PlotSpec& spec) {
     for (std::size_t i = 0; i < spec.series.size(); ++i) {
       const auto& s = spec.series[i];
       gp << (i ? ", \\\n     " : "") << quote(s.csv_path) << " skip 1 using " << s.x_col << ":"
-         << s.y_col << (s.err_col > 0 ? ":" + std::to_string(s.err_col) : std::string())
-         << " with " << s.style << " title " << quote(s.title);
+         << s.y_col << (s.err_col > 0 ? ":" + std::to_string(s.err_col) : std::string()) << " with "
+         << s.style << " title " << quote(s.title);
     }
     gp << "\n";
   }

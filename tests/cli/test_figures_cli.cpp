@@ -40,7 +40,8 @@ std::vector<std::vector<double>> read_csv(const fs::path& p, std::string* header
 TEST(FiguresCli, AnalyticalFiguresHaveThePapersShape) {
   const fs::path dir = fs::temp_directory_path() / "dosekit_test_figures";
   fs::remove_all(dir);
-  const auto p = run_dosekit("figures --out " + dir.string() + " --only fig2,fig3,fig4,fig5,fig7 --json");
+  const auto p =
+      run_dosekit("figures --out " + dir.string() + " --only fig2,fig3,fig4,fig5,fig7 --json");
   ASSERT_EQ(p.exit_code, 0) << p.err;
   const json j = json::parse(p.out);
   ASSERT_EQ(j["figures"].size(), 5u);

@@ -14,7 +14,7 @@ struct FigureInfo {
   std::string what;              ///< one line
   std::vector<std::string> png;  ///< files written
   std::vector<std::string> csv;
-  Json extra;                    ///< measured results worth quoting (object), optional
+  Json extra;  ///< measured results worth quoting (object), optional
 };
 
 /// Table 1's porosity: the models' bulk density when a DEM bed is too small to measure one.

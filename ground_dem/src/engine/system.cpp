@@ -18,21 +18,10 @@ inline void predict_velocity(Particles& q, std::size_t i, double h) {
              q.wy[i] + h * q.ty[i] * q.inv_i[i], q.wz[i] + h * q.tz[i] * q.inv_i[i]};
 }
 
-struct Block {
-  std::size_t lo, hi;
-  /// Whether the pair pass's thread with this block evaluates every pair where grain j is
-  /// the j (pairs are listed by i < j, the smallest such i is rmin[j]): then it sums j's
-  /// reactions straight into j's accumulator, else they go through the pairs' slots. The
-  /// pair pass asks it of each contact's j; the gather of each grain, with the grain's block
-  /// in the pair pass: the same test, so that both agree on every grain.
-  [[nodiscard]] bool holds_all(const std::uint32_t* rmin, std::size_t j) const {
-    return j < hi && rmin[j] >= lo;
-  }
-};
 // The smallest i (0 <= i <= n) with C(i) >= target, where C(i) is the work of the grains
 // before i (weight(k) each, at least 1) and C(edge) = at; also C there. A walk from the last
-// pass's edge, which moves a few grains a step: a prefix sum of the work over every grain, as
-// this once took, ran serially between the passes (2 % of a 2-thread chute step).
+// pass's edge, which moves a few grains a step: a prefix sum of the work over every grain
+// would run serially between the passes.
 template <class Weight>
 std::size_t walk_edge(std::size_t edge, std::uint64_t at, std::uint64_t target, std::size_t n,
                       const Weight& weight, std::uint64_t& at_found) {
@@ -51,26 +40,10 @@ std::size_t walk_edge(std::size_t edge, std::uint64_t at, std::uint64_t target, 
 constexpr std::uint64_t kPairWork = 1, kContactWork = 3, kGrainWork = 2;
 
 // How far ahead in the list the pair pass prefetches the pairs' springs (in pairs, one
-// prefetch every second pair: a line holds 2.7 springs). Only the contacts' springs are read,
-// a quarter of the chute's listed pairs, in ascending order but with gaps the hardware's
-// prefetcher does not follow: chute, 1 thread, 1.032x (5 pairs; 32, 64, 256 ahead: 1.035-1.041);
-// the hopper, with 40 % in contact, 0.997. Prefetching m* as well: no gain.
+// prefetch every second pair: a 64-byte line holds 2.7 springs of 24 bytes). Only the contacts'
+// springs are read, in ascending order but with gaps the hardware prefetcher does not follow.
+// m* is read in the same pattern but not prefetched: that gains nothing.
 constexpr std::uint32_t kSpringAhead = 128;
-
-// Every pass over the grains gives each thread a contiguous block: the force pass's (the
-// integration and the gather work on it), so that a grain's arrays stay in one core's caches
-// through the step. Handing out chunks to whichever thread is free instead made a grain's
-// lines move between the cores each step: on an AMD EPYC guest (docs/performance.md) 2
-// threads ran the chute at 1.17-1.27x one thread that way, 1.48x with blocks. No result
-// depends on the split.
-// The calling thread's block (edges: the first grain of each thread's block, team + 1
-// entries), or an equal part of the n grains when the edges are not for this team.
-Block owned(const std::vector<std::size_t>& edges, std::size_t n) {
-  const auto team = static_cast<std::size_t>(omp_get_num_threads());
-  const auto me = static_cast<std::size_t>(omp_get_thread_num());
-  if (edges.size() == team + 1 && edges[team] == n) return {edges[me], edges[me + 1]};
-  return {n * me / team, n * (me + 1) / team};
-}
 
 // Moves the threads' shares (fractions summing to 1) towards their measured speeds in the
 // last pass, amount[t] / busy[t] (work units, or grains, per second of busy time), smoothed by
@@ -103,7 +76,7 @@ void follow_speeds(std::vector<double>& share, const std::vector<double>& amount
 template <bool kDisplacement>
 double integrate_block(Particles& q, const NeighborList& list, std::size_t lo, std::size_t hi,
                        double dt, double h) {
-  // Restrict pointers, as in compute_forces.
+  // Restrict pointers, as in the force pass.
   double* __restrict x = q.x.data();
   double* __restrict y = q.y.data();
   double* __restrict z = q.z.data();
@@ -152,6 +125,35 @@ double integrate_block(Particles& q, const NeighborList& list, std::size_t lo, s
 
 }  // namespace
 
+/// A thread's block of grains [lo, hi) in a pass over the grains.
+struct System::Block {
+  std::size_t lo, hi;
+  /// Whether the pair pass's thread with this block evaluates every pair where grain j is
+  /// the j (pairs are listed by i < j, the smallest such i is rmin[j]): then it sums j's
+  /// reactions straight into j's accumulator, else they go through the pairs' slots. The
+  /// pair pass asks it of each contact's j; the gather of each grain, with the grain's block
+  /// in the pair pass: the same test, so that both agree on every grain.
+  [[nodiscard]] bool holds_all(const std::uint32_t* rmin, std::size_t j) const {
+    return j < hi && rmin[j] >= lo;
+  }
+};
+
+// Every pass over the grains gives each thread a contiguous block: the force pass's (the
+// integration and the gather work on it), so that a grain's arrays stay in one core's caches
+// through the step. Handing out chunks to whichever thread is free instead moves a grain's
+// lines between the cores each step. No result depends on the split.
+// The calling thread's block (pass_edges_: the first grain of each thread's block, team + 1
+// entries), or an equal part of the grains when the edges are not for this team.
+System::Block System::own_block() const {
+  const std::size_t n = p.size();
+  const auto team = static_cast<std::size_t>(omp_get_num_threads());
+  const auto me = static_cast<std::size_t>(omp_get_thread_num());
+  if (pass_edges_.size() == team + 1 && pass_edges_[team] == n) {
+    return {pass_edges_[me], pass_edges_[me + 1]};
+  }
+  return {n * me / team, n * (me + 1) / team};
+}
+
 void System::setup() {
   rebuild();
   predict_velocities(0.0);
@@ -180,7 +182,8 @@ std::uint64_t System::weight(std::size_t i) const {
   const bool listed = nl.start.size() == p.size() + 1 && nl.touching.size() == nl.partner.size();
   if (!listed) return kGrainWork;  // no list yet: grains alone
   const std::uint32_t k0 = nl.start[i], k1 = nl.start[i + 1];
-  std::uint64_t contacts = 0;  // (touching: the pair pass's contacts, or the history's after a build)
+  std::uint64_t contacts =
+      0;  // (touching: the pair pass's contacts, or the history's after a build)
   for (std::uint32_t k = k0; k < k1; ++k) contacts += nl.touching[k];
   return kGrainWork + kPairWork * (k1 - k0) + kContactWork * contacts;
 }
@@ -194,7 +197,7 @@ void System::weigh_blocks() {
   for (std::size_t t = 0; t < team; ++t) {  // the sum of weight(i) over the block, by parts
     const std::size_t lo = pass_edges_[t], hi = pass_edges_[t + 1];
     std::uint64_t pairs = 0, contacts = 0;
-    if (listed) {  // (weight() grain by grain took 0.29 ms a chute build, serially)
+    if (listed) {  // (by parts, not weight() grain by grain: this runs serially)
       pairs = nl.start[hi] - nl.start[lo];
       const std::uint8_t* flag = nl.touching.data();
       for (std::uint32_t k = nl.start[lo]; k < nl.start[hi]; ++k) contacts += flag[k];
@@ -250,10 +253,9 @@ void System::step() {
   p.pv.resize(p.size());
   // On more than one thread the last force pass worked out this step's displacements: where
   // the lists hold, the integration runs in this step's force pass (one parallel region a
-  // step, a thread's integration and pairs balanced as one), as on 992 of the chute
-  // benchmark's 1,000 steps. The displacement is exact: the lists change on the same steps as
-  // when it is measured after the drift. (One thread has nothing to balance: working it out
-  // cost the chute 2 %, fused steps gave nothing back.)
+  // step, a thread's integration and pairs balanced as one). The displacement is exact: the
+  // lists change on the same steps as when it is measured after the drift. (One thread has
+  // nothing to balance: there working it out costs time that fused steps do not give back.)
   if (prm.fused_steps && ahead_.valid && ahead_.generation == nl.generation && ahead_.dt_s == dt &&
       ahead_.disp2 <= half_skin * half_skin) {
     t_s += dt;
@@ -263,13 +265,12 @@ void System::step() {
     return;
   }
   // Else a pass of its own: first half kick, drift, displacement since the last build (over
-  // every grain, as the rebuild test always was) and the velocities predicted to the force
-  // time; each thread on its block of the last force pass.
+  // every grain, active or not) and the velocities predicted to the force time; each thread
+  // on its block of the last force pass.
   double disp2 = 0.0;
-  const std::size_t n = p.size();
 #pragma omp parallel num_threads(prm.threads) reduction(max : disp2)
   {
-    const Block own = owned(pass_edges_, n);
+    const Block own = own_block();
     disp2 = integrate_block<true>(p, nl, own.lo, own.hi, dt, h);
   }
   if (disp2 > half_skin * half_skin) {
@@ -281,389 +282,527 @@ void System::step() {
   ++steps;
 }
 
+// ---------------------------------------------------------------------------------------------
+// The force pass: compute_forces plans it (serially), then each thread runs, on its block,
+// the drift (integrate), the pair pass and the gather, and compute_forces closes it.
+//
+// The hot loops read the arrays through restrict pointers, taken at the top of each step
+// (once per thread and pass, or per batch): through the std::vector members the compiler must
+// reload every array's address after each store (it cannot prove a store leaves the vectors
+// themselves alone). The per-grain parts of the gather are file-local functions that get the
+// arrays from the gather's loop, so that they are inlined into it.
+
+/// What every thread of one force pass reads, set before the parallel region.
+struct System::ForcePass {
+  double dt;       ///< the step (s)
+  double kick_h;   ///< the half kick applied at the end of the pass (s); 0: none
+  bool integrate;  ///< whether the pass first runs the step's half kick and drift
+  Vec3 g;          ///< gravity at the pass's time (m/s^2)
+  bool wrap_x, wrap_y;
+  double Lx, Ly;             ///< periodic lengths (m), where wrap_x, wrap_y
+  const ContactModel* law;   ///< grain-grain
+  const ContactModel* wlaw;  ///< grain-wall
+  BatchKernel kern;
+  bool spring_out;      ///< the kernel returns the spring in the batch (the SIMD kernels)
+  bool split;           ///< more than one thread: the blocks are weighed
+  bool look_ahead;      ///< works out the next step's displacements (ahead_)
+  bool watch;           ///< lists the grains that leave (prm.watch_exits)
+  bool side_x, side_y;  ///< the sides of `box` along x, y are open (not periodic)
+  Bounds box;
+  double exit_z;  ///< the outlet's height (m)
+  std::size_t team;
+  std::uint64_t epoch;  ///< this pass's number, for the threads' flags
+
+  /// Whether a grain at x leaves the domain (System::exits).
+  [[nodiscard]] bool leaves(const Vec3& x) const {
+    return watch &&
+           (x.z < exit_z || x.z > box.hi.z || (side_x && (x.x < box.lo.x || x.x > box.hi.x)) ||
+            (side_y && (x.y < box.lo.y || x.y > box.hi.y)));
+  }
+};
+
+namespace {
+
+// |x - x0|^2: the squared displacement of a grain at x since the build put it at x0.
+inline double disp2_since(const Vec3& x, double x0, double y0, double z0) {
+  const double dx = x.x - x0, dy = x.y - y0, dz = x.z - z0;
+  return dx * dx + dy * dy + dz * dz;
+}
+
+// The reactions on grain i from the pairs where it is j, read from their slots in the reverse
+// list's order (ascending pair index): the order in which the pair pass sums them where it holds
+// all of them, so the two give the same bits.
+inline void sum_slots(std::size_t i, const std::uint32_t* __restrict rstart,
+                      const std::uint32_t* __restrict rpair,
+                      const std::uint8_t* __restrict touching, const Vec3* __restrict pair_f,
+                      const Vec3* __restrict pair_tj, Vec3& r, Vec3& rt) {
+  r = rt = Vec3{};
+  for (std::uint32_t k = rstart[i]; k < rstart[i + 1]; ++k) {
+    if (!touching[rpair[k]]) continue;
+    r = r - pair_f[k];
+    rt = rt + pair_tj[k];
+  }
+}
+
+// Grain i's contacts with the walls listed near it (wlist[k0, k1)), at x_i with radius r_i,
+// mass m_i and predicted velocities u_i: adds their forces and torques to f and t, and each
+// overlap / diameter to worst. A wall's history lives in one of the grain's kWallSlots slots:
+// a wall it no longer touches frees its slot; a wall that finds every slot taken is ignored.
+inline void add_wall_contacts(const Wall* walls, const std::uint16_t* wlist, std::uint32_t k0,
+                              std::uint32_t k1, WallSlot* slots, const Vec3& x_i, double r_i,
+                              double m_i, const Particles::Predicted& u_i, const ContactModel& law,
+                              double dt, Vec3& f, Vec3& t, double& worst) {
+  for (std::uint32_t k = k0; k < k1; ++k) {
+    const int w = wlist[k];
+    Vec3 c;
+    bool wall_touch = walls[static_cast<std::size_t>(w)].closest_point(x_i, c);
+    Vec3 d = x_i - c;
+    const double d2 = dot(d, d);
+    wall_touch = wall_touch && d2 < r_i * r_i && d2 > 0.0;
+    WallSlot* slot = nullptr;
+    for (std::size_t s = 0; s < kWallSlots; ++s) {
+      if (slots[s].wall == w) slot = &slots[s];
+    }
+    if (!wall_touch) {
+      if (slot != nullptr) *slot = WallSlot{};
+      continue;
+    }
+    if (slot == nullptr) {
+      for (std::size_t s = 0; s < kWallSlots && slot == nullptr; ++s) {
+        if (slots[s].wall < 0) slot = &slots[s];
+      }
+      if (slot == nullptr) continue;
+      slot->wall = w;
+    }
+    const double dist = std::sqrt(d2);
+    const Vec3 nrm = (1.0 / dist) * d;
+    const double overlap = r_i - dist;
+    worst = std::max(worst, overlap / (2.0 * r_i));
+    ContactHistory h{{slot->xi[0], slot->xi[1], slot->xi[2]},
+                     {slot->m_roll[0], slot->m_roll[1], slot->m_roll[2]}};
+    const Vec3 v_i{u_i.vx, u_i.vy, u_i.vz};
+    const Vec3 w_i{u_i.wx, u_i.wy, u_i.wz};
+    const ContactOut o = law.eval(nrm, overlap, r_i, 0.0, m_i, r_i, v_i, w_i, Vec3{}, dt, h);
+    slot->xi[0] = h.xi.x;
+    slot->xi[1] = h.xi.y;
+    slot->xi[2] = h.xi.z;
+    slot->m_roll[0] = h.m_roll.x;
+    slot->m_roll[1] = h.m_roll.y;
+    slot->m_roll[2] = h.m_roll.z;
+    f = f + o.f;
+    t = t + o.t_i;
+  }
+}
+
+// Where the next step's first half kick (of h) and drift (of dt) will put a grain at x with
+// velocity v, force f and 1/m im: integrate_block's arithmetic, so the same bits.
+inline Vec3 drifted(const Vec3& x, const Vec3& v, const Vec3& f, double im, double h, double dt) {
+  return Vec3{x.x + dt * (v.x + h * f.x * im), x.y + dt * (v.y + h * f.y * im),
+              x.z + dt * (v.z + h * f.z * im)};
+}
+
+}  // namespace
+
 void System::compute_forces(double kick_h, bool integrate) {
-  const double dt = prm.dt_s;
-  const Vec3 g = gravity.at(t_s - gravity_t0_s);
-  const bool wrap_x = prm.periodic.x.on, wrap_y = prm.periodic.y.on;
-  const double Lx = prm.periodic.x.length(), Ly = prm.periodic.y.length();
-  Particles& q = p;
-  NeighborList& list = nl;
-  const ContactModel& law = prm.pair;
-  const ContactModel& wlaw = prm.wall;
+  const ForcePass pass = plan_force_pass(kick_h, integrate);
   double worst = worst_overlap_rel;
-  const bool split = prm.threads > 1;  // one thread: no split to weigh
-  const auto team = static_cast<std::size_t>(prm.threads);
-  if (split && (weighed_generation_ != list.generation ||
-                pass_edges_.size() != team + 1 || pass_edges_[team] != q.size() ||
-                block_work_.size() != team)) {
-    // New lists (a build re-sorts the grains, a checkpoint load replaces them), or a new
-    // thread count: the last pass's contacts and blocks no longer match the grains; weigh by
-    // the lists alone until a pass ran.
-    weigh_blocks();
-    weighed_generation_ = list.generation;
-  }
-
-  // The hot loops read the arrays through restrict pointers taken once per thread: through
-  // the std::vector members the compiler must reload every array's address after each store
-  // (it cannot prove a store leaves the vectors themselves alone). Same arithmetic.
-
-  // Pass 1: each pair once (i's own pairs are contiguous). The touching pairs of a run of
-  // grains are collected into a batch with their inputs, the contact law evaluated on the
-  // batch (SIMD across contacts for the linear law: contact_batch.hpp), and the results
-  // scattered: the force on i summed in pair order; the reaction on j and j's torque summed in
-  // pair order into j's accumulator where this thread holds all of j's pairs (every pair on
-  // one thread; on more, all but the grains near a block edge), else parked in the pair's
-  // slot for pass 2 to sum in the same order. Bit-identical to evaluating each pair in place.
-  const BatchKernel kern = batch_kernel_for(law);
-  const bool spring_out = kern != BatchKernel::generic;  // SIMD kernels return the spring
-  action_.resize(q.size());  // new entries zero, as the gather leaves them (see action_)
-  reaction_.resize(q.size());
-  if (split) {
-    share_work();
-    place_edges();                // this pass's blocks, by the threads' shares of the work
-    block_work_.assign(team, 0);  // each thread's below, by this pass's contacts
-  } else {
-    pass_edges_.assign({0, q.size()});
-  }
-  pass_busy_.assign(team, 0.0);
-  std::size_t team_used = team;
-  const std::vector<Wall>& wall_list = walls;
-  exits_of_.resize(team);
-  imports_of_.resize(team);
-  const bool watch = prm.watch_exits;
-  const Bounds box = prm.bounds;
-  const bool side_x = !prm.periodic.x.on, side_y = !prm.periodic.y.on;
-  const std::uint64_t epoch = ++force_epoch_;
-  pairs_done_.size_for(team);
-  drifted_.size_for(team);
-  // The next step's largest squared displacement since the build (ahead_), for a step of
-  // kick_h * 2 on more than one thread.
-  const bool look_ahead = split && kick_h != 0.0 && prm.fused_steps;
   double ahead = 0.0;
+  std::size_t team_used = pass.team;
 #pragma omp parallel num_threads(prm.threads) reduction(max : worst, ahead)
   {
     const double busy_from = omp_get_wtime();
     // This pass's block (place_edges), or an equal part where the team is not the one it was
-    // planned for (a nested region, a thread limit): then the next pass is told below.
-    const Block block = owned(pass_edges_, q.size());
+    // planned for (a nested region, a thread limit): then the next pass is told after it.
+    const Block block = own_block();
     const auto me = static_cast<std::size_t>(omp_get_thread_num());
     if (omp_get_thread_num() == 0) team_used = static_cast<std::size_t>(omp_get_num_threads());
     if (integrate) {  // the step's drift of this block, then the pass reads its positions
-      integrate_block<false>(q, list, block.lo, block.hi, dt, kick_h);
-      drifted_.publish(me, epoch);
+      integrate_block<false>(p, nl, block.lo, block.hi, pass.dt, kick_h);
+      drifted_.publish(me, pass.epoch);
     }
-    {  // (a scope of its own: its restrict pointers are valid from here, after the drift)
-      const double* __restrict x = q.x.data();
-      const double* __restrict y = q.y.data();
-      const double* __restrict z = q.z.data();
-      const double* __restrict rad = q.r.data();
-      const Particles::Predicted* __restrict pv = q.pv.data();
-      const std::uint8_t* __restrict active = q.active.data();
-      const std::uint32_t* __restrict start = list.start.data();
-      const std::uint32_t* __restrict partner = list.partner.data();
-      const std::uint32_t* __restrict owner = list.owner.data();
-      const std::uint32_t* __restrict rpos = list.rpos.data();
-      const std::uint32_t* __restrict rmin = list.rmin.data();
-      const double* __restrict m_eff = list.m_eff.data();
-      std::uint8_t* __restrict touching = list.touching.data();
-      Vec3* __restrict spring = list.xi.data();
-      const PairHistory hist{spring, list.m_roll.data()};
-      Vec3* __restrict pair_f = list.pair_f.data();
-      Vec3* __restrict pair_tj = list.pair_tj.data();
-      Reaction* __restrict action = action_.data();
-      Reaction* __restrict reaction = reaction_.data();
-      ContactBatch batch;  // this thread's, on its stack (about 30 KB)
-      std::uint64_t block_contacts = 0;  // this block's, for the next split (touching per grain)
-      auto flush = [&] {
-        worst = std::max(worst, eval_batch(kern, law, dt, hist, batch));
-        for (std::size_t e = 0; e < batch.n; ++e) {
-          const std::uint32_t i = batch.i[e], k = batch.k[e];
-          Reaction& ai = action[i];  // in pair order, from the 0 the last gather left
-          ai.fx += batch.fx[e];
-          ai.fy += batch.fy[e];
-          ai.fz += batch.fz[e];
-          ai.tx += batch.tix[e];
-          ai.ty += batch.tiy[e];
-          ai.tz += batch.tiz[e];
-          const std::uint32_t j = partner[k];
-          if (block.holds_all(rmin, j)) {  // all of j's pairs are this thread's
-            Reaction& rj = reaction[j];
-            rj.fx -= batch.fx[e];
-            rj.fy -= batch.fy[e];
-            rj.fz -= batch.fz[e];
-            rj.tx += batch.tjx[e];
-            rj.ty += batch.tjy[e];
-            rj.tz += batch.tjz[e];
-          } else {
-            const std::uint32_t slot = rpos[k];  // j's gather reads these in sequence
-            pair_f[slot] = Vec3{batch.fx[e], batch.fy[e], batch.fz[e]};
-            pair_tj[slot] = Vec3{batch.tjx[e], batch.tjy[e], batch.tjz[e]};
-          }
-          if (spring_out) spring[k] = Vec3{batch.xix[e], batch.xiy[e], batch.xiz[e]};
-        }
-        block_contacts += batch.n;
-        batch.n = 0;
-      };
-      // (The grains' sums, action and reaction, start from the zeros the last gather left.)
-      // The block's pairs as one flat run (each grain's pairs are contiguous, the grains in
-      // order; a pair's i from list.owner), cut only where the batch fills: loops per grain over
-      // its 3-7 pairs ended in a mispredicted branch per grain, twice (the test, the contacts'
-      // inputs); flat, one thread: chute 1.21x, hopper 1.11x. First every pair's separation is
-      // written at the batch's next free place, which advances only where the pair touches: no
-      // branch on the test, which on a hopper's bed is true for ~40 % of the listed pairs and
-      // was mispredicted often (branch-free: hopper 1.19x one thread, chute unchanged); then
-      // the contacts among them get the rest of their inputs.
-      // After a drift in this pass, its pairs read only this block's grains up to k_reach (the
-      // pairs of the grains before rmin_tail[hi]); from there on the later blocks' too, once
-      // drifted.
-      const std::uint32_t k_reach = start[std::max<std::size_t>(
-          block.lo, std::min<std::size_t>(block.hi, list.rmin_tail[block.hi]))];
-      bool later_drifted = !integrate;
-      double waited = 0.0;  // for the other threads, not busy
-      for (std::uint32_t k = start[block.lo], k_end = start[block.hi]; k < k_end;) {
-        if (!later_drifted && k >= k_reach) {
-          const double wait_from = omp_get_wtime();
-          for (std::size_t t = me + 1; t < static_cast<std::size_t>(omp_get_num_threads()); ++t) {
-            drifted_.wait(t, epoch);
-          }
-          waited += omp_get_wtime() - wait_from;
-          later_drifted = true;
-        }
-        if (batch.n == ContactBatch::kCapacity) flush();
-        const std::size_t first = batch.n;
-        const std::uint32_t run_end = static_cast<std::uint32_t>(std::min<std::size_t>(
-            later_drifted ? k_end : k_reach, k + (ContactBatch::kCapacity - first)));
-        std::size_t e = first;
-        for (; k < run_end; ++k) {
-          const std::uint32_t i = owner[k], j = partner[k];
-          if ((k & 1U) == 0) {  // an address, not a pointer into the array: it may lie past its end
-            __builtin_prefetch(reinterpret_cast<const void*>(
-                reinterpret_cast<std::uintptr_t>(spring + k) + kSpringAhead * sizeof(Vec3)));
-          }
-          Vec3 d{x[i] - x[j], y[i] - y[j], z[i] - z[j]};
-          if (wrap_x) d.x = min_image(d.x, Lx);
-          if (wrap_y) d.y = min_image(d.y, Ly);
-          const double r_sum = rad[i] + rad[j];
-          const double d2 = dot(d, d);
-          const bool touch = (d2 < r_sum * r_sum) & (active[i] != 0) & (active[j] != 0);
-          if (touching[k] != static_cast<std::uint8_t>(touch)) {  // rare: a contact starts or ends
-            if (!touch) {                                         // it ended: forget its history
-              spring[k] = Vec3{};
-              hist.m_roll[k] = Vec3{};
-            }
-            touching[k] = static_cast<std::uint8_t>(touch);
-          }
-          batch.k[e] = k;
-          batch.dx[e] = d.x;
-          batch.dy[e] = d.y;
-          batch.dz[e] = d.z;
-          batch.d2[e] = d2;
-          e += touch ? 1U : 0U;
-        }
-        for (std::size_t c = first; c < e; ++c) {
-          const std::uint32_t kc = batch.k[c];
-          const std::uint32_t i = owner[kc], j = partner[kc];  // (i written per listed pair above
-          batch.i[c] = i;                                      // cost the chute 3 %)
-          const Particles::Predicted& u_i = pv[i];
-          const Particles::Predicted& u_j = pv[j];
-          batch.r_i[c] = rad[i];
-          batch.r_j[c] = rad[j];
-          batch.m_eff[c] = m_eff[kc];  // from the build (a frozen grain: infinitely heavy)
-          batch.vx[c] = u_i.vx - u_j.vx;
-          batch.vy[c] = u_i.vy - u_j.vy;
-          batch.vz[c] = u_i.vz - u_j.vz;
-          batch.wix[c] = u_i.wx;
-          batch.wiy[c] = u_i.wy;
-          batch.wiz[c] = u_i.wz;
-          batch.wjx[c] = u_j.wx;
-          batch.wjy[c] = u_j.wy;
-          batch.wjz[c] = u_j.wz;
-          batch.xix[c] = spring[kc].x;
-          batch.xiy[c] = spring[kc].y;
-          batch.xiz[c] = spring[kc].z;
-        }
-        batch.n = e;
-      }
-      flush();
-      if (split) {  // the block's work by its new contacts (the sum of weight), for the next edges
-        const std::uint64_t pairs = start[block.hi] - start[block.lo];
-        block_work_[me] =
-            kGrainWork * (block.hi - block.lo) + kPairWork * pairs + kContactWork * block_contacts;
-      }
-      pairs_done_.publish(me, epoch);  // this block's pair slots are written
-
-      // Pass 2, per grain, on the same block: its pairs as i, plus the reactions from the pairs
-      // where it is j (summed by pass 1, or here from the slots: the same sum), walls, gravity,
-      // the kick. First the grains whose reactions this thread summed (holds_all), then, once
-      // the threads before it have finished their pairs, those with slots to read (the block's
-      // first layer): no barrier between the passes, so a thread's time in the two is balanced
-      // as one (learn_speeds), and a grain's lines stay on its core.
-      const std::uint32_t* __restrict rstart = list.rstart.data();
-      const std::uint32_t* __restrict rpair = list.rpair.data();
-      const std::uint32_t* __restrict wstart = list.wstart.data();
-      const double* __restrict x0 = list.x0.data();
-      const double* __restrict y0 = list.y0.data();
-      const double* __restrict z0 = list.z0.data();
-      double* __restrict fx = q.fx.data();
-      double* __restrict fy = q.fy.data();
-      double* __restrict fz = q.fz.data();
-      double* __restrict tx = q.tx.data();
-      double* __restrict ty = q.ty.data();
-      double* __restrict tz = q.tz.data();
-      double* __restrict vx = q.vx.data();
-      double* __restrict vy = q.vy.data();
-      double* __restrict vz = q.vz.data();
-      double* __restrict wx = q.wx.data();
-      double* __restrict wy = q.wy.data();
-      double* __restrict wz = q.wz.data();
-      const double* __restrict mass = q.m.data();
-      const double* __restrict inv_m = q.inv_m.data();
-      const double* __restrict inv_i = q.inv_i.data();
-      WallSlot* __restrict wall_slots = q.walls.data();
-      std::vector<std::uint32_t> my_exits = std::move(exits_of_[me]);  // on this stack: the
-      my_exits.clear();  // vectors in exits_of_ share cache lines (cf. the list build's buffers)
-      std::vector<std::uint32_t> imports = std::move(imports_of_[me]);  // slots to read
-      imports.clear();
-      const bool all_direct = block.lo == 0;  // the first block holds all its grains' pairs
-      std::size_t direct_exits = 0;
-      for (int phase = 0; phase < 2; ++phase) {
-        if (phase == 1) {  // the grains with slots to read, once their writers are done
-          const double wait_from = omp_get_wtime();
-          for (std::size_t t = 0; t < me; ++t) pairs_done_.wait(t, epoch);
-          waited += omp_get_wtime() - wait_from;
-          direct_exits = my_exits.size();
-        }
-        const std::size_t count = phase == 0 ? block.hi - block.lo : imports.size();
-        for (std::size_t at = 0; at < count; ++at) {
-          const std::size_t i = phase == 0 ? block.lo + at : imports[at];
-          const bool direct = phase == 0;
-          if (direct && !all_direct && !block.holds_all(rmin, i)) {  // i < hi: rmin[i] < lo
-            imports.push_back(static_cast<std::uint32_t>(i));
-            continue;
-          }
-          if (!active[i]) {  // no contacts: no force, no drift
-            fx[i] = fy[i] = fz[i] = 0.0;
-            tx[i] = ty[i] = tz[i] = 0.0;
-            if (look_ahead) {
-              const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
-              ahead = std::max(ahead, dx * dx + dy * dy + dz * dz);
-            }
-            continue;
-          }
-          Vec3 r{reaction[i].fx, reaction[i].fy, reaction[i].fz};
-          Vec3 rt{reaction[i].tx, reaction[i].ty, reaction[i].tz};
-          if (!direct) {
-            r = rt = Vec3{};
-            for (std::uint32_t k = rstart[i]; k < rstart[i + 1]; ++k) {
-              if (!touching[rpair[k]]) continue;
-              r = r - pair_f[k];
-              rt = rt + pair_tj[k];
-            }
-          }
-          Vec3 f = Vec3{action[i].fx, action[i].fy, action[i].fz} + r;
-          Vec3 t = Vec3{action[i].tx, action[i].ty, action[i].tz} + rt;
-          action[i] = reaction[i] = Reaction{};  // zero for the next pair pass
-          const Vec3 x_i{x[i], y[i], z[i]};
-          const bool leaves = watch && (x_i.z < prm.exit_z_m || x_i.z > box.hi.z ||
-                                        (side_x && (x_i.x < box.lo.x || x_i.x > box.hi.x)) ||
-                                        (side_y && (x_i.y < box.lo.y || x_i.y > box.hi.y)));
-          if (leaves) my_exits.push_back(static_cast<std::uint32_t>(i));
-          const double r_i = rad[i];
-          WallSlot* slots = wall_slots + i * kWallSlots;
-          for (std::uint32_t k = wstart[i]; k < wstart[i + 1]; ++k) {
-            const int w = list.wlist[k];
-            Vec3 c;
-            bool wall_touch = wall_list[static_cast<std::size_t>(w)].closest_point(x_i, c);
-            Vec3 d = x_i - c;
-            const double d2 = dot(d, d);
-            wall_touch = wall_touch && d2 < r_i * r_i && d2 > 0.0;
-            WallSlot* slot = nullptr;
-            for (std::size_t s = 0; s < kWallSlots; ++s) {
-              if (slots[s].wall == w) slot = &slots[s];
-            }
-            if (!wall_touch) {
-              if (slot != nullptr) *slot = WallSlot{};
-              continue;
-            }
-            if (slot == nullptr) {
-              for (std::size_t s = 0; s < kWallSlots && slot == nullptr; ++s) {
-                if (slots[s].wall < 0) slot = &slots[s];
-              }
-              if (slot == nullptr) continue;  // more than kWallSlots walls at once: ignore extra
-              slot->wall = w;
-            }
-            const double dist = std::sqrt(d2);
-            const Vec3 nrm = (1.0 / dist) * d;
-            const double overlap = r_i - dist;
-            worst = std::max(worst, overlap / (2.0 * r_i));
-            ContactHistory h{{slot->xi[0], slot->xi[1], slot->xi[2]},
-                             {slot->m_roll[0], slot->m_roll[1], slot->m_roll[2]}};
-            const Vec3 v_i{pv[i].vx, pv[i].vy, pv[i].vz};
-            const Vec3 w_i{pv[i].wx, pv[i].wy, pv[i].wz};
-            const ContactOut o =
-                wlaw.eval(nrm, overlap, r_i, 0.0, mass[i], r_i, v_i, w_i, Vec3{}, dt, h);
-            slot->xi[0] = h.xi.x;
-            slot->xi[1] = h.xi.y;
-            slot->xi[2] = h.xi.z;
-            slot->m_roll[0] = h.m_roll.x;
-            slot->m_roll[1] = h.m_roll.y;
-            slot->m_roll[2] = h.m_roll.z;
-            f = f + o.f;
-            t = t + o.t_i;
-          }
-          f = f + mass[i] * g;
-          fx[i] = f.x;
-          fy[i] = f.y;
-          fz[i] = f.z;
-          tx[i] = t.x;
-          ty[i] = t.y;
-          tz[i] = t.z;
-          if (kick_h != 0.0) {
-            // The second half kick of velocity Verlet (the grain's forces are final), and, to
-            // look ahead, where the next step's first half kick and drift will put the grain
-            // (integrate_block's arithmetic: the same bits), for that step's rebuild test.
-            const double im = inv_m[i], ii = inv_i[i];
-            const Vec3 v{vx[i] + kick_h * f.x * im, vy[i] + kick_h * f.y * im,
-                         vz[i] + kick_h * f.z * im};
-            vx[i] = v.x;
-            vy[i] = v.y;
-            vz[i] = v.z;
-            wx[i] += kick_h * t.x * ii;
-            wy[i] += kick_h * t.y * ii;
-            wz[i] += kick_h * t.z * ii;
-            if (look_ahead) {
-              Vec3 next = x_i;  // a grain that leaves stays (deactivated below)
-              if (!leaves) {
-                next = Vec3{x_i.x + dt * (v.x + kick_h * f.x * im),
-                            x_i.y + dt * (v.y + kick_h * f.y * im),
-                            x_i.z + dt * (v.z + kick_h * f.z * im)};
-              }
-              const double dx = next.x - x0[i], dy = next.y - y0[i], dz = next.z - z0[i];
-              ahead = std::max(ahead, dx * dx + dy * dy + dz * dz);
-            }
-          }
-        }
-      }
-      if (direct_exits != 0 && direct_exits != my_exits.size()) {  // two runs: index order
-        std::sort(my_exits.begin(), my_exits.end());
-      }
-      exits_of_[me] = std::move(my_exits);
-      imports_of_[me] = std::move(imports);
-      pass_busy_[me] = omp_get_wtime() - busy_from - waited;
-    }
-    // The grains of this block that left, deactivated (after the scope of the pass's restrict
-    // pointers, which read `active`): no other thread reads them in this pass.
-    for (const std::uint32_t i : exits_of_[me]) q.active[i] = 0;
+    double waited = 0.0;  // for the other threads, not busy
+    pair_pass(pass, block, me, worst, waited);
+    gather_pass(pass, block, me, worst, ahead, waited);
+    pass_busy_[me] = omp_get_wtime() - busy_from - waited;
+    // The grains of this block that left, deactivated after both passes (which read `active`
+    // through restrict pointers): the earlier blocks' pair passes, which read these grains as
+    // partners, have ended (the gather waited for them); no later block reads them.
+    for (const std::uint32_t i : exits_of_[me]) p.active[i] = 0;
   }
-  if (team_used + 1 != pass_edges_.size()) {  // the blocks were equal parts (owned)
+  close_force_pass(pass, team_used, worst, ahead);
+}
+
+System::ForcePass System::plan_force_pass(double kick_h, bool integrate) {
+  const bool split = prm.threads > 1;  // one thread: no split to weigh
+  const auto team = static_cast<std::size_t>(prm.threads);
+  if (split && (weighed_generation_ != nl.generation || pass_edges_.size() != team + 1 ||
+                pass_edges_[team] != p.size() || block_work_.size() != team)) {
+    // New lists (a build re-sorts the grains, a checkpoint load replaces them), or a new
+    // thread count: the last pass's contacts and blocks no longer match the grains; weigh by
+    // the lists alone until a pass ran.
+    weigh_blocks();
+    weighed_generation_ = nl.generation;
+  }
+  const BatchKernel kern = batch_kernel_for(prm.pair);
+  action_.resize(p.size());  // new entries zero, as the gather leaves them (see action_)
+  reaction_.resize(p.size());
+  if (split) {
+    share_work();
+    place_edges();                // this pass's blocks, by the threads' shares of the work
+    block_work_.assign(team, 0);  // each thread's in the pass, by this pass's contacts
+  } else {
+    pass_edges_.assign({0, p.size()});
+  }
+  pass_busy_.assign(team, 0.0);
+  exits_of_.resize(team);
+  imports_of_.resize(team);
+  pairs_done_.size_for(team);
+  drifted_.size_for(team);
+  return ForcePass{
+      .dt = prm.dt_s,
+      .kick_h = kick_h,
+      .integrate = integrate,
+      .g = gravity.at(t_s - gravity_t0_s),
+      .wrap_x = prm.periodic.x.on,
+      .wrap_y = prm.periodic.y.on,
+      .Lx = prm.periodic.x.length(),
+      .Ly = prm.periodic.y.length(),
+      .law = &prm.pair,
+      .wlaw = &prm.wall,
+      .kern = kern,
+      .spring_out = kern != BatchKernel::generic,
+      .split = split,
+      // The next step's largest squared displacement since the build (ahead_), for a step of
+      // kick_h * 2 on more than one thread.
+      .look_ahead = split && kick_h != 0.0 && prm.fused_steps,
+      .watch = prm.watch_exits,
+      .side_x = !prm.periodic.x.on,
+      .side_y = !prm.periodic.y.on,
+      .box = prm.bounds,
+      .exit_z = prm.exit_z_m,
+      .team = team,
+      .epoch = ++force_epoch_,
+  };
+}
+
+// Pass 1: each pair once (i's own pairs are contiguous). The touching pairs of a run of grains
+// are collected into a batch with their inputs (test_pairs, fill_contacts), the contact law
+// evaluated on the batch (SIMD across contacts for the linear law: contact_batch.hpp), and the
+// results scattered (flush_batch): the force on i summed in pair order; the reaction on j and
+// j's torque summed in pair order into j's accumulator where this thread holds all of j's pairs
+// (every pair on one thread; on more, all but the grains near a block edge), else parked in
+// the pair's slot for the gather to sum in the same order. Bit-identical to evaluating each
+// pair in place. The grains' sums, action_ and reaction_, start from the zeros the last gather
+// left.
+// The block's pairs are walked as one flat run (each grain's pairs are contiguous, the grains
+// in order; a pair's i from nl.owner), cut only where the batch fills: a loop per grain over
+// its few pairs ends in a mispredicted branch per grain.
+// After a drift in this pass, its pairs read only this block's grains up to k_reach (the pairs
+// of the grains before rmin_tail[hi]); from there on the later blocks' too, once drifted.
+void System::pair_pass(const ForcePass& pass, const Block& block, std::size_t me, double& worst,
+                       double& waited) {
+  const std::uint32_t* __restrict start = nl.start.data();
+  ContactBatch batch;                // this thread's, on its stack (about 30 KB)
+  std::uint64_t block_contacts = 0;  // this block's, for the next split (touching per grain)
+  const std::uint32_t k_reach = start[std::max<std::size_t>(
+      block.lo, std::min<std::size_t>(block.hi, nl.rmin_tail[block.hi]))];
+  bool later_drifted = !pass.integrate;
+  for (std::uint32_t k = start[block.lo], k_end = start[block.hi]; k < k_end;) {
+    if (!later_drifted && k >= k_reach) {
+      waited += wait_for_later_drifts(pass, me);
+      later_drifted = true;
+    }
+    if (batch.n == ContactBatch::kCapacity)
+      block_contacts += flush_batch(pass, block, batch, worst);
+    const std::size_t first = batch.n;
+    const std::uint32_t run_end = static_cast<std::uint32_t>(std::min<std::size_t>(
+        later_drifted ? k_end : k_reach, k + (ContactBatch::kCapacity - first)));
+    const std::size_t end = test_pairs(pass, k, run_end, first, batch);
+    fill_contacts(first, end, batch);
+    batch.n = end;
+    k = run_end;
+  }
+  block_contacts += flush_batch(pass, block, batch, worst);
+  if (pass.split) {  // the block's work by its new contacts (the sum of weight), for the next edges
+    const std::uint64_t pairs = start[block.hi] - start[block.lo];
+    block_work_[me] =
+        kGrainWork * (block.hi - block.lo) + kPairWork * pairs + kContactWork * block_contacts;
+  }
+  pairs_done_.publish(me, pass.epoch);  // this block's pair slots are written
+}
+
+double System::wait_for_later_drifts(const ForcePass& pass, std::size_t me) const {
+  const double from = omp_get_wtime();
+  for (std::size_t t = me + 1; t < static_cast<std::size_t>(omp_get_num_threads()); ++t) {
+    drifted_.wait(t, pass.epoch);
+  }
+  return omp_get_wtime() - from;
+}
+
+// The pairs [k, k_end): each pair's separation is written at the batch's next free place
+// (from `e`), which advances only where the pair touches: no branch on the test, which on a
+// hopper's bed is true for ~40 % of the listed pairs and would be mispredicted often. Updates
+// `touching` (a contact that ended forgets its history); returns the batch's new end.
+std::size_t System::test_pairs(const ForcePass& pass, std::uint32_t k, std::uint32_t k_end,
+                               std::size_t e, ContactBatch& batch) {
+  const double* __restrict x = p.x.data();
+  const double* __restrict y = p.y.data();
+  const double* __restrict z = p.z.data();
+  const double* __restrict rad = p.r.data();
+  const std::uint8_t* __restrict active = p.active.data();
+  const std::uint32_t* __restrict partner = nl.partner.data();
+  const std::uint32_t* __restrict owner = nl.owner.data();
+  std::uint8_t* __restrict touching = nl.touching.data();
+  Vec3* __restrict spring = nl.xi.data();
+  Vec3* m_roll = nl.m_roll.data();
+  const bool wrap_x = pass.wrap_x, wrap_y = pass.wrap_y;
+  const double Lx = pass.Lx, Ly = pass.Ly;
+  for (; k < k_end; ++k) {
+    const std::uint32_t i = owner[k], j = partner[k];
+    if ((k & 1U) == 0) {  // an address, not a pointer into the array: it may lie past its end
+      __builtin_prefetch(reinterpret_cast<const void*>(
+          reinterpret_cast<std::uintptr_t>(spring + k) + kSpringAhead * sizeof(Vec3)));
+    }
+    Vec3 d{x[i] - x[j], y[i] - y[j], z[i] - z[j]};
+    if (wrap_x) d.x = min_image(d.x, Lx);
+    if (wrap_y) d.y = min_image(d.y, Ly);
+    const double r_sum = rad[i] + rad[j];
+    const double d2 = dot(d, d);
+    const bool touch = (d2 < r_sum * r_sum) & (active[i] != 0) & (active[j] != 0);
+    if (touching[k] != static_cast<std::uint8_t>(touch)) {  // rare: a contact starts or ends
+      if (!touch) {                                         // it ended: forget its history
+        spring[k] = Vec3{};
+        m_roll[k] = Vec3{};
+      }
+      touching[k] = static_cast<std::uint8_t>(touch);
+    }
+    batch.k[e] = k;
+    batch.dx[e] = d.x;
+    batch.dy[e] = d.y;
+    batch.dz[e] = d.z;
+    batch.d2[e] = d2;
+    e += touch ? 1U : 0U;
+  }
+  return e;
+}
+
+// The rest of the inputs of the batch's contacts [first, end) (test_pairs wrote their pair
+// and separation). i is written here, per contact, not per listed pair.
+void System::fill_contacts(std::size_t first, std::size_t end, ContactBatch& batch) const {
+  const double* __restrict rad = p.r.data();
+  const Particles::Predicted* __restrict pv = p.pv.data();
+  const std::uint32_t* __restrict partner = nl.partner.data();
+  const std::uint32_t* __restrict owner = nl.owner.data();
+  const double* __restrict m_eff = nl.m_eff.data();
+  const Vec3* __restrict spring = nl.xi.data();
+  for (std::size_t c = first; c < end; ++c) {
+    const std::uint32_t kc = batch.k[c];
+    const std::uint32_t i = owner[kc], j = partner[kc];
+    batch.i[c] = i;
+    const Particles::Predicted& u_i = pv[i];
+    const Particles::Predicted& u_j = pv[j];
+    batch.r_i[c] = rad[i];
+    batch.r_j[c] = rad[j];
+    batch.m_eff[c] = m_eff[kc];  // from the build (a frozen grain: infinitely heavy)
+    batch.vx[c] = u_i.vx - u_j.vx;
+    batch.vy[c] = u_i.vy - u_j.vy;
+    batch.vz[c] = u_i.vz - u_j.vz;
+    batch.wix[c] = u_i.wx;
+    batch.wiy[c] = u_i.wy;
+    batch.wiz[c] = u_i.wz;
+    batch.wjx[c] = u_j.wx;
+    batch.wjy[c] = u_j.wy;
+    batch.wjz[c] = u_j.wz;
+    batch.xix[c] = spring[kc].x;
+    batch.xiy[c] = spring[kc].y;
+    batch.xiz[c] = spring[kc].z;
+  }
+}
+
+// Evaluates the law on the batch and scatters its results in the batch's order (pair order):
+// onto i's action, and onto j's reaction where this block holds all of j's pairs, else into
+// the pair's slots; stores the springs the SIMD kernels return. Empties the batch; returns the
+// number of its contacts.
+std::uint64_t System::flush_batch(const ForcePass& pass, const Block& block, ContactBatch& batch,
+                                  double& worst) {
+  const PairHistory hist{nl.xi.data(), nl.m_roll.data()};
+  worst = std::max(worst, eval_batch(pass.kern, *pass.law, pass.dt, hist, batch));
+  const std::uint32_t* __restrict partner = nl.partner.data();
+  const std::uint32_t* __restrict rpos = nl.rpos.data();
+  const std::uint32_t* __restrict rmin = nl.rmin.data();
+  Vec3* __restrict spring = nl.xi.data();
+  Vec3* __restrict pair_f = nl.pair_f.data();
+  Vec3* __restrict pair_tj = nl.pair_tj.data();
+  Reaction* __restrict action = action_.data();
+  Reaction* __restrict reaction = reaction_.data();
+  const bool spring_out = pass.spring_out;
+  for (std::size_t e = 0; e < batch.n; ++e) {
+    const std::uint32_t i = batch.i[e], k = batch.k[e];
+    Reaction& ai = action[i];  // in pair order, from the 0 the last gather left
+    ai.fx += batch.fx[e];
+    ai.fy += batch.fy[e];
+    ai.fz += batch.fz[e];
+    ai.tx += batch.tix[e];
+    ai.ty += batch.tiy[e];
+    ai.tz += batch.tiz[e];
+    const std::uint32_t j = partner[k];
+    if (block.holds_all(rmin, j)) {  // all of j's pairs are this thread's
+      Reaction& rj = reaction[j];
+      rj.fx -= batch.fx[e];
+      rj.fy -= batch.fy[e];
+      rj.fz -= batch.fz[e];
+      rj.tx += batch.tjx[e];
+      rj.ty += batch.tjy[e];
+      rj.tz += batch.tjz[e];
+    } else {
+      const std::uint32_t slot = rpos[k];  // j's gather reads these in sequence
+      pair_f[slot] = Vec3{batch.fx[e], batch.fy[e], batch.fz[e]};
+      pair_tj[slot] = Vec3{batch.tjx[e], batch.tjy[e], batch.tjz[e]};
+    }
+    if (spring_out) spring[k] = Vec3{batch.xix[e], batch.xiy[e], batch.xiz[e]};
+  }
+  const std::uint64_t contacts = batch.n;
+  batch.n = 0;
+  return contacts;
+}
+
+// Pass 2, per grain, on the same block: its pairs as i, plus the reactions from the pairs where
+// it is j (summed by pass 1, or here from the slots: the same sum), walls, gravity, the kick.
+// First the grains whose reactions this thread summed (holds_all), then, once the threads
+// before it have finished their pairs, those with slots to read (the block's first layer): no
+// barrier between the passes, so a thread's time in the two is balanced as one (learn_speeds),
+// and a grain's lines stay on its core.
+void System::gather_pass(const ForcePass& pass, const Block& block, std::size_t me, double& worst,
+                         double& ahead, double& waited) {
+  // The thread's lists, moved to its stack while they grow: the vectors in exits_of_ share
+  // cache lines (as the list build's buffers do).
+  std::vector<std::uint32_t> my_exits = std::move(exits_of_[me]);
+  my_exits.clear();
+  std::vector<std::uint32_t> imports = std::move(imports_of_[me]);  // grains with slots to read
+  imports.clear();
+  gather_grains(pass, block, true, imports, my_exits, worst, ahead);
+  const double wait_from = omp_get_wtime();
+  for (std::size_t t = 0; t < me; ++t) pairs_done_.wait(t, pass.epoch);
+  waited += omp_get_wtime() - wait_from;
+  const std::size_t direct_exits = my_exits.size();
+  gather_grains(pass, block, false, imports, my_exits, worst, ahead);
+  if (direct_exits != 0 && direct_exits != my_exits.size()) {  // two runs: index order
+    std::sort(my_exits.begin(), my_exits.end());
+  }
+  exits_of_[me] = std::move(my_exits);
+  imports_of_[me] = std::move(imports);
+}
+
+// The gather of the block's grains whose reactions the pair pass summed (`direct`: those it
+// cannot are appended to `imports`, except in the first block, which holds all its grains'
+// pairs), or of the grains in `imports` from their slots. The forces and torques, final, go to
+// the grains' f and t; then the second half kick (kick_h) and the look-ahead. A grain that
+// leaves is appended to `my_exits`.
+void System::gather_grains(const ForcePass& pass, const Block& block, bool direct,
+                           std::vector<std::uint32_t>& imports,
+                           std::vector<std::uint32_t>& my_exits, double& worst_out,
+                           double& ahead_out) {
+  const double* __restrict x = p.x.data();
+  const double* __restrict y = p.y.data();
+  const double* __restrict z = p.z.data();
+  const double* __restrict rad = p.r.data();
+  const Particles::Predicted* __restrict pv = p.pv.data();
+  const std::uint8_t* __restrict active = p.active.data();
+  const std::uint32_t* __restrict rmin = nl.rmin.data();
+  const std::uint8_t* __restrict touching = nl.touching.data();
+  const Vec3* __restrict pair_f = nl.pair_f.data();
+  const Vec3* __restrict pair_tj = nl.pair_tj.data();
+  const std::uint32_t* __restrict rstart = nl.rstart.data();
+  const std::uint32_t* __restrict rpair = nl.rpair.data();
+  const std::uint32_t* __restrict wstart = nl.wstart.data();
+  const double* __restrict x0 = nl.x0.data();
+  const double* __restrict y0 = nl.y0.data();
+  const double* __restrict z0 = nl.z0.data();
+  double* __restrict fx = p.fx.data();
+  double* __restrict fy = p.fy.data();
+  double* __restrict fz = p.fz.data();
+  double* __restrict tx = p.tx.data();
+  double* __restrict ty = p.ty.data();
+  double* __restrict tz = p.tz.data();
+  double* __restrict vx = p.vx.data();
+  double* __restrict vy = p.vy.data();
+  double* __restrict vz = p.vz.data();
+  double* __restrict wx = p.wx.data();
+  double* __restrict wy = p.wy.data();
+  double* __restrict wz = p.wz.data();
+  const double* __restrict mass = p.m.data();
+  const double* __restrict inv_m = p.inv_m.data();
+  const double* __restrict inv_i = p.inv_i.data();
+  WallSlot* __restrict wall_slots = p.walls.data();
+  Reaction* __restrict action = action_.data();
+  Reaction* __restrict reaction = reaction_.data();
+  const Wall* wall_list = walls.data();
+  const std::uint16_t* wlist = nl.wlist.data();
+  const double dt = pass.dt, kick_h = pass.kick_h;
+  const bool look_ahead = pass.look_ahead;
+  const bool all_direct = block.lo == 0;  // the first block holds all its grains' pairs
+  double worst = worst_out, ahead = ahead_out;
+  const std::size_t count = direct ? block.hi - block.lo : imports.size();
+  for (std::size_t at = 0; at < count; ++at) {
+    const std::size_t i = direct ? block.lo + at : imports[at];
+    if (direct && !all_direct && !block.holds_all(rmin, i)) {  // i < hi: rmin[i] < lo
+      imports.push_back(static_cast<std::uint32_t>(i));
+      continue;
+    }
+    const Vec3 x_i{x[i], y[i], z[i]};
+    if (!active[i]) {  // no contacts: no force, no drift
+      fx[i] = fy[i] = fz[i] = 0.0;
+      tx[i] = ty[i] = tz[i] = 0.0;
+      if (look_ahead) ahead = std::max(ahead, disp2_since(x_i, x0[i], y0[i], z0[i]));
+      continue;
+    }
+    Vec3 r{reaction[i].fx, reaction[i].fy, reaction[i].fz};
+    Vec3 rt{reaction[i].tx, reaction[i].ty, reaction[i].tz};
+    if (!direct) sum_slots(i, rstart, rpair, touching, pair_f, pair_tj, r, rt);
+    Vec3 f = Vec3{action[i].fx, action[i].fy, action[i].fz} + r;
+    Vec3 t = Vec3{action[i].tx, action[i].ty, action[i].tz} + rt;
+    action[i] = reaction[i] = Reaction{};  // zero for the next pair pass
+    const bool leaves = pass.leaves(x_i);
+    if (leaves) my_exits.push_back(static_cast<std::uint32_t>(i));
+    add_wall_contacts(wall_list, wlist, wstart[i], wstart[i + 1], wall_slots + i * kWallSlots, x_i,
+                      rad[i], mass[i], pv[i], *pass.wlaw, dt, f, t, worst);
+    f = f + mass[i] * pass.g;
+    fx[i] = f.x;
+    fy[i] = f.y;
+    fz[i] = f.z;
+    tx[i] = t.x;
+    ty[i] = t.y;
+    tz[i] = t.z;
+    if (kick_h != 0.0) {  // the second half kick of velocity Verlet: the forces are final
+      const double im = inv_m[i], ii = inv_i[i];
+      const Vec3 v{vx[i] + kick_h * f.x * im, vy[i] + kick_h * f.y * im, vz[i] + kick_h * f.z * im};
+      vx[i] = v.x;
+      vy[i] = v.y;
+      vz[i] = v.z;
+      wx[i] += kick_h * t.x * ii;
+      wy[i] += kick_h * t.y * ii;
+      wz[i] += kick_h * t.z * ii;
+      if (look_ahead) {  // for the next step's rebuild test; a grain that leaves stays put
+        const Vec3 next = leaves ? x_i : drifted(x_i, v, f, im, kick_h, dt);
+        ahead = std::max(ahead, disp2_since(next, x0[i], y0[i], z0[i]));
+      }
+    }
+  }
+  worst_out = worst;
+  ahead_out = ahead;
+}
+
+void System::close_force_pass(const ForcePass& pass, std::size_t team_used, double worst,
+                              double ahead) {
+  if (team_used + 1 != pass_edges_.size()) {  // the blocks were equal parts (own_block)
     pass_edges_.resize(team_used + 1);
-    for (std::size_t t = 0; t <= team_used; ++t) pass_edges_[t] = q.size() * t / team_used;
+    for (std::size_t t = 0; t <= team_used; ++t) pass_edges_[t] = p.size() * t / team_used;
     weighed_generation_ = ~std::uint64_t{0};  // weigh again before the next pass
-  } else if (split) {
+  } else if (pass.split) {
     learn_speeds();  // the next pass's blocks follow the threads' speeds
   }
   worst_overlap_rel = worst;
-  ahead_ = Ahead{look_ahead, ahead, list.generation, dt};
+  ahead_ = Ahead{pass.look_ahead, ahead, nl.generation, pass.dt};
   exits_.clear();  // the threads' blocks are in index order
   for (const auto& mine : exits_of_) exits_.insert(exits_.end(), mine.begin(), mine.end());
 }

@@ -19,9 +19,11 @@
 
 namespace dosekit::dem {
 
+struct ContactBatch;
+
 struct SystemParams {
-  ContactModel pair;       ///< grain-grain law
-  ContactModel wall;       ///< grain-wall law (same law, wall friction)
+  ContactModel pair;  ///< grain-grain law
+  ContactModel wall;  ///< grain-wall law (same law, wall friction)
   double dt_s = 1e-6;
   double skin_m = 2.5e-4;
   Periodic periodic;
@@ -33,8 +35,8 @@ struct SystemParams {
   bool watch_exits = false;
   double exit_z_m = 0.0;
   /// Whether, on more than one thread, a step whose lists hold runs the integration in the
-  /// force pass (System::step). Off: a pass of its own every step, as before 2026-12-18; the
-  /// same results either way (a test holds them equal), kept to show that.
+  /// force pass (System::step). Off: a pass of its own every step. The same results either way
+  /// (a test holds them equal); the switch is kept to show that.
   bool fused_steps = true;
 };
 
@@ -48,7 +50,7 @@ class System {
   double t_s = 0.0;
   std::uint64_t steps = 0;
   std::uint64_t rebuilds = 0;
-  std::uint64_t steps_fused = 0;  ///< steps whose integration ran in the force pass
+  std::uint64_t steps_fused = 0;   ///< steps whose integration ran in the force pass
   double worst_overlap_rel = 0.0;  ///< max over the run of overlap / (smaller diameter)
   /// The gravity profile's clock starts here (gate opening); before it, g = profile(0).
   double gravity_t0_s = std::numeric_limits<double>::infinity();
@@ -68,9 +70,7 @@ class System {
   /// The grains that left the domain in the last step (prm.watch_exits), in index order,
   /// deactivated by it (their forces in that step applied). Found by the force pass, each
   /// thread over its own grains: a serial test of every grain's position after each step would
-  /// draw every line the other threads wrote over to the calling core (measured on an AMD EPYC
-  /// guest: the 2-thread hopper at 1.2-1.4e7 particle-steps/s with that loop, 1.6e7 with the
-  /// gate shut).
+  /// draw every line the other threads wrote over to the calling core.
   [[nodiscard]] const std::vector<std::uint32_t>& exits() const { return exits_; }
 
  private:
@@ -81,7 +81,35 @@ class System {
   /// build (ahead_).
   /// `integrate`: first the step's first half kick and drift (of kick_h), each thread on its
   /// block of the pass, and the predicted velocities.
+  /// The driver of the steps below (system.cpp describes the passes).
   void compute_forces(double kick_h, bool integrate);
+  struct ForcePass;  ///< a pass's constants, shared by its threads (system.cpp)
+  struct Block;      ///< a thread's block of grains in a pass (system.cpp)
+  /// The calling thread's block in a parallel region: pass_edges_'s, or an equal part.
+  [[nodiscard]] Block own_block() const;
+  /// Before the parallel region: the blocks, the scratch sized, the pass's constants.
+  ForcePass plan_force_pass(double kick_h, bool integrate);
+  /// Pass 1, per thread: its block's pairs, in batches (test_pairs, fill_contacts,
+  /// flush_batch); the largest relative overlap into `worst`, the time spent waiting into
+  /// `waited` (s).
+  void pair_pass(const ForcePass& pass, const Block& block, std::size_t me, double& worst,
+                 double& waited);
+  /// Waits for the drift of the blocks after `me`; returns the time waited (s).
+  double wait_for_later_drifts(const ForcePass& pass, std::size_t me) const;
+  std::size_t test_pairs(const ForcePass& pass, std::uint32_t k, std::uint32_t k_end, std::size_t e,
+                         ContactBatch& batch);
+  void fill_contacts(std::size_t first, std::size_t end, ContactBatch& batch) const;
+  std::uint64_t flush_batch(const ForcePass& pass, const Block& block, ContactBatch& batch,
+                            double& worst);
+  /// Pass 2, per thread: each grain of its block gathers its forces (gather_grains), then the
+  /// kick; the largest relative overlap into `worst`, displacement into `ahead`.
+  void gather_pass(const ForcePass& pass, const Block& block, std::size_t me, double& worst,
+                   double& ahead, double& waited);
+  void gather_grains(const ForcePass& pass, const Block& block, bool direct,
+                     std::vector<std::uint32_t>& imports, std::vector<std::uint32_t>& my_exits,
+                     double& worst_out, double& ahead_out);
+  /// After the parallel region: the next pass's blocks, worst_overlap_rel, ahead_, exits_.
+  void close_force_pass(const ForcePass& pass, std::size_t team_used, double worst, double ahead);
   /// The work of grain i in the pair pass, which splits it into the threads' blocks (the split
   /// changes which thread computes a grain, never a result): its listed pairs and its
   /// contacts in the last pass.
@@ -172,12 +200,12 @@ class System {
   std::vector<Reaction> reaction_;
   /// The forces and torques on each grain from the pairs where it is i, summed in pair order
   /// by the pair pass. The gather adds the two, and leaves both zero for the next pass: no
-  /// clearing pass (which cost ~2 % of a chute step), and zeros whatever a re-sort permutes
-  /// or drops. Scratch: not saved, a copy or a load starts from zeros.
+  /// clearing pass, and zeros whatever a re-sort permutes or drops. Scratch: not saved, a copy
+  /// or a load starts from zeros.
   std::vector<Reaction> action_;
   /// The first grain of each thread's block in the last pair pass (size team + 1).
   std::vector<std::size_t> pass_edges_;
-  std::vector<std::vector<std::uint32_t>> exits_of_;  ///< per thread, its grains' exits
+  std::vector<std::vector<std::uint32_t>> exits_of_;    ///< per thread, its grains' exits
   std::vector<std::vector<std::uint32_t>> imports_of_;  ///< per thread: grains with slots to read
   std::vector<std::uint32_t> exits_;
 };

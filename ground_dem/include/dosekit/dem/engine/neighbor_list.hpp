@@ -50,24 +50,24 @@ struct NeighborList {
   std::vector<std::uint32_t> owner;
   // Contact history per pair (ContactHistory's two parts, apart: the pair pass of the linear
   // law streams the springs only, and half the bytes of a pair's history go unread).
-  std::vector<Vec3> xi;                ///< per pair: tangential spring (m)
-  std::vector<Vec3> m_roll;            ///< per pair: rolling torque on grain i (N m)
+  std::vector<Vec3> xi;      ///< per pair: tangential spring (m)
+  std::vector<Vec3> m_roll;  ///< per pair: rolling torque on grain i (N m)
   [[nodiscard]] ContactHistory history(std::size_t k) const { return {xi[k], m_roll[k]}; }
   void set_history(std::size_t k, const ContactHistory& h) {
     xi[k] = h.xi;
     m_roll[k] = h.m_roll;
   }
-  std::vector<std::uint32_t> rstart;   ///< size N+1: reverse CSR
-  std::vector<std::uint32_t> rpair;    ///< pair indices where the grain is j, ascending
-  std::vector<std::uint32_t> wstart;   ///< size N+1: walls near each grain
+  std::vector<std::uint32_t> rstart;  ///< size N+1: reverse CSR
+  std::vector<std::uint32_t> rpair;   ///< pair indices where the grain is j, ascending
+  std::vector<std::uint32_t> wstart;  ///< size N+1: walls near each grain
   std::vector<std::uint16_t> wlist;
-  std::vector<double> x0, y0, z0;      ///< positions at the last build
+  std::vector<double> x0, y0, z0;  ///< positions at the last build
   // Scratch for the pair pass: force on i and torque on j of a contact whose j the pass cannot
   // sum straight (see rmin), stored at the pair's position in the reverse list (rpos), so that
   // the per-grain gather reads them in sequence. Written and read in the same step, for the
   // same contacts: sized at a build, never cleared.
   std::vector<Vec3> pair_f, pair_tj;
-  std::vector<std::uint32_t> rpos;     ///< per pair: its index in rpair (rpair[rpos[k]] == k)
+  std::vector<std::uint32_t> rpos;  ///< per pair: its index in rpair (rpair[rpos[k]] == k)
   /// Per grain: the smallest i of the pairs where it is j (the grain itself when there are
   /// none). A thread whose block of grains holds j and rmin[j] holds all of j's reactions and
   /// sums them straight into j's accumulator; otherwise they go through the slots above.
@@ -87,8 +87,8 @@ struct NeighborList {
   /// are not listed (they never interact). `threads` >= 1.
   void build(Particles& p, const std::vector<Wall>& walls, double skin, const Periodic& per,
              const Bounds& bounds, int threads);
-  /// Derives rpos from rpair, owner, rmin, the pairs' effective masses, and sizes the pair scratch (after
-  /// build or a checkpoint load; on `threads` >= 1); counts a new generation of the lists.
+  /// Derives rpos from rpair, owner, rmin, the pairs' effective masses, and sizes the pair scratch
+  /// (after build or a checkpoint load; on `threads` >= 1); counts a new generation of the lists.
   void prepare_scratch(const Particles& p, int threads);
   /// Counts the lists built or loaded (prepare_scratch): what depends on them can tell when
   /// they changed.
@@ -100,6 +100,17 @@ struct NeighborList {
   std::vector<Vec3> prev_xi_, prev_m_roll_;
   std::vector<std::vector<std::uint32_t>> found_;
   std::vector<std::vector<std::uint16_t>> wfound_;
+
+ private:
+  // build's steps that work on the lists' own buffers (the others are file-local in
+  // neighbor_list.cpp).
+  /// Swaps the lists into the prev_ buffers, whose capacity the new lists then reuse.
+  void take_old_lists();
+  /// The history of the old lists' contacts (prev_, by the grains' old indices) onto the new
+  /// pairs; `order[k]` is the old index of new grain k, `n_old` the old grain count.
+  void carry_history(const std::vector<std::uint32_t>& order, std::size_t n_old, int threads);
+  /// Gives the prev_ buffers room for lists of the present size.
+  void spare_old_lists();
 };
 
 }  // namespace dosekit::dem

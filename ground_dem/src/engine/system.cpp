@@ -764,8 +764,10 @@ void System::gather_grains(const ForcePass& pass, const Block& block, bool direc
     action[i] = reaction[i] = Reaction{};  // zero for the next pair pass
     const bool leaves = pass.leaves(x_i);
     if (leaves) my_exits.push_back(static_cast<std::uint32_t>(i));
-    add_wall_contacts(wall_list, wlist, wstart[i], wstart[i + 1], wall_slots + i * kWallSlots, x_i,
-                      rad[i], mass[i], pv[i], *pass.wlaw, dt, f, t, worst);
+    if (wstart[i] != wstart[i + 1]) {  // (a grain far from the walls skips their inputs)
+      add_wall_contacts(wall_list, wlist, wstart[i], wstart[i + 1], wall_slots + i * kWallSlots,
+                        x_i, rad[i], mass[i], pv[i], *pass.wlaw, dt, f, t, worst);
+    }
     f = f + mass[i] * pass.g;
     fx[i] = f.x;
     fy[i] = f.y;

@@ -256,9 +256,8 @@ int main(int argc, char** argv) {
     s.prm.threads = threads;
     // Two list builds before the clock, as LAMMPS's `run` builds its lists in its setup: a
     // copied vector has no spare capacity, and the build alternates between two sets of list
-    // buffers, so without them the first timed build reallocated and faulted in some 10 MB of
-    // per-pair arrays (55 ms against 12.8 for the builds after it on one thread, 37 against 7.0
-    // on two: 2.5 % and 3.4 % of a 1,000-step run). A rebuild moves no grain.
+    // buffers, so without them the first timed build would reallocate and fault in some 10 MB
+    // of per-pair arrays inside the timing. A rebuild moves no grain.
     s.rebuild();
     s.rebuild();
     const std::uint64_t rebuilds0 = s.rebuilds, fused0 = s.steps_fused;

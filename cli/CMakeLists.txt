@@ -1,4 +1,4 @@
-# The `dosekit` executable: one contract (DESIGN.md "One executable, one contract").
+# The `dosekit` executable: one contract for every command (docs/architecture.md, "The CLI contract").
 # Each command is a src/cmd_*.cpp that registers itself; adding a command adds a file.
 # Everything else in src/ (option helpers over CLI11, JSON output over nlohmann-json, CSV
 # helpers) forms dosekit_cli_core, which the CLI tests link directly.

@@ -1,4 +1,4 @@
-# flightlib: the flight code. No heap, no exceptions, no RTTI (DESIGN.md "flightlib rules").
+# flightlib: the flight code. No heap, no exceptions, no RTTI (docs/architecture.md, "flightlib's rules").
 # The models are templates in include/; src/ holds the explicit instantiations for the three
 # scalar types (float, double, Fix64), so a flight build links ordinary object code and the
 # no-heap check (tests/flightlib/test_no_heap) can inspect it with nm.

@@ -1,8 +1,8 @@
 # hil_sim: the hardware-in-the-loop bench (plant, sensors, profiles, packet link) and the
 # flight side of its link, dosekit-flight.
 #
-# dosekit-flight links dosekit::flight ONLY (DESIGN.md: "a separate executable linked against
-# flightlib only"). Its resolved link closure is written to dosekit-flight.link.txt at
+# dosekit-flight links dosekit::flight ONLY: the flight side of the link is built from flight
+# code alone (docs/architecture.md). Its resolved link closure is written to dosekit-flight.link.txt at
 # generate time, and tests/hil_sim/test_flight_link.cpp checks it (and the binary, with nm).
 add_executable(dosekit-flight ${CMAKE_CURRENT_SOURCE_DIR}/flight/main.cpp)
 target_link_libraries(dosekit-flight PRIVATE dosekit::flight)

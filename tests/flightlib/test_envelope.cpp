@@ -1,6 +1,6 @@
 // Worst relative error of every entry point and scalar type against the long double reference
 // (tests/vectors/reference.hpp, the paper's equations written literally) over the operating
-// envelope of DESIGN.md: g 0.05-3 g0, mu 0.05-1.2, a 2-100 mm, d 10 um-3 mm (d < a; Beverloo
+// envelope (docs/models.md): g 0.05-3 g0, mu 0.05-1.2, a 2-100 mm, d 10 um-3 mm (d < a; Beverloo
 // D >= 2 k d). Prints the table published in docs/models.md and asserts the published bounds.
 // DLA y is judged relative to the layer's start height xi (y -> 0 at the exit).
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
-// Hopper geometry: the converging-section volume and the bed porosity of a bed that never
-// reaches the straight section (small fills of fig8), which used to read as porosity 1.
+// Hopper geometry: the converging-section volume, and the porosity of a bed that never reaches
+// the straight section (small fills of fig8), measured in the converging stages it fills.
 #include <gtest/gtest.h>
 
 #include <algorithm>

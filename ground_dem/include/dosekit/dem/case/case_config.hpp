@@ -38,7 +38,7 @@ class ConfigError : public std::invalid_argument {
 };
 
 /// Every input of a case. Defaults are those of the default scenario (fig8) with the
-/// coarse-graining choice of DESIGN.md: 1 mm grains and a reduced stiffness of 1e4 N/m
+/// coarse-graining choice of docs/ground_dem.md: 1 mm grains and a reduced stiffness of 1e4 N/m
 /// (Table 1 has 1e8 N/m; set stiffness_n_m = 1e8 to restore it).
 struct CaseConfig {
   std::string scenario = "fig8";  ///< "fig8" | "slot" | "silo"

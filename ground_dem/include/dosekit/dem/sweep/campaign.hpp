@@ -1,5 +1,5 @@
 // Gravity sweeps (the reference tables): the cases of a sweep, the outcome of one case, the
-// injected case runner, and the per-g table aggregated over seeds (DESIGN.md "Sweeps").
+// injected case runner, and the per-g table aggregated over seeds (docs/tables.md).
 // Context: host only (allocates, may throw). Thread-safety: plain data, no shared state.
 #pragma once
 

@@ -37,8 +37,8 @@
 // LIGGGHTS. Prints figures, asserts nothing (docs/performance.md).
 #include <algorithm>
 #include <chrono>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -138,8 +138,8 @@ bool write_csv(const dem::System& s, const std::string& path) {
   const dem::Particles& p = s.p;
   for (std::size_t i = 0; i < p.size(); ++i) {
     std::fprintf(f, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d\n", p.x[i],
-                 p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i],
-                 2.0 * p.r[i], p.inv_m[i] == 0.0 ? 1 : 0);
+                 p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i], 2.0 * p.r[i],
+                 p.inv_m[i] == 0.0 ? 1 : 0);
   }
   return std::fclose(f) == 0;
 }
@@ -220,12 +220,12 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < warm.p.size(); ++i) {
     if (warm.p.inv_m[i] > 0.0) vx += warm.p.vx[i], ++mobile;
   }
-  std::printf("dosekit chute: %zu grains (%zu frozen base), state at t = %.2f sqrt(d/g) (warm-up "
-              "%lld steps in %.4g s on %d threads, or read): %.2f listed neighbours and %.2f "
-              "contacts per grain, mean velocity down the slope %.3f sqrt(g d)\n",
-              warm.p.size(), warm.p.size() - mobile, warm.t_s, have_state ? 0LL : warmup, warm_s,
-              most, before.pairs_per_grain, before.contacts_per_grain,
-              vx / static_cast<double>(mobile));
+  std::printf(
+      "dosekit chute: %zu grains (%zu frozen base), state at t = %.2f sqrt(d/g) (warm-up "
+      "%lld steps in %.4g s on %d threads, or read): %.2f listed neighbours and %.2f "
+      "contacts per grain, mean velocity down the slope %.3f sqrt(g d)\n",
+      warm.p.size(), warm.p.size() - mobile, warm.t_s, have_state ? 0LL : warmup, warm_s, most,
+      before.pairs_per_grain, before.contacts_per_grain, vx / static_cast<double>(mobile));
   std::fflush(stdout);
   if (alternate) {
     dem::System s = warm;
@@ -244,10 +244,11 @@ int main(int argc, char** argv) {
     const double n = static_cast<double>(s.p.size());
     const double rate_a = done[0] > 0 ? n * static_cast<double>(done[0]) / wall[0] : 0.0;
     const double rate_b = done[1] > 0 ? n * static_cast<double>(done[1]) / wall[1] : 0.0;
-    std::printf("dosekit chute: %zu grains, %lld steps alternating in blocks of %lld: %d threads "
-                "%.4g particle-steps/s (%lld steps), %d threads %.4g (%lld steps), ratio %.3f\n",
-                s.p.size(), steps, kBlock, thread_counts[0], rate_a, done[0], thread_counts[1],
-                rate_b, done[1], rate_a > 0.0 ? rate_b / rate_a : 0.0);
+    std::printf(
+        "dosekit chute: %zu grains, %lld steps alternating in blocks of %lld: %d threads "
+        "%.4g particle-steps/s (%lld steps), %d threads %.4g (%lld steps), ratio %.3f\n",
+        s.p.size(), steps, kBlock, thread_counts[0], rate_a, done[0], thread_counts[1], rate_b,
+        done[1], rate_a > 0.0 ? rate_b / rate_a : 0.0);
     return 0;
   }
   double one = 0.0;
@@ -263,19 +264,21 @@ int main(int argc, char** argv) {
     const std::uint64_t rebuilds0 = s.rebuilds, fused0 = s.steps_fused;
     const auto t0 = std::chrono::steady_clock::now();
     for (long long k = 0; k < steps; ++k) s.step();
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double rate = static_cast<double>(s.p.size()) * static_cast<double>(steps) / wall;
     if (threads == 1) one = rate;
     const Load after = load_of(s);
-    std::printf("dosekit chute: %zu grains, %lld steps, dt %g, threads %d: %.4g s wall, "
-                "%.4g particle-steps/s (%.4g per thread), speed-up %s, %llu rebuilds, "
-                "%llu steps integrated in the force pass, "
-                "%.2f neighbours and %.2f contacts per grain at the end, contact kernel %s\n",
-                s.p.size(), steps, kDt, threads, wall, rate, rate / threads,
-                one > 0.0 ? std::to_string(rate / one).substr(0, 4).c_str() : "-",
-                static_cast<unsigned long long>(s.rebuilds - rebuilds0),
-                static_cast<unsigned long long>(s.steps_fused - fused0), after.pairs_per_grain,
-                after.contacts_per_grain, dem::batch_kernel_name(dem::batch_kernel_for(s.prm.pair)));
+    std::printf(
+        "dosekit chute: %zu grains, %lld steps, dt %g, threads %d: %.4g s wall, "
+        "%.4g particle-steps/s (%.4g per thread), speed-up %s, %llu rebuilds, "
+        "%llu steps integrated in the force pass, "
+        "%.2f neighbours and %.2f contacts per grain at the end, contact kernel %s\n",
+        s.p.size(), steps, kDt, threads, wall, rate, rate / threads,
+        one > 0.0 ? std::to_string(rate / one).substr(0, 4).c_str() : "-",
+        static_cast<unsigned long long>(s.rebuilds - rebuilds0),
+        static_cast<unsigned long long>(s.steps_fused - fused0), after.pairs_per_grain,
+        after.contacts_per_grain, dem::batch_kernel_name(dem::batch_kernel_for(s.prm.pair)));
     std::fflush(stdout);
   }
   return 0;

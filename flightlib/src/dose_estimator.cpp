@@ -31,17 +31,16 @@ template <class T, std::size_t W>
 Status DoseEstimator<T, W>::configure(const Config& cfg) noexcept {
   m_configured = false;
   const T one = static_cast<T>(1);
-  const bool ok = cfg.prior.kind() != FlowPrior<T>::Kind::none && positive(cfg.target_mass_kg) &&
-                  positive(cfg.mass_sigma_kg) && positive(cfg.accel_sigma_m_s2) &&
-                  positive(cfg.tick_s) && positive(cfg.flow_tau_s) && positive(cfg.flow_noise_rel) &&
-                  positive(cfg.correction_sigma0) && positive(cfg.correction_noise) &&
-                  positive(cfg.jam_window_s) && positive(cfg.jam_fraction) &&
-                  positive(cfg.resume_fraction) && cfg.jam_fraction < cfg.resume_fraction &&
-                  !(cfg.resume_fraction > one) && positive(cfg.spike_sigma) &&
-                  cfg.spike_reseat_ticks > 0 && positive(cfg.stale_after_s) &&
-                  finite(cfg.slow_g_m_s2) && !(cfg.slow_g_m_s2 < T{}) &&
-                  positive(cfg.accel_max_m_s2) && finite(cfg.vibration_noise_factor) &&
-                  !(cfg.vibration_noise_factor < one);
+  const bool ok =
+      cfg.prior.kind() != FlowPrior<T>::Kind::none && positive(cfg.target_mass_kg) &&
+      positive(cfg.mass_sigma_kg) && positive(cfg.accel_sigma_m_s2) && positive(cfg.tick_s) &&
+      positive(cfg.flow_tau_s) && positive(cfg.flow_noise_rel) && positive(cfg.correction_sigma0) &&
+      positive(cfg.correction_noise) && positive(cfg.jam_window_s) && positive(cfg.jam_fraction) &&
+      positive(cfg.resume_fraction) && cfg.jam_fraction < cfg.resume_fraction &&
+      !(cfg.resume_fraction > one) && positive(cfg.spike_sigma) && cfg.spike_reseat_ticks > 0 &&
+      positive(cfg.stale_after_s) && finite(cfg.slow_g_m_s2) && !(cfg.slow_g_m_s2 < T{}) &&
+      positive(cfg.accel_max_m_s2) && finite(cfg.vibration_noise_factor) &&
+      !(cfg.vibration_noise_factor < one);
   if (!ok) return Status::invalid_parameter;
   // Samples the window must hold at the nominal tick rate, plus one at each end.
   const T needed = cfg.jam_window_s / cfg.tick_s + static_cast<T>(2);
@@ -94,7 +93,8 @@ void DoseEstimator<T, W>::predict(T dt, T p, bool flowing) noexcept {
   const T c = abs_of(m_x(2));
   const T flow_scale = pe * c;
   const T g = m_g_last > m_cfg.accel_sigma_m_s2 ? m_g_last : m_cfg.accel_sigma_m_s2;
-  const T sigma_p = flowing ? (one - a) * c * p * m_cfg.accel_sigma_m_s2 / (static_cast<T>(2) * g) : T{};
+  const T sigma_p =
+      flowing ? (one - a) * c * p * m_cfg.accel_sigma_m_s2 / (static_cast<T>(2) * g) : T{};
   const T floor_rate = static_cast<T>(0.01) * m_cfg.mass_sigma_kg;  // kg/s per sqrt(s)
   const T q_r = m_cfg.flow_noise_rel * m_cfg.flow_noise_rel * flow_scale * flow_scale * dt +
                 floor_rate * floor_rate * dt + sigma_p * sigma_p;
@@ -202,7 +202,7 @@ void DoseEstimator<T, W>::detect_flow_events(T t_now, T p, bool gate_open) noexc
     }
   } else {
     const T need = m_cfg.resume_fraction * expected > four * s.sd ? m_cfg.resume_fraction * expected
-                                                                   : four * s.sd;
+                                                                  : four * s.sd;
     if (s.slope > need) {
       m_jammed = false;
       m_resumed_recent = true;
@@ -240,7 +240,8 @@ void DoseEstimator<T, W>::publish(T t_now, T p, T g, bool flowing, bool implausi
     const T r = m_x(1);
     const T j0 = -static_cast<T>(1) / r;
     const T j1 = -remaining / (r * r);
-    const T var = j0 * j0 * m_P(0, 0) + static_cast<T>(2) * j0 * j1 * m_P(0, 1) + j1 * j1 * m_P(1, 1);
+    const T var =
+        j0 * j0 * m_P(0, 0) + static_cast<T>(2) * j0 * j1 * m_P(0, 1) + j1 * j1 * m_P(1, 1);
     const T t_done = t_now + remaining / r;
     if (finite(t_done)) {
       e.t_done_valid = true;
@@ -321,7 +322,8 @@ Status DoseEstimator<T, W>::update(const Sample& s) noexcept {
   const T g = m_have_g ? m_g_last : T{};
   const Sampled<T> prior = m_have_g ? m_cfg.prior.rate_kg_s(g) : Sampled<T>{};
   const T p = prior.status == Status::invalid_parameter ? T{} : prior.value;
-  m_sigma_now = m_cfg.mass_sigma_kg * (s.vibrator_on ? m_cfg.vibration_noise_factor : static_cast<T>(1));
+  m_sigma_now =
+      m_cfg.mass_sigma_kg * (s.vibrator_on ? m_cfg.vibration_noise_factor : static_cast<T>(1));
 
   if (s.gate_open && !m_gate_was_open) {
     m_t_gate_open = s.t_s;

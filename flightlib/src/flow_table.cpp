@@ -1,7 +1,7 @@
 // Explicit instantiations of the flight-table interpolator and the flow prior for the three
 // flightlib scalars, so their object code exists for the no-heap check and cross builds.
-#include "dosekit/flight/flow_prior.hpp"
 #include "dosekit/flight/flow_table.hpp"
+#include "dosekit/flight/flow_prior.hpp"
 
 namespace dosekit::flight {
 

@@ -52,19 +52,28 @@ class Reader {
   std::size_t m_pos = 0;
 };
 
-[[nodiscard]] bool finite(float v) noexcept { return std::isfinite(v); }
+[[nodiscard]] bool finite(float v) noexcept {
+  return std::isfinite(v);
+}
 
 }  // namespace
 
 const char* to_string(LinkHealth h) noexcept {
   switch (h) {
-    case LinkHealth::nominal: return "nominal";
-    case LinkHealth::slow: return "slow";
-    case LinkHealth::jammed: return "jammed";
-    case LinkHealth::resumed: return "resumed";
-    case LinkHealth::stale: return "stale";
-    case LinkHealth::implausible: return "implausible";
-    case LinkHealth::unknown: return "unknown";
+    case LinkHealth::nominal:
+      return "nominal";
+    case LinkHealth::slow:
+      return "slow";
+    case LinkHealth::jammed:
+      return "jammed";
+    case LinkHealth::resumed:
+      return "resumed";
+    case LinkHealth::stale:
+      return "stale";
+    case LinkHealth::implausible:
+      return "implausible";
+    case LinkHealth::unknown:
+      return "unknown";
   }
   return "unknown";
 }

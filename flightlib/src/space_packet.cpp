@@ -3,7 +3,8 @@
 
 namespace dosekit::flight {
 
-SpacePacketHeader parse_primary_header(std::span<const std::uint8_t, kPrimaryHeaderSize> in) noexcept {
+SpacePacketHeader parse_primary_header(
+    std::span<const std::uint8_t, kPrimaryHeaderSize> in) noexcept {
   const std::uint16_t w0 = get_u16_be(in.subspan<0, 2>());
   const std::uint16_t w1 = get_u16_be(in.subspan<2, 2>());
   SpacePacketHeader h;
@@ -28,8 +29,10 @@ Result<std::size_t> encode_space_packet(const SpacePacketHeader& h,
   if (out.size() < total) return fail(Status::buffer_too_small);
 
   const auto type_bit = static_cast<std::uint16_t>(h.type == PacketType::tc ? 1U : 0U);
-  const auto w0 = static_cast<std::uint16_t>((type_bit << 12) | ((h.sec_hdr ? 1U : 0U) << 11) | h.apid);
-  const auto w1 = static_cast<std::uint16_t>((static_cast<unsigned>(h.seq_flags) << 14) | h.seq_count);
+  const auto w0 =
+      static_cast<std::uint16_t>((type_bit << 12) | ((h.sec_hdr ? 1U : 0U) << 11) | h.apid);
+  const auto w1 =
+      static_cast<std::uint16_t>((static_cast<unsigned>(h.seq_flags) << 14) | h.seq_count);
   const auto data_length = static_cast<std::uint16_t>(payload.size() + kCrcSize - 1);
   put_u16_be(out.subspan<0, 2>(), w0);
   put_u16_be(out.subspan<2, 2>(), w1);

@@ -72,27 +72,41 @@ int parse_options(int argc, char** argv, Options& o) {
     const char* v = argv[++i];
     Real x = 0;
     if (std::strcmp(k, "--bench-port") == 0) {
-      if (!parse_real(v, x) || x < 1 || x > 65535 || x != std::floor(x)) return usage("bad --bench-port", v);
+      if (!parse_real(v, x) || x < 1 || x > 65535 || x != std::floor(x))
+        return usage("bad --bench-port", v);
       o.bench_port = static_cast<unsigned>(x);
     } else if (std::strcmp(k, "--table") == 0) {
       o.table = v;
     } else if (std::strcmp(k, "--vibrator") == 0) {
-      if (std::strcmp(v, "on") == 0) o.vibrator = true;
-      else if (std::strcmp(v, "off") == 0) o.vibrator = false;
-      else return usage("bad --vibrator (on|off):", v);
+      if (std::strcmp(v, "on") == 0)
+        o.vibrator = true;
+      else if (std::strcmp(v, "off") == 0)
+        o.vibrator = false;
+      else
+        return usage("bad --vibrator (on|off):", v);
     } else if (std::strcmp(k, "--mode") == 0) {
-      if (std::strcmp(v, "lockstep") == 0) o.lockstep = true;
-      else if (std::strcmp(v, "realtime") == 0) o.lockstep = false;
-      else return usage("bad --mode (lockstep|realtime):", v);
+      if (std::strcmp(v, "lockstep") == 0)
+        o.lockstep = true;
+      else if (std::strcmp(v, "realtime") == 0)
+        o.lockstep = false;
+      else
+        return usage("bad --mode (lockstep|realtime):", v);
     } else {
       Real* dst = nullptr;
-      if (std::strcmp(k, "--dose-mass") == 0) dst = &o.dose_mass_kg;
-      else if (std::strcmp(k, "--rate-hz") == 0) dst = &o.rate_hz;
-      else if (std::strcmp(k, "--close-lead-s") == 0) dst = &o.close_lead_s;
-      else if (std::strcmp(k, "--mass-sigma") == 0) dst = &o.mass_sigma_kg;
-      else if (std::strcmp(k, "--jam-window-s") == 0) dst = &o.jam_window_s;
-      else if (std::strcmp(k, "--idle-exit-s") == 0) dst = &o.idle_exit_s;
-      else return usage("unknown option", k);
+      if (std::strcmp(k, "--dose-mass") == 0)
+        dst = &o.dose_mass_kg;
+      else if (std::strcmp(k, "--rate-hz") == 0)
+        dst = &o.rate_hz;
+      else if (std::strcmp(k, "--close-lead-s") == 0)
+        dst = &o.close_lead_s;
+      else if (std::strcmp(k, "--mass-sigma") == 0)
+        dst = &o.mass_sigma_kg;
+      else if (std::strcmp(k, "--jam-window-s") == 0)
+        dst = &o.jam_window_s;
+      else if (std::strcmp(k, "--idle-exit-s") == 0)
+        dst = &o.idle_exit_s;
+      else
+        return usage("unknown option", k);
       if (!parse_real(v, *dst) || *dst < 0) return usage("bad value for", k);
     }
   }
@@ -148,8 +162,8 @@ int load_table(const char* path, fl::FlowTable<Real>& table) {
   }
   std::fclose(f);
   if (rc != 0) return rc;
-  if (table.configure(std::span<const double>(g.data(), n), std::span<const double>(rate.data(), n)) !=
-      fl::Status::ok) {
+  if (table.configure(std::span<const double>(g.data(), n),
+                      std::span<const double>(rate.data(), n)) != fl::Status::ok) {
     return usage("table rejected by FlowTable::configure:", path);
   }
   return 0;
@@ -157,13 +171,20 @@ int load_table(const char* path, fl::FlowTable<Real>& table) {
 
 lk::LinkHealth to_link(fl::DoseHealth h) {
   switch (h) {
-    case fl::DoseHealth::nominal: return lk::LinkHealth::nominal;
-    case fl::DoseHealth::slow: return lk::LinkHealth::slow;
-    case fl::DoseHealth::jammed: return lk::LinkHealth::jammed;
-    case fl::DoseHealth::resumed: return lk::LinkHealth::resumed;
-    case fl::DoseHealth::stale: return lk::LinkHealth::stale;
-    case fl::DoseHealth::implausible: return lk::LinkHealth::implausible;
-    case fl::DoseHealth::not_started: return lk::LinkHealth::unknown;
+    case fl::DoseHealth::nominal:
+      return lk::LinkHealth::nominal;
+    case fl::DoseHealth::slow:
+      return lk::LinkHealth::slow;
+    case fl::DoseHealth::jammed:
+      return lk::LinkHealth::jammed;
+    case fl::DoseHealth::resumed:
+      return lk::LinkHealth::resumed;
+    case fl::DoseHealth::stale:
+      return lk::LinkHealth::stale;
+    case fl::DoseHealth::implausible:
+      return lk::LinkHealth::implausible;
+    case fl::DoseHealth::not_started:
+      return lk::LinkHealth::unknown;
   }
   return lk::LinkHealth::unknown;
 }
@@ -181,7 +202,8 @@ struct Counters {
 
 class FlightSide {
  public:
-  FlightSide(const Options& o, int fd, const sockaddr_in& bench) : m_o(o), m_fd(fd), m_bench(bench) {}
+  FlightSide(const Options& o, int fd, const sockaddr_in& bench)
+      : m_o(o), m_fd(fd), m_bench(bench) {}
 
   int configure(const fl::FlowTable<Real>& table) {
     auto prior = fl::FlowPrior<Real>::table(table.view());
@@ -222,9 +244,12 @@ class FlightSide {
     auto d = fl::decode_space_packet(bytes, accepted);
     if (!d) {
       switch (d.error()) {
-        case fl::Status::bad_crc: return reject(m_c.bad_crc);
-        case fl::Status::unknown_apid: return reject(m_c.unknown_apid);
-        default: return reject(m_c.malformed);
+        case fl::Status::bad_crc:
+          return reject(m_c.bad_crc);
+        case fl::Status::unknown_apid:
+          return reject(m_c.unknown_apid);
+        default:
+          return reject(m_c.malformed);
       }
     }
     const std::uint16_t apid = d->header.apid;
@@ -254,7 +279,8 @@ class FlightSide {
   void on_silence(double silent_s) {
     if (!m_stepped) return;
     const Real t = m_last_t + static_cast<Real>(silent_s);
-    const auto ticks = static_cast<std::uint32_t>(std::lround(silent_s * static_cast<double>(m_o.rate_hz)));
+    const auto ticks =
+        static_cast<std::uint32_t>(std::lround(silent_s * static_cast<double>(m_o.rate_hz)));
     step(m_last_tick + ticks, t);
   }
 
@@ -288,7 +314,8 @@ class FlightSide {
     }
     (void)m_est.update(s);  // the status is reflected in the estimate's health
     const auto& e = m_est.estimate();
-    const bool usable = e.health != fl::DoseHealth::stale && e.health != fl::DoseHealth::implausible &&
+    const bool usable = e.health != fl::DoseHealth::stale &&
+                        e.health != fl::DoseHealth::implausible &&
                         e.health != fl::DoseHealth::not_started;
     fl::DoseController<Real>::Input in;
     in.t_s = t_s > m_last_t || !m_stepped ? t_s : m_last_t;
@@ -311,8 +338,9 @@ class FlightSide {
     tm.time_to_dose_s = e.t_done_valid ? static_cast<float>(e.t_done_s - t_s) : 0.0f;
     tm.time_to_dose_sigma_s = e.t_done_valid ? static_cast<float>(e.t_done_sd_s) : 0.0f;
     tm.health = to_link(e.health);
-    tm.flags = static_cast<std::uint8_t>((e.t_done_valid ? lk::kTtdValid : 0) | (stale ? lk::kDataStale : 0) |
-                                         (c.done ? lk::kDoseDone : 0));
+    tm.flags =
+        static_cast<std::uint8_t>((e.t_done_valid ? lk::kTtdValid : 0) |
+                                  (stale ? lk::kDataStale : 0) | (c.done ? lk::kDoseDone : 0));
     tm.frames_accepted = m_c.accepted;
     tm.packets_rejected = m_c.rejected;
     tm.stale_steps = m_c.stale_steps;
@@ -339,7 +367,8 @@ class FlightSide {
     std::array<std::uint8_t, 96> out{};
     auto m = fl::encode_space_packet(h, std::span<const std::uint8_t>(payload.data(), *n), out);
     if (!m) return;
-    (void)::sendto(m_fd, out.data(), *m, 0, reinterpret_cast<const sockaddr*>(&m_bench), sizeof m_bench);
+    (void)::sendto(m_fd, out.data(), *m, 0, reinterpret_cast<const sockaddr*>(&m_bench),
+                   sizeof m_bench);
   }
 
   Options m_o;
@@ -356,10 +385,14 @@ class FlightSide {
   std::uint32_t m_last_tick = 0;
   static std::size_t seq_slot(std::uint16_t apid) {
     switch (apid) {
-      case lk::kApidTelemetry: return 0;
-      case lk::kApidCommand: return 1;
-      case lk::kApidHello: return 2;
-      default: return 3;
+      case lk::kApidTelemetry:
+        return 0;
+      case lk::kApidCommand:
+        return 1;
+      case lk::kApidHello:
+        return 2;
+      default:
+        return 3;
     }
   }
   std::array<std::uint16_t, 4> m_seq{};  // one sequence count per APID we send
@@ -426,7 +459,8 @@ int main(int argc, char** argv) {
     }
     sockaddr_in from{};
     socklen_t len = sizeof from;
-    const ssize_t n = ::recvfrom(fd, buf.data(), buf.size(), MSG_TRUNC, reinterpret_cast<sockaddr*>(&from), &len);
+    const ssize_t n =
+        ::recvfrom(fd, buf.data(), buf.size(), MSG_TRUNC, reinterpret_cast<sockaddr*>(&from), &len);
     if (n < 0) continue;
     // Only the bench's own address is listened to.
     if (from.sin_addr.s_addr != bench.sin_addr.s_addr || from.sin_port != bench.sin_port) continue;
@@ -436,11 +470,12 @@ int main(int argc, char** argv) {
     if (!side.on_datagram(std::span<const std::uint8_t>(buf.data(), used), truncated)) break;
   }
   const Counters& c = side.counters();
-  std::fprintf(stderr,
-               "dosekit-flight: accepted %u frames, rejected %u (crc %u, malformed %u, apid %u, old/dup %u, "
-               "payload %u), stale steps %u\n",
-               c.accepted, c.rejected, c.bad_crc, c.malformed, c.unknown_apid, c.old_seq, c.bad_payload,
-               c.stale_steps);
+  std::fprintf(
+      stderr,
+      "dosekit-flight: accepted %u frames, rejected %u (crc %u, malformed %u, apid %u, old/dup %u, "
+      "payload %u), stale steps %u\n",
+      c.accepted, c.rejected, c.bad_crc, c.malformed, c.unknown_apid, c.old_seq, c.bad_payload,
+      c.stale_steps);
   ::close(fd);
   return rc;
 }

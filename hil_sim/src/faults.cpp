@@ -9,7 +9,8 @@ namespace dosekit::hil {
 FaultInjector::FaultInjector(FaultConfig config, std::uint64_t seed, std::uint64_t stream)
     : m_cfg(config), m_rng(seed, 100 + stream) {
   for (double p : {m_cfg.drop_p, m_cfg.duplicate_p, m_cfg.reorder_p, m_cfg.corrupt_p}) {
-    if (!(p >= 0.0 && p <= 1.0)) throw std::invalid_argument("fault probabilities must be in [0, 1]");
+    if (!(p >= 0.0 && p <= 1.0))
+      throw std::invalid_argument("fault probabilities must be in [0, 1]");
   }
 }
 

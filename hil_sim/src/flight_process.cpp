@@ -113,7 +113,8 @@ std::string find_flight_executable() {
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
     const fs::path dir = self.parent_path();
-    for (const fs::path& cand : {dir / "dosekit-flight", dir / ".." / "hil_sim" / "dosekit-flight"}) {
+    for (const fs::path& cand :
+         {dir / "dosekit-flight", dir / ".." / "hil_sim" / "dosekit-flight"}) {
       if (fs::exists(cand, ec)) return cand.lexically_normal().string();
     }
   }

@@ -14,7 +14,8 @@
 namespace dosekit::hil {
 namespace {
 
-constexpr const char* kHeader = "g_m_s2,mass_rate_kg_s,mass_rate_ci95_kg_s,t_empty_s,jam_fraction,runs";
+constexpr const char* kHeader =
+    "g_m_s2,mass_rate_kg_s,mass_rate_ci95_kg_s,t_empty_s,jam_fraction,runs";
 
 std::string strip(const std::string& s) {
   std::string out;
@@ -32,7 +33,8 @@ GroundTable::GroundTable(std::vector<TableRow> rows, std::string origin)
   for (std::size_t i = 0; i < m_rows.size(); ++i) {
     const auto& r = m_rows[i];
     const std::string where = m_origin + ": row " + std::to_string(i + 1);
-    if (!std::isfinite(r.g_m_s2) || !(r.g_m_s2 > 0.0)) throw TableError(where + ": g_m_s2 must be > 0");
+    if (!std::isfinite(r.g_m_s2) || !(r.g_m_s2 > 0.0))
+      throw TableError(where + ": g_m_s2 must be > 0");
     if (!std::isfinite(r.mass_rate_kg_s) || r.mass_rate_kg_s < 0.0) {
       throw TableError(where + ": mass_rate_kg_s must be >= 0");
     }
@@ -62,7 +64,8 @@ GroundTable GroundTable::from_csv_text(const std::string& text, const std::strin
     if (s.empty() || s[0] == '#') continue;
     const std::string where = origin + ":" + std::to_string(line_no);
     if (!header) {
-      if (s != kHeader) throw TableError(where + ": expected the header '" + std::string(kHeader) + "'");
+      if (s != kHeader)
+        throw TableError(where + ": expected the header '" + std::string(kHeader) + "'");
       header = true;
       continue;
     }
@@ -98,7 +101,9 @@ std::string GroundTable::shipped_path() {
   return std::string(DOSEKIT_HIL_DATA_DIR) + "/flow_table_beverloo.csv";
 }
 
-GroundTable GroundTable::shipped() { return from_csv(shipped_path()); }
+GroundTable GroundTable::shipped() {
+  return from_csv(shipped_path());
+}
 
 double GroundTable::mass_rate_kg_s(double g) const {
   if (!(g > 0.0)) return 0.0;

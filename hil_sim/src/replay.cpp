@@ -59,7 +59,9 @@ Bytes payload_of(const Frame& f) {
   return Bytes(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(*n));
 }
 
-std::uint32_t to_ms(double t_s) { return static_cast<std::uint32_t>(std::llround(std::max(0.0, t_s) * 1000.0)); }
+std::uint32_t to_ms(double t_s) {
+  return static_cast<std::uint32_t>(std::llround(std::max(0.0, t_s) * 1000.0));
+}
 
 // The bench's receiving side: inbound faults, decoding, per-APID sequence checks.
 struct Inbound {
@@ -161,7 +163,8 @@ void score(const ReplayConfig& cfg, double t0, double rate_hz, ReplayResult& r) 
         break;
       }
     }
-    for (std::size_t i = static_cast<std::size_t>(std::max(0L, k + 1)); !r.dose_error_s && i < r.trace.size(); ++i) {
+    for (std::size_t i = static_cast<std::size_t>(std::max(0L, k + 1));
+         !r.dose_error_s && i < r.trace.size(); ++i) {
       const TraceRow& row = r.trace[i];
       if (row.t_s >= *r.t_dose_true_s) break;
       if (row.have_tm && row.ttd_valid) take(row);
@@ -230,19 +233,23 @@ void score(const ReplayConfig& cfg, double t0, double rate_hz, ReplayResult& r) 
       // the load cell's resolution: "flow stopped while the gate is open" is then literally
       // true and not a false alarm of the detector; counted apart.
       const bool no_gravity = std::fabs(row.g_m_s2) < 0.05 * kG0 && row.flow_true_kg_s == 0.0;
-      if (!explained && no_gravity) ++r.jam_alarms_no_gravity;
-      else if (!explained) ++r.jam_false_alarms;
+      if (!explained && no_gravity)
+        ++r.jam_alarms_no_gravity;
+      else if (!explained)
+        ++r.jam_false_alarms;
     }
     if (row.have_tm) in_episode = jam_reported;
   }
   if (r.jam_false_alarms > 0) fail(std::to_string(r.jam_false_alarms) + " false jam alarm(s)");
-  if (r.flight_exit_code && *r.flight_exit_code != 0) fail("flight side ended with " + r.flight_exit);
+  if (r.flight_exit_code && *r.flight_exit_code != 0)
+    fail("flight side ended with " + r.flight_exit);
   r.pass = r.failures.empty();
 }
 
 }  // namespace
 
-double default_dose_mass_kg(const GravityProfile& profile, const GroundTable& table, const PlantConfig& plant) {
+double default_dose_mass_kg(const GravityProfile& profile, const GroundTable& table,
+                            const PlantConfig& plant) {
   const double t_target = scenario_defaults(profile).dose_target_time_s;
   const double dt = 1e-3;
   double m = 0.0;
@@ -263,7 +270,8 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
   const double t0 = cfg.profile.start_s();
   const int n_ticks = static_cast<int>(std::floor(cfg.profile.duration_s() * rate)) + 1;
 
-  r.dose_mass_kg = cfg.dose_mass_kg ? *cfg.dose_mass_kg : default_dose_mass_kg(cfg.profile, cfg.table, cfg.plant);
+  r.dose_mass_kg = cfg.dose_mass_kg ? *cfg.dose_mass_kg
+                                    : default_dose_mass_kg(cfg.profile, cfg.table, cfg.plant);
   if (!(r.dose_mass_kg > 0.0)) throw LinkError("dose mass must be > 0");
 
   Plant plant(cfg.table, cfg.plant, cfg.seed);
@@ -276,7 +284,8 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
 
   const std::string exe = cfg.flight_exe.empty() ? find_flight_executable() : cfg.flight_exe;
   if (exe.empty()) {
-    throw LinkError("dosekit-flight not found (set DOSEKIT_FLIGHT_EXE or build target dosekit-flight)");
+    throw LinkError(
+        "dosekit-flight not found (set DOSEKIT_FLIGHT_EXE or build target dosekit-flight)");
   }
   UdpSocket sock(0);
   char dose_buf[64];
@@ -285,12 +294,13 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
   std::snprintf(rate_buf, sizeof rate_buf, "%.9g", rate);
   char lead_buf[32];
   std::snprintf(lead_buf, sizeof lead_buf, "%.9g", cfg.close_lead_s);
-  FlightProcess child(exe,
-                      {"--bench-port", std::to_string(sock.port()), "--table", cfg.table_path, "--dose-mass",
-                       dose_buf, "--rate-hz", rate_buf, "--close-lead-s", lead_buf, "--mode",
-                       cfg.mode == Mode::lockstep ? "lockstep" : "realtime", "--vibrator",
-                       cfg.vibrator.value_or(scenario_defaults(cfg.profile).vibrator) ? "on" : "off"},
-                      cfg.flight_log);
+  FlightProcess child(
+      exe,
+      {"--bench-port", std::to_string(sock.port()), "--table", cfg.table_path, "--dose-mass",
+       dose_buf, "--rate-hz", rate_buf, "--close-lead-s", lead_buf, "--mode",
+       cfg.mode == Mode::lockstep ? "lockstep" : "realtime", "--vibrator",
+       cfg.vibrator.value_or(scenario_defaults(cfg.profile).vibrator) ? "on" : "off"},
+      cfg.flight_log);
   const int timeout_ms = static_cast<int>(std::lround(cfg.flight_timeout_s * 1000.0));
 
   auto finish_child = [&](bool kill) {
@@ -317,8 +327,8 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
           std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count());
       if (left <= 0) {
         finish_child(true);
-        r.error = "flight side did not say hello within " + std::to_string(hello_ms) +
-                  " ms (" + r.flight_exit + ")";
+        r.error = "flight side did not say hello within " + std::to_string(hello_ms) + " ms (" +
+                  r.flight_exit + ")";
         break;
       }
       const auto w = wait_any(sock, child, left);
@@ -399,14 +409,17 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
     f.t_ms = to_ms(t - t0);
     f.accel_m_s2 = static_cast<float>(s.accel_m_s2);
     f.load_kg = static_cast<float>(s.load_kg);
-    f.flags = static_cast<std::uint8_t>((s.accel_valid ? lk::kAccelValid : 0) | (s.load_valid ? lk::kLoadValid : 0) |
+    f.flags = static_cast<std::uint8_t>((s.accel_valid ? lk::kAccelValid : 0) |
+                                        (s.load_valid ? lk::kLoadValid : 0) |
                                         (gate ? lk::kGateOpen : 0) | (vib ? lk::kVibratorOn : 0));
 
     if (cfg.mode == Mode::realtime) {
       // Pace: receive until this tick's wall-clock time, then send.
-      const auto due = rt0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(t - t0));
+      const auto due =
+          rt0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(t - t0));
       while (true) {
-        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(due - Clock::now()).count();
+        const auto left =
+            std::chrono::duration_cast<std::chrono::milliseconds>(due - Clock::now()).count();
         if (left <= 0) break;
         if (!drain(static_cast<int>(left))) {
           died("at t=" + std::to_string(t) + " s (tick " + std::to_string(k) + ")");
@@ -424,18 +437,24 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
                   " s at t=" + std::to_string(t) + " s; replay stopped";
         break;
       }
-      for (const Bytes& b : up.apply(writer.make(lk::kApidSensor, fl::PacketType::tc, payload_of(f)))) send(b);
+      for (const Bytes& b :
+           up.apply(writer.make(lk::kApidSensor, fl::PacketType::tc, payload_of(f))))
+        send(b);
     } else {
-      for (const Bytes& b : up.apply(writer.make(lk::kApidSensor, fl::PacketType::tc, payload_of(f)))) send(b);
+      for (const Bytes& b :
+           up.apply(writer.make(lk::kApidSensor, fl::PacketType::tc, payload_of(f))))
+        send(b);
       lk::ClockTick c{static_cast<std::uint32_t>(k), f.t_ms, lk::ClockAction::step};
       send(writer.make(lk::kApidClock, fl::PacketType::tc, payload_of(c)));
       const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
       while (!(in.step_done && *in.step_done >= static_cast<std::uint32_t>(k))) {
-        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+        const auto left =
+            std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
         if (left <= 0) {
           finish_child(true);
-          r.error = "flight side did not answer tick " + std::to_string(k) + " (t=" + std::to_string(t) +
-                    " s) within " + std::to_string(cfg.flight_timeout_s) + " s; replay stopped";
+          r.error = "flight side did not answer tick " + std::to_string(k) +
+                    " (t=" + std::to_string(t) + " s) within " +
+                    std::to_string(cfg.flight_timeout_s) + " s; replay stopped";
           break;
         }
         if (!drain(static_cast<int>(left))) {
@@ -468,7 +487,8 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
       moved += plant.delivered_kg() - before;
       if (!r.t_dose_true_s && plant.delivered_kg() >= r.dose_mass_kg) {
         // Crossing time inside the substep, linear.
-        const double frac = (r.dose_mass_kg - before) / std::max(1e-300, plant.delivered_kg() - before);
+        const double frac =
+            (r.dose_mass_kg - before) / std::max(1e-300, plant.delivered_kg() - before);
         r.t_dose_true_s = ts + frac * dt_p;
       }
     }
@@ -488,13 +508,16 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
       const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                std::chrono::duration<double>(2.0 * dt_c + 0.05));
       while (true) {
-        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
-        if (left <= 0 || wait_any(sock, child, static_cast<int>(left)) != WaitOutcome::datagram) break;
+        const auto left =
+            std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+        if (left <= 0 || wait_any(sock, child, static_cast<int>(left)) != WaitOutcome::datagram)
+          break;
         if (auto d = sock.receive(0); d && d->from_port == flight_port) in.handle(d->bytes);
       }
     }
     absorb_telemetry();
-    lk::ClockTick c{static_cast<std::uint32_t>(r.ticks), to_ms(r.sim_time_s), lk::ClockAction::shutdown};
+    lk::ClockTick c{static_cast<std::uint32_t>(r.ticks), to_ms(r.sim_time_s),
+                    lk::ClockAction::shutdown};
     send(writer.make(lk::kApidClock, fl::PacketType::tc, payload_of(c)));
     finish_child(false);
   }

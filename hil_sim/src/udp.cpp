@@ -19,7 +19,9 @@ sockaddr_in loopback(std::uint16_t port) {
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   return a;
 }
-std::string err(const char* what) { return std::string(what) + ": " + std::strerror(errno); }
+std::string err(const char* what) {
+  return std::string(what) + ": " + std::strerror(errno);
+}
 }  // namespace
 
 UdpSocket::UdpSocket(std::uint16_t port) {
@@ -50,7 +52,8 @@ UdpSocket::~UdpSocket() {
 
 void UdpSocket::send_to(std::uint16_t port, const std::vector<std::uint8_t>& bytes) {
   sockaddr_in a = loopback(port);
-  const ssize_t n = ::sendto(m_fd, bytes.data(), bytes.size(), 0, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  const ssize_t n =
+      ::sendto(m_fd, bytes.data(), bytes.size(), 0, reinterpret_cast<sockaddr*>(&a), sizeof a);
   if (n < 0 || static_cast<std::size_t>(n) != bytes.size()) throw LinkError(err("sendto"));
 }
 
@@ -64,7 +67,8 @@ std::optional<UdpSocket::Datagram> UdpSocket::receive(int timeout_ms) {
     std::uint8_t buf[2048];
     sockaddr_in from{};
     socklen_t len = sizeof from;
-    const ssize_t n = ::recvfrom(m_fd, buf, sizeof buf, 0, reinterpret_cast<sockaddr*>(&from), &len);
+    const ssize_t n =
+        ::recvfrom(m_fd, buf, sizeof buf, 0, reinterpret_cast<sockaddr*>(&from), &len);
     if (n < 0 && (errno == EINTR || errno == EAGAIN)) continue;
     if (n < 0) throw LinkError(err("recvfrom"));
     // Loopback only: anything else is ignored (cannot happen with a 127.0.0.1 bind).

@@ -1,5 +1,6 @@
-// flightlib's object code references no heap and no exception machinery (docs/architecture.md, flightlib's
-// rules): nm over libdosekit_flight.a must show no operator new/delete, malloc family or
+// flightlib's object code references no heap and no exception machinery (docs/architecture.md,
+// flightlib's rules): nm over libdosekit_flight.a must show no operator new/delete, malloc family
+// or
 // __cxa_throw/__cxa_allocate_exception. The same checker must flag a probe object that does.
 #include <gtest/gtest.h>
 

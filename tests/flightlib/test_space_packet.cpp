@@ -242,7 +242,8 @@ TEST(SpacePacket, WriterAndReaderStopAtTheBufferEndWithAStickyStatus) {
 // decode, bad_crc* must be a CRC fault, the other seeds must be rejected; any packet that
 // decodes must re-encode to the same bytes (so the decoder cannot accept garbage silently).
 TEST(SpacePacket, CorpusReplayNeverCrashesAndGivesTheExpectedVerdicts) {
-  const std::filesystem::path dir = std::filesystem::path(DOSEKIT_SOURCE_DIR) / "tests/data/packet_corpus";
+  const std::filesystem::path dir =
+      std::filesystem::path(DOSEKIT_SOURCE_DIR) / "tests/data/packet_corpus";
   ASSERT_TRUE(std::filesystem::is_directory(dir)) << dir;
   int files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
@@ -250,7 +251,8 @@ TEST(SpacePacket, CorpusReplayNeverCrashesAndGivesTheExpectedVerdicts) {
     ++files;
     const std::string name = entry.path().filename().string();
     std::ifstream f(entry.path(), std::ios::binary);
-    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(f)),
+                                          std::istreambuf_iterator<char>());
     // Exactly-sized copy on the heap: ASan redzones sit right after the last octet.
     auto heap = std::make_unique<std::uint8_t[]>(bytes.size());  // new T[0] is valid, too
     std::copy(bytes.begin(), bytes.end(), heap.get());

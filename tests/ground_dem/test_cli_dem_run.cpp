@@ -33,15 +33,17 @@ TEST(CliDemRun, JsonHoldsTheContractFieldsAndOutWritesCsvSidecarAndBed) {
   const auto r = run_dosekit(std::string(kSmall) + " --out " + dir + " --vtk-every 5000 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  for (const char* k : {"particles", "porosity", "mass_rate_kg_s", "mass_rate_ci95_kg_s", "t_empty_s",
-                        "jammed", "dt_s", "steps", "wall_s", "particle_steps_per_s", "coarse_graining"}) {
+  for (const char* k :
+       {"particles", "porosity", "mass_rate_kg_s", "mass_rate_ci95_kg_s", "t_empty_s", "jammed",
+        "dt_s", "steps", "wall_s", "particle_steps_per_s", "coarse_graining"}) {
     EXPECT_TRUE(j.contains(k)) << k;
   }
   EXPECT_EQ(j["particles"], 150);
   EXPECT_GT(j["steps"].get<double>(), 0);
   // Which kernel ran the contact law (the speed depends on it, the results do not).
   const std::string kernel = j["contact_kernel"].get<std::string>();
-  EXPECT_TRUE(kernel == "linear-sse2" || kernel == "linear-avx2" || kernel == "linear-avx512") << kernel;
+  EXPECT_TRUE(kernel == "linear-sse2" || kernel == "linear-avx2" || kernel == "linear-avx512")
+      << kernel;
   EXPECT_NE(j["coarse_graining"].get<std::string>().find("200 N/m"), std::string::npos);
   std::ifstream csv(dir + "/discharge.csv");
   std::string header;

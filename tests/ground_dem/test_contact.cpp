@@ -18,9 +18,9 @@ namespace dem = dosekit::dem;
 
 namespace {
 
-constexpr double kD = 1.0e-3;      // grain diameter (m)
-constexpr double kRho = 2900.0;    // Table 1 density
-constexpr double kK = 1.0e4;       // default coarse-grained stiffness (N/m)
+constexpr double kD = 1.0e-3;    // grain diameter (m)
+constexpr double kRho = 2900.0;  // Table 1 density
+constexpr double kK = 1.0e4;     // default coarse-grained stiffness (N/m)
 
 dem::ContactModel linear_law(double e, double mu, double mu_r = 0.0) {
   dem::ContactModel m;
@@ -30,9 +30,13 @@ dem::ContactModel linear_law(double e, double mu, double mu_r = 0.0) {
   return m;
 }
 
-double grain_mass() { return kRho * std::numbers::pi / 6.0 * kD * kD * kD; }
+double grain_mass() {
+  return kRho * std::numbers::pi / 6.0 * kD * kD * kD;
+}
 // t_c of a grain-wall contact and the default step t_c / 25.
-double default_dt() { return std::numbers::pi * std::sqrt(grain_mass() / kK) / 25.0; }
+double default_dt() {
+  return std::numbers::pi * std::sqrt(grain_mass() / kK) / 25.0;
+}
 
 dem::System make_system(const dem::ContactModel& law, dem::Vec3 g) {
   dem::System s;
@@ -75,7 +79,8 @@ HeadOn collide(double e, double dt_factor) {
 TEST(ContactLinear, DampingRatioIsZeroForElasticAndGrowsAsRestitutionFalls) {
   EXPECT_EQ(dem::damping_ratio_from_restitution(1.0), 0.0);
   // beta(e) = -ln e / sqrt(pi^2 + ln^2 e): e = exp(-pi) gives 1/sqrt(2).
-  EXPECT_NEAR(dem::damping_ratio_from_restitution(std::exp(-std::numbers::pi)), 1.0 / std::sqrt(2.0), 1e-15);
+  EXPECT_NEAR(dem::damping_ratio_from_restitution(std::exp(-std::numbers::pi)),
+              1.0 / std::sqrt(2.0), 1e-15);
   EXPECT_GT(dem::damping_ratio_from_restitution(0.3), dem::damping_ratio_from_restitution(0.7));
 }
 
@@ -88,8 +93,10 @@ TEST(ContactHeadOn, MeasuredRestitutionEqualsTheSetValueWithinOnePercent) {
     const HeadOn fine = collide(e, 0.1);
     EXPECT_NEAR(fine.v_after_rel / e, 1.0, 0.01) << "e = " << e << " measured " << fine.v_after_rel;
     const HeadOn coarse = collide(e, 1.0);
-    EXPECT_NEAR(coarse.v_after_rel / e, 1.0, 0.03) << "e = " << e << " measured " << coarse.v_after_rel;
-    std::printf("e = %.1f: measured %.5f at t_c/25, %.5f at t_c/250\n", e, coarse.v_after_rel, fine.v_after_rel);
+    EXPECT_NEAR(coarse.v_after_rel / e, 1.0, 0.03)
+        << "e = " << e << " measured " << coarse.v_after_rel;
+    std::printf("e = %.1f: measured %.5f at t_c/25, %.5f at t_c/250\n", e, coarse.v_after_rel,
+                fine.v_after_rel);
   }
 }
 
@@ -223,7 +230,8 @@ TEST(ContactFrozen, GrainBouncesOffAFrozenGrainAsOffAnInfinitelyHeavyOne) {
     const std::size_t a = s.p.id[0] == 0 ? 0 : 1;
     EXPECT_NEAR(-s.p.vx[a] / v / e, 1.0, 0.01) << "e = " << e;
     const double beta = dem::damping_ratio_from_restitution(e);
-    const double t_c = std::numbers::pi * std::sqrt(grain_mass() / kK) / std::sqrt(1.0 - beta * beta);
+    const double t_c =
+        std::numbers::pi * std::sqrt(grain_mass() / kK) / std::sqrt(1.0 - beta * beta);
     EXPECT_NEAR((t_off - t_on) / t_c, 1.0, 0.01) << "e = " << e;
   }
 }
@@ -273,12 +281,12 @@ TEST(System, ExitsAreTheGrainsThroughTheOutletOrOutOfTheBox) {
     const double lo = -0.02, hi = 0.02, exit_z = -0.015, near = 2.0e-6, v = 10.0;
     s.prm.periodic.y = dem::PeriodicAxis{true, lo, hi};
     s.prm.exit_z_m = exit_z;
-    s.p.add(0, 0, 0, 0.5 * kD, kRho);                        // 0: stays
-    s.p.add(0, 0.005, exit_z + near, 0.5 * kD, kRho);        // 1: down through the outlet
-    s.p.add(hi - near, -0.005, 0, 0.5 * kD, kRho);           // 2: out past the side x = hi
-    s.p.add(-0.005, hi - near, 0.005, 0.5 * kD, kRho);       // 3: past y = hi, periodic: stays
-    s.p.add(0.005, 0.005, hi - near, 0.5 * kD, kRho);        // 4: out over the top
-    s.p.add(0.01, -0.01, exit_z + 2e-3, 0.5 * kD, kRho);     // 5: above the outlet: stays
+    s.p.add(0, 0, 0, 0.5 * kD, kRho);                     // 0: stays
+    s.p.add(0, 0.005, exit_z + near, 0.5 * kD, kRho);     // 1: down through the outlet
+    s.p.add(hi - near, -0.005, 0, 0.5 * kD, kRho);        // 2: out past the side x = hi
+    s.p.add(-0.005, hi - near, 0.005, 0.5 * kD, kRho);    // 3: past y = hi, periodic: stays
+    s.p.add(0.005, 0.005, hi - near, 0.5 * kD, kRho);     // 4: out over the top
+    s.p.add(0.01, -0.01, exit_z + 2e-3, 0.5 * kD, kRho);  // 5: above the outlet: stays
     s.p.vz[1] = -v;
     s.p.vx[2] = v;
     s.p.vy[3] = v;
@@ -325,10 +333,11 @@ Reference brute_force(const dem::System& s, dem::Vec3 g) {
       const double dist = std::sqrt(d2);
       const double m_eff = p.m[i] * p.m[j] / (p.m[i] + p.m[j]);
       dem::ContactHistory h{};
-      const dem::ContactOut o = s.prm.pair.eval(
-          (1.0 / dist) * d, r_sum - dist, p.r[i], p.r[j], m_eff, 0.0,
-          dem::Vec3{p.vx[i] - p.vx[j], p.vy[i] - p.vy[j], p.vz[i] - p.vz[j]},
-          dem::Vec3{p.wx[i], p.wy[i], p.wz[i]}, dem::Vec3{p.wx[j], p.wy[j], p.wz[j]}, s.prm.dt_s, h);
+      const dem::ContactOut o =
+          s.prm.pair.eval((1.0 / dist) * d, r_sum - dist, p.r[i], p.r[j], m_eff, 0.0,
+                          dem::Vec3{p.vx[i] - p.vx[j], p.vy[i] - p.vy[j], p.vz[i] - p.vz[j]},
+                          dem::Vec3{p.wx[i], p.wy[i], p.wz[i]},
+                          dem::Vec3{p.wx[j], p.wy[j], p.wz[j]}, s.prm.dt_s, h);
       ref.f[i] = ref.f[i] + o.f;
       ref.t[i] = ref.t[i] + o.t_i;
       ref.f[j] = ref.f[j] - o.f;
@@ -371,7 +380,8 @@ double worst_rel(const std::vector<double>& ax, const std::vector<double>& ay,
                  const std::vector<double>& az, const std::vector<dem::Vec3>& b) {
   double diff = 0.0, scale = 0.0;
   for (std::size_t i = 0; i < b.size(); ++i) {
-    diff = std::max({diff, std::abs(ax[i] - b[i].x), std::abs(ay[i] - b[i].y), std::abs(az[i] - b[i].z)});
+    diff = std::max(
+        {diff, std::abs(ax[i] - b[i].x), std::abs(ay[i] - b[i].y), std::abs(az[i] - b[i].z)});
     scale = std::max({scale, std::abs(b[i].x), std::abs(b[i].y), std::abs(b[i].z)});
   }
   return diff / scale;

@@ -57,18 +57,29 @@ std::vector<Contact> contacts(std::size_t n, std::uint32_t seed) {
     c.w_i = 50.0 * dem::Vec3{u(rng), u(rng), u(rng)};
     c.w_j = 50.0 * dem::Vec3{u(rng), u(rng), u(rng)};
     switch (e % 5) {
-      case 0: break;                                                          // no spring yet
-      case 1: c.h.xi = 1e-6 * dir; break;                                     // along the normal
-      case 2: c.h.xi = 1e-8 * dem::Vec3{u(rng), u(rng), u(rng)}; break;       // sticks
-      case 3: c.h.xi = 1e-5 * dem::Vec3{u(rng), u(rng), u(rng)}; break;       // slides
-      default: c.h.xi = 2e-6 * dem::Vec3{u(rng), u(rng), u(rng)}; break;      // either
+      case 0:
+        break;  // no spring yet
+      case 1:
+        c.h.xi = 1e-6 * dir;
+        break;  // along the normal
+      case 2:
+        c.h.xi = 1e-8 * dem::Vec3{u(rng), u(rng), u(rng)};
+        break;  // sticks
+      case 3:
+        c.h.xi = 1e-5 * dem::Vec3{u(rng), u(rng), u(rng)};
+        break;  // slides
+      default:
+        c.h.xi = 2e-6 * dem::Vec3{u(rng), u(rng), u(rng)};
+        break;  // either
     }
     out.push_back(c);
   }
   return out;
 }
 
-std::uint64_t bits(double v) { return std::bit_cast<std::uint64_t>(v); }
+std::uint64_t bits(double v) {
+  return std::bit_cast<std::uint64_t>(v);
+}
 
 // Runs kernel `kern` on the contacts in batches and checks every output against eval.
 void expect_kernel_equals_eval(dem::BatchKernel kern, const dem::ContactModel& law,
@@ -141,7 +152,8 @@ void expect_kernel_equals_eval(dem::BatchKernel kern, const dem::ContactModel& l
         EXPECT_EQ(bits(m_roll[first + e].z), bits(h.m_roll.z));
       }
       const dem::Vec3 f_t = o.f - (dem::dot(o.f, nrm)) * nrm;
-      if (dem::norm(f_t) >= 0.999999 * law.tangential.mu * std::abs(dem::dot(o.f, nrm) + law.cohesion_n)) {
+      if (dem::norm(f_t) >=
+          0.999999 * law.tangential.mu * std::abs(dem::dot(o.f, nrm) + law.cohesion_n)) {
         ++slides;
       }
     }
@@ -152,8 +164,8 @@ void expect_kernel_equals_eval(dem::BatchKernel kern, const dem::ContactModel& l
   EXPECT_LT(slides, cs.size() - cs.size() / 10) << "too few sticking contacts";
 }
 
-const dem::BatchKernel kLinearKernels[] = {dem::BatchKernel::linear_sse2, dem::BatchKernel::linear_avx2,
-                                           dem::BatchKernel::linear_avx512};
+const dem::BatchKernel kLinearKernels[] = {
+    dem::BatchKernel::linear_sse2, dem::BatchKernel::linear_avx2, dem::BatchKernel::linear_avx512};
 
 }  // namespace
 
@@ -167,9 +179,8 @@ TEST(ContactBatch, EveryLinearKernelGivesTheScalarLawsBits) {
       continue;
     }
     ++ran;
-    for (const dem::ContactModel& law :
-         {linear_law(1.0, true, 0.0), linear_law(1.0, false, 0.0), linear_law(0.7, true, 0.0),
-          linear_law(1.0, true, 2e-5)}) {
+    for (const dem::ContactModel& law : {linear_law(1.0, true, 0.0), linear_law(1.0, false, 0.0),
+                                         linear_law(0.7, true, 0.0), linear_law(1.0, true, 2e-5)}) {
       expect_kernel_equals_eval(kern, law, cs);
     }
   }

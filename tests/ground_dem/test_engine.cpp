@@ -1,12 +1,12 @@
 // Engine pieces against independent computations: neighbour list vs brute force, wall
 // geometry, gravity profiles, the steady-rate fit vs GSL, case files.
-#include <gtest/gtest.h>
 #include <gsl/gsl_fit.h>
+#include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <set>
@@ -15,10 +15,10 @@
 #include <utility>
 #include <vector>
 
-#include "dosekit/dem/engine/gravity.hpp"
-#include "dosekit/dem/engine/neighbor_list.hpp"
 #include "dosekit/dem/case/run.hpp"
 #include "dosekit/dem/case/steady_fit.hpp"
+#include "dosekit/dem/engine/gravity.hpp"
+#include "dosekit/dem/engine/neighbor_list.hpp"
 #include "dosekit/dem/engine/walls.hpp"
 
 namespace dem = dosekit::dem;
@@ -80,7 +80,8 @@ TEST(NeighborList, HalfListEqualsBruteForcePairsWithinCutoffIncludingPeriodicIma
         const double c[3] = {p.x[i], p.y[i], p.z[i]};
         return std::min(cells - 1, static_cast<int>(std::floor(c[slow] / span[slow] * cells)));
       };
-      for (std::size_t i = 1; i < p.size(); ++i) ASSERT_LE(cell_of(i - 1), cell_of(i)) << "grain " << i;
+      for (std::size_t i = 1; i < p.size(); ++i)
+        ASSERT_LE(cell_of(i - 1), cell_of(i)) << "grain " << i;
       std::set<std::pair<std::uint32_t, std::uint32_t>> brute;
       std::size_t frozen_pairs_in_reach = 0;
       for (std::size_t i = 0; i < p.size(); ++i) {
@@ -111,7 +112,8 @@ TEST(NeighborList, HalfListEqualsBruteForcePairsWithinCutoffIncludingPeriodicIma
           ASSERT_EQ(nl.m_eff[k], want);
         }
       }
-      EXPECT_EQ(list_pairs(p, nl), brute) << "periodic mode " << periodic << " (0 none, 1 y, 2 x+y)";
+      EXPECT_EQ(list_pairs(p, nl), brute)
+          << "periodic mode " << periodic << " (0 none, 1 y, 2 x+y)";
       EXPECT_GT(brute.size(), 100U);
       // Reverse CSR lists exactly the pairs where a grain is second.
       std::size_t reverse = 0;
@@ -180,9 +182,9 @@ TEST(NeighborList, ContactHistorySurvivesGrainsLeavingAndArriving) {
   const dem::Vec3 xi23{1e-6, -2e-6, 3e-6};
   nl.xi[static_cast<std::size_t>(std::abs(k23) - 1)] = k23 > 0 ? xi23 : -xi23;
 
-  p.active[0] = 0;  // grain 0 left
+  p.active[0] = 0;                            // grain 0 left
   p.add(0.0071, 0.001, 0.001, 5e-4, 2900.0);  // id 4, next to 2
-  nl.build(p, {}, 1e-4, {}, b, 2);  // drops grain 0
+  nl.build(p, {}, 1e-4, {}, b, 2);            // drops grain 0
   ASSERT_EQ(p.size(), 4U);
   p.add(0.0062, 0.001, 0.001, 5e-4, 2900.0);  // id 5 (not 4 again: ids are never reused)
   p.add(0.0053, 0.001, 0.001, 5e-4, 2900.0);  // id 6
@@ -222,7 +224,7 @@ TEST(NeighborList, ContactHistoryOfAPairThatMovedOutOfReachIsForgotten) {
     p.add(0.0019, 0.001, 0.001, 5e-4, 2900.0);  // id 1
     p.add(0.0080, 0.001, 0.001, 5e-4, 2900.0);  // id 2
     p.add(0.0089, 0.001, 0.001, 5e-4, 2900.0);  // id 3
-    auto place_1 = [&](double x) {  // grain id 1, wherever the last sort put it
+    auto place_1 = [&](double x) {              // grain id 1, wherever the last sort put it
       for (std::size_t i = 0; i < p.size(); ++i) {
         if (p.id[i] == 1) p.x[i] = x;
       }
@@ -231,13 +233,14 @@ TEST(NeighborList, ContactHistoryOfAPairThatMovedOutOfReachIsForgotten) {
     nl.build(p, {}, 1e-4, {}, b, threads);
     ASSERT_EQ(nl.pairs(), 2U);
     for (std::size_t k = 0; k < 2; ++k) nl.xi[k] = {1e-6, 0.0, 0.0};
-    place_1(0.0050);  // out of reach of every grain
+    place_1(0.0050);                             // out of reach of every grain
     p.add(0.0010, 0.001, 0.0019, 5e-4, 2900.0);  // id 4, on top of 0
     nl.build(p, {}, 1e-4, {}, b, threads);
     ASSERT_EQ(nl.pairs(), 2U);
     for (std::size_t k = 0; k < 2; ++k) {
       const bool pair23 = p.id[nl.owner[k]] == 2;
-      EXPECT_EQ(nl.xi[k].x, pair23 ? 1e-6 : 0.0) << "pair of ids " << p.id[nl.owner[k]] << ", " << p.id[nl.partner[k]];
+      EXPECT_EQ(nl.xi[k].x, pair23 ? 1e-6 : 0.0)
+          << "pair of ids " << p.id[nl.owner[k]] << ", " << p.id[nl.partner[k]];
       EXPECT_EQ(nl.touching[k], pair23 ? 1 : 0);
     }
     place_1(0.0019);  // back
@@ -245,7 +248,8 @@ TEST(NeighborList, ContactHistoryOfAPairThatMovedOutOfReachIsForgotten) {
     ASSERT_EQ(nl.pairs(), 3U);
     for (std::size_t k = 0; k < 3; ++k) {
       const bool pair23 = p.id[nl.owner[k]] == 2;
-      EXPECT_EQ(nl.xi[k].x, pair23 ? 1e-6 : 0.0) << "pair of ids " << p.id[nl.owner[k]] << ", " << p.id[nl.partner[k]];
+      EXPECT_EQ(nl.xi[k].x, pair23 ? 1e-6 : 0.0)
+          << "pair of ids " << p.id[nl.owner[k]] << ", " << p.id[nl.partner[k]];
     }
   }
 }
@@ -275,8 +279,8 @@ TEST(NeighborList, WallListsHoldEveryWallWithinReachAndNoOther) {
   // grain's list against every wall's closest point, on 1 to 3 threads.
   std::vector<dem::Wall> walls;
   walls.push_back(dem::Wall::plane("side", {0.0, 0.0, 0.0}, {1.0, 0.0, 0.0}));
-  walls.push_back(dem::Wall::polygon("tri", {{0.002, 0.002, 0.004}, {0.008, 0.002, 0.006},
-                                             {0.004, 0.008, 0.005}}));
+  walls.push_back(dem::Wall::polygon(
+      "tri", {{0.002, 0.002, 0.004}, {0.008, 0.002, 0.006}, {0.004, 0.008, 0.005}}));
   walls.push_back(dem::Wall::floor_with_hole("floor", 0.0, 0.004, 0.006, 0.004, 0.006));
   walls.push_back(dem::Wall::plane("off", {0.0, 0.0, 0.005}, {0.0, 0.0, 1.0}));
   walls.back().enabled = false;
@@ -328,15 +332,15 @@ TEST(NeighborList, ABuildInTheSteppingLoopFindsItsBuffersReady) {
   ASSERT_GT(nl.pairs(), 1000U);
   EXPECT_GE(nl.prev_xi_.capacity(), nl.xi.size());
   EXPECT_GE(nl.prev_partner_.capacity(), nl.partner.size());
-  const std::set<const void*> buffers{nl.xi.data(), nl.prev_xi_.data(), nl.partner.data(),
-                                      nl.prev_partner_.data(), nl.m_roll.data(),
-                                      nl.prev_m_roll_.data()};
+  const std::set<const void*> buffers{nl.xi.data(),      nl.prev_xi_.data(),
+                                      nl.partner.data(), nl.prev_partner_.data(),
+                                      nl.m_roll.data(),  nl.prev_m_roll_.data()};
   for (int k = 0; k < 3; ++k) {
     for (std::size_t i = 0; i < p.size(); ++i) p.x[i] += 1e-6;  // a little drift
     nl.build(p, {}, 2e-4, {}, b, 2);
-    for (const void* now : {static_cast<const void*>(nl.xi.data()),
-                            static_cast<const void*>(nl.partner.data()),
-                            static_cast<const void*>(nl.m_roll.data())}) {
+    for (const void* now :
+         {static_cast<const void*>(nl.xi.data()), static_cast<const void*>(nl.partner.data()),
+          static_cast<const void*>(nl.m_roll.data())}) {
       EXPECT_EQ(buffers.count(now), 1U) << "build " << k + 2 << " allocated a list";
     }
   }
@@ -375,7 +379,8 @@ TEST(Gravity, ProfilesInterpolateLinearlyAndHoldOutsideTheTable) {
   EXPECT_DOUBLE_EQ(p.at(0.5).z, -10.62);
   EXPECT_DOUBLE_EQ(p.at(-1.0).z, -1.62);
   EXPECT_DOUBLE_EQ(p.at(5.0).z, -19.62);
-  const auto v = dem::GravityProfile::from_csv(temp_file("g3.csv", "t_s,gx,gy,gz\n0,1,0,-9\n2,3,0,-5\n"));
+  const auto v =
+      dem::GravityProfile::from_csv(temp_file("g3.csv", "t_s,gx,gy,gz\n0,1,0,-9\n2,3,0,-5\n"));
   EXPECT_DOUBLE_EQ(v.at(1.0).x, 2.0);
   EXPECT_DOUBLE_EQ(v.at(1.0).z, -7.0);
 }
@@ -422,7 +427,7 @@ TEST(SteadyFit, SlopeAndIntervalMatchGslLinearFit) {
 TEST(SteadyFit, UsesOnlyTheChosenFractionOfTheDischargedMass) {
   // Fast start (excluded), steady part at 2 kg/s between 20 % and 80 %, slow tail (excluded).
   std::vector<std::pair<double, double>> c;
-  for (int k = 0; k <= 10; ++k) c.emplace_back(0.01 * k, 0.1 * k);       // 0..1 kg, 10 kg/s
+  for (int k = 0; k <= 10; ++k) c.emplace_back(0.01 * k, 0.1 * k);  // 0..1 kg, 10 kg/s
   for (int k = 1; k <= 400; ++k) c.emplace_back(0.1 + 0.01 * k, 1.0 + 0.02 * k);  // ..9 kg
   for (int k = 1; k <= 10; ++k) c.emplace_back(4.1 + 0.1 * k, 9.0 + 0.1 * k);     // ..10 kg
   const auto f = dem::steady_rate_fit(c, 0.2, 0.8);

@@ -27,7 +27,8 @@ namespace {
 
 /// A fresh, empty directory for one test.
 fs::path temp_dir(const std::string& name) {
-  fs::path p = fs::temp_directory_path() / ("dosekit_sweep_" + name + "_" + std::to_string(::getpid()));
+  fs::path p =
+      fs::temp_directory_path() / ("dosekit_sweep_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(p);
   fs::create_directories(p);
   return p;
@@ -38,7 +39,9 @@ void write_file(const fs::path& p, const std::string& text) {
   f << text;
 }
 
-std::string bytes_of(const fs::path& p) { return dosekit::test::read_file(p.string()); }
+std::string bytes_of(const fs::path& p) {
+  return dosekit::test::read_file(p.string());
+}
 
 FinishedCase finished(double g, std::uint64_t seed, double rate, std::optional<double> t_empty,
                       bool jammed = false) {
@@ -70,7 +73,8 @@ const std::vector<double> kLevels = {1.62, 3.71, 9.81};
 
 TEST(SweepCase, KeyHoldsEveryInputInCanonicalOrder) {
   CaseSpec a{"fig8", {{"particles", "600"}, {"friction", "0.5"}}, 1.62, 3};
-  EXPECT_EQ(a.key(), "scenario=fig8;flags={friction=0.5;particles=600};g=1.6200000000000001;seed=3");
+  EXPECT_EQ(a.key(),
+            "scenario=fig8;flags={friction=0.5;particles=600};g=1.6200000000000001;seed=3");
   CaseSpec b = a;
   b.seed = 4;
   EXPECT_NE(a.key(), b.key());
@@ -106,9 +110,9 @@ TEST(SweepTable, StudentQuantilesMatchPublishedValues) {
 TEST(SweepTable, AggregatesSeedsPerGByHand) {
   // g = 1: rates 1, 2, 3 -> mean 2, sd 1, ci = t(2)·1/√3; one more run jammed.
   // g = 2: one run -> no interval.
-  std::vector<FinishedCase> cases = {finished(1.0, 1, 1.0, 10.0), finished(2.0, 1, 5.0, std::nullopt),
-                                     finished(1.0, 2, 2.0, 20.0), finished(1.0, 3, 3.0, std::nullopt),
-                                     finished(1.0, 4, 0.0, std::nullopt, true)};
+  std::vector<FinishedCase> cases = {
+      finished(1.0, 1, 1.0, 10.0), finished(2.0, 1, 5.0, std::nullopt), finished(1.0, 2, 2.0, 20.0),
+      finished(1.0, 3, 3.0, std::nullopt), finished(1.0, 4, 0.0, std::nullopt, true)};
   const auto rows = aggregate_table(cases);
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[0].g_m_s2, 1.0);
@@ -125,8 +129,8 @@ TEST(SweepTable, AggregatesSeedsPerGByHand) {
 }
 
 TEST(SweepTable, AllJammedLevelHasZeroRateAndFullJamFraction) {
-  const auto rows = aggregate_table({finished(0.5, 1, 0.0, std::nullopt, true),
-                                     finished(0.5, 2, 0.0, std::nullopt, true)});
+  const auto rows = aggregate_table(
+      {finished(0.5, 1, 0.0, std::nullopt, true), finished(0.5, 2, 0.0, std::nullopt, true)});
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_EQ(rows[0].mass_rate_kg_s, 0.0);
   EXPECT_EQ(rows[0].jam_fraction, 1.0);
@@ -135,7 +139,8 @@ TEST(SweepTable, AllJammedLevelHasZeroRateAndFullJamFraction) {
 
 TEST(SweepTable, CsvHasTheContractHeaderAndRoundTripsNumbers) {
   const fs::path dir = temp_dir("csv");
-  const auto rows = aggregate_table({finished(1.62, 1, 0.1 + 0.2, 7.0), finished(1.62, 2, 0.3, 8.0)});
+  const auto rows =
+      aggregate_table({finished(1.62, 1, 0.1 + 0.2, 7.0), finished(1.62, 2, 0.3, 8.0)});
   write_table_csv((dir / "t.csv").string(), rows);
   std::ifstream f(dir / "t.csv");
   std::string header, line;
@@ -165,9 +170,11 @@ TEST(SweepFit, RecoversTheLawFromExactData) {
 
 TEST(SweepFit, RecoversAnotherExponentAndTheSquareForm) {
   BeverlooGeometry geo{1856.0, 10e-3, 1e-3, 1.4, OrificeForm::square, 0.0};
-  EXPECT_NEAR(geo.factor(), 4.0 / 3.14159265358979323846 * 1856.0 * std::pow(10e-3 - 1.4e-3, 2.5), 1e-15);
+  EXPECT_NEAR(geo.factor(), 4.0 / 3.14159265358979323846 * 1856.0 * std::pow(10e-3 - 1.4e-3, 2.5),
+              1e-15);
   std::vector<RatePoint> pts;
-  for (double g : {0.5, 1.62, 3.71, 9.81}) pts.push_back({g, 0.7 * geo.factor() * std::pow(g, 0.4)});
+  for (double g : {0.5, 1.62, 3.71, 9.81})
+    pts.push_back({g, 0.7 * geo.factor() * std::pow(g, 0.4)});
   const BeverlooFit f = fit_beverloo(pts, geo);
   EXPECT_NEAR(f.g_exponent, 0.4, 1e-8);
   EXPECT_NEAR(f.c_free, 0.7, 1e-8);
@@ -176,7 +183,8 @@ TEST(SweepFit, RecoversAnotherExponentAndTheSquareForm) {
 TEST(SweepFit, HalfExponentFitEqualsTheClosedFormWithItsStandardError) {
   // With n fixed the model is linear in C: C = Σxy/Σx², se² = s²/Σx², s² = SSR/(N−1).
   BeverlooGeometry geo{1856.0, 10e-3, 1e-3, 1.5, OrificeForm::circle, 0.0};
-  const std::vector<RatePoint> pts = {{1.0, 0.0090}, {1.0, 0.0095}, {4.0, 0.0180}, {4.0, 0.0195}, {9.0, 0.0270}};
+  const std::vector<RatePoint> pts = {
+      {1.0, 0.0090}, {1.0, 0.0095}, {4.0, 0.0180}, {4.0, 0.0195}, {9.0, 0.0270}};
   double sxy = 0, sxx = 0;
   for (const auto& p : pts) {
     const double x = geo.factor() * std::sqrt(p.g_m_s2);
@@ -197,8 +205,8 @@ TEST(SweepFit, HalfExponentFitEqualsTheClosedFormWithItsStandardError) {
 TEST(SweepFit, FreeFitIsAStationaryMinimumOfTheSquaredResiduals) {
   // Independent of GSL: the gradient of SSR vanishes at the fit and any nudge increases SSR.
   BeverlooGeometry geo{1856.0, 10e-3, 1e-3, 1.5, OrificeForm::circle, 0.0};
-  const std::vector<RatePoint> pts = {{1.62, 0.0155}, {1.62, 0.0161}, {3.71, 0.0240}, {3.71, 0.0229},
-                                      {9.81, 0.0370}, {9.81, 0.0385}};
+  const std::vector<RatePoint> pts = {{1.62, 0.0155}, {1.62, 0.0161}, {3.71, 0.0240},
+                                      {3.71, 0.0229}, {9.81, 0.0370}, {9.81, 0.0385}};
   const BeverlooFit f = fit_beverloo(pts, geo);
   auto ssr = [&](double c, double n) {
     double s = 0;
@@ -273,7 +281,8 @@ TEST(SweepStore, RefusesAFileThatIsNotADatabaseAndLeavesItUntouched) {
     FAIL() << "opened a text file as a store";
   } catch (const StoreRefused& e) {
     EXPECT_NE(std::string(e.what()).find("notes.sqlite"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("not a valid SQLite database"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("not a valid SQLite database"), std::string::npos)
+        << e.what();
   }
   EXPECT_EQ(bytes_of(p), junk);
 }
@@ -285,9 +294,11 @@ TEST(SweepStore, RefusesAForeignDatabaseAndLeavesItUntouched) {
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open(p.string().c_str(), &db), SQLITE_OK);
     ASSERT_EQ(sqlite3_exec(db, "CREATE TABLE people(name TEXT); INSERT INTO people VALUES('ada');",
-                           nullptr, nullptr, nullptr), SQLITE_OK);
+                           nullptr, nullptr, nullptr),
+              SQLITE_OK);
     if (variant == 1) {
-      ASSERT_EQ(sqlite3_exec(db, "PRAGMA application_id=1234", nullptr, nullptr, nullptr), SQLITE_OK);
+      ASSERT_EQ(sqlite3_exec(db, "PRAGMA application_id=1234", nullptr, nullptr, nullptr),
+                SQLITE_OK);
     }
     sqlite3_close(db);
     const std::string before = bytes_of(p);
@@ -424,7 +435,8 @@ TEST(SweepConfig, ReadsEveryKey) {
              "scenario = \"slot\"\ng = [1.62, 3.71, 9.81]\nseeds = 3\nseed_base = 10\n"
              "db = \"r.sqlite\"\nexport = \"t.csv\"\nbeverloo_k = 1.4\n[run]\nparticles = 600\n"
              "diameter_m = 1e-3\ncontact = \"hertz\"\n");
-  const SweepConfig c = load_sweep_toml((dir / "s.toml").string(), {"particles", "diameter_m", "contact"});
+  const SweepConfig c =
+      load_sweep_toml((dir / "s.toml").string(), {"particles", "diameter_m", "contact"});
   EXPECT_EQ(*c.scenario, "slot");
   EXPECT_EQ(c.g_levels_m_s2->size(), 3u);
   EXPECT_EQ(*c.seeds, 3);

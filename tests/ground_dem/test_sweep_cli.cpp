@@ -24,7 +24,8 @@ using nlohmann::json;
 namespace {
 
 fs::path temp_dir(const std::string& name) {
-  fs::path p = fs::temp_directory_path() / ("dosekit_sweepcli_" + name + "_" + std::to_string(::getpid()));
+  fs::path p =
+      fs::temp_directory_path() / ("dosekit_sweepcli_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(p);
   fs::create_directories(p);
   return p;
@@ -64,7 +65,8 @@ TEST(DemSweepCli, JsonReportsCountsTableFitAndWritesCsvWithSidecar) {
   ASSERT_EQ(j["table"].size(), 3u);
   EXPECT_EQ(j["table"][0]["g_m_s2"], 1.62);
   EXPECT_EQ(j["table"][0]["runs"], 3);
-  EXPECT_GT(j["table"][2]["mass_rate_kg_s"].get<double>(), j["table"][0]["mass_rate_kg_s"].get<double>());
+  EXPECT_GT(j["table"][2]["mass_rate_kg_s"].get<double>(),
+            j["table"][0]["mass_rate_kg_s"].get<double>());
   EXPECT_GT(j["table"][0]["mass_rate_ci95_kg_s"].get<double>(), 0.0);
   // The fake law is C = 0.58, n = 1/2 with 3 % noise: the fit must find them within its errors.
   const json& fit = j["fit"];
@@ -110,7 +112,8 @@ TEST(DemSweepCli, ResumeAfterSigkillGivesTheUninterruptedTable) {
   EXPECT_EQ(partial["cases_missing"], 5);
   EXPECT_EQ(partial["table"][0]["runs"], 3);
   EXPECT_EQ(partial["table"][1]["runs"], 1);
-  const json resumed = run_json(kFake + "--db " + db + " --export " + (dir / "resumed.csv").string());
+  const json resumed =
+      run_json(kFake + "--db " + db + " --export " + (dir / "resumed.csv").string());
   EXPECT_EQ(resumed["cases_missing"], 0);
   EXPECT_EQ(resumed["cases_skipped"], 4);
   EXPECT_EQ(resumed["cases_run"], 5);
@@ -127,20 +130,23 @@ TEST(DemSweepCli, CorruptedOrForeignDatabaseIsRefusedAndNeverOverwritten) {
   std::string junk;
   for (int i = 0; i < 300; ++i) junk += "precious line " + std::to_string(i) + "\n";
   write_file(text, junk);
-  expect_usage_error(run_dosekit(kFake + "--db " + text.string() + " --json"), "--db " + text.string());
+  expect_usage_error(run_dosekit(kFake + "--db " + text.string() + " --json"),
+                     "--db " + text.string());
   EXPECT_EQ(read_file(text.string()), junk);
 
   const fs::path foreign = dir / "foreign.db";
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(foreign.string().c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db, "CREATE TABLE orders(id INTEGER); INSERT INTO orders VALUES(7);", nullptr,
-                         nullptr, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "CREATE TABLE orders(id INTEGER); INSERT INTO orders VALUES(7);",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
   sqlite3_close(db);
   const std::string before = read_file(foreign.string());
   const auto r = run_dosekit(kFake + "--db " + foreign.string() + " --json");
   expect_usage_error(r, "another application");
   EXPECT_EQ(read_file(foreign.string()), before);
-  EXPECT_FALSE(fs::exists(foreign.string() + "-wal") && fs::file_size(foreign.string() + "-wal") > 0);
+  EXPECT_FALSE(fs::exists(foreign.string() + "-wal") &&
+               fs::file_size(foreign.string() + "-wal") > 0);
 }
 
 TEST(DemSweepCli, BadSweepFileNamesTheKeyAndItsLine) {
@@ -155,8 +161,10 @@ TEST(DemSweepCli, BadSweepFileNamesTheKeyAndItsLine) {
                      "t.toml:5: unknown key 'run.sparkle'");
   EXPECT_FALSE(fs::exists(dir / "r.sqlite"));
   // A good file runs, and the command line overrides it.
-  write_file(dir / "ok.toml", "g = [1.62, 9.81]\nseeds = 2\ndb = \"" + (dir / "ok.sqlite").string() + "\"\n");
-  const json j = run_json("dem sweep --runner fake --config " + (dir / "ok.toml").string() + " --seeds 3");
+  write_file(dir / "ok.toml",
+             "g = [1.62, 9.81]\nseeds = 2\ndb = \"" + (dir / "ok.sqlite").string() + "\"\n");
+  const json j =
+      run_json("dem sweep --runner fake --config " + (dir / "ok.toml").string() + " --seeds 3");
   EXPECT_EQ(j["cases_total"], 6);
 }
 
@@ -167,9 +175,11 @@ TEST(DemSweepCli, BadOptionsAreNamed) {
   expect_usage_error(run_dosekit("dem sweep --runner fake --g 1.62 --seeds 0" + db), "--seeds");
   expect_usage_error(run_dosekit("dem sweep --runner fake --seeds 2" + db), "--g");
   expect_usage_error(run_dosekit("dem sweep --runner fake --g 1 --seeds 2"), "--db");
-  expect_usage_error(run_dosekit("dem sweep --runner fake --g 1 --seeds 2 --bogus 3" + db), "--bogus");
+  expect_usage_error(run_dosekit("dem sweep --runner fake --g 1 --seeds 2 --bogus 3" + db),
+                     "--bogus");
   expect_usage_error(run_dosekit("dem sweep --runner magic --g 1 --seeds 2" + db), "--runner");
-  expect_usage_error(run_dosekit("dem sweep --g 1 --seeds 2 --fake-kill-at 1" + db), "--fake-kill-at");
+  expect_usage_error(run_dosekit("dem sweep --g 1 --seeds 2 --fake-kill-at 1" + db),
+                     "--fake-kill-at");
   expect_usage_error(run_dosekit("dem sweep --g 1 --seeds 1 --friction -1" + db), "--friction");
   EXPECT_FALSE(fs::exists(dir / "r.sqlite"));
 }
@@ -177,8 +187,10 @@ TEST(DemSweepCli, BadOptionsAreNamed) {
 TEST(DemSweepCli, ConcurrentProcessesOnOneStoreNeitherCorruptNorDuplicate) {
   const fs::path dir = temp_dir("concurrent");
   const std::string db = (dir / "r.sqlite").string();
-  const std::string cmd = std::string(DOSEKIT_EXE) + " dem sweep --runner fake --g 1,2,3,4 --seeds 8 --db " + db;
-  const auto r = run_process("(" + cmd + " >/dev/null & " + cmd + " >/dev/null & " + cmd + " >/dev/null & wait)");
+  const std::string cmd =
+      std::string(DOSEKIT_EXE) + " dem sweep --runner fake --g 1,2,3,4 --seeds 8 --db " + db;
+  const auto r = run_process("(" + cmd + " >/dev/null & " + cmd + " >/dev/null & " + cmd +
+                             " >/dev/null & wait)");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   const json j = run_json("dem sweep --runner fake --g 1,2,3,4 --seeds 8 --db " + db);
   EXPECT_EQ(j["cases_skipped"], 32);
@@ -186,7 +198,8 @@ TEST(DemSweepCli, ConcurrentProcessesOnOneStoreNeitherCorruptNorDuplicate) {
   dosekit::dem::SweepStore store(db);
   EXPECT_EQ(store.size(), 32);
   EXPECT_EQ(store.integrity_check(), "ok");
-  const json single = run_json("dem sweep --runner fake --g 1,2,3,4 --seeds 8 --db " + (dir / "one.sqlite").string());
+  const json single = run_json("dem sweep --runner fake --g 1,2,3,4 --seeds 8 --db " +
+                               (dir / "one.sqlite").string());
   EXPECT_EQ(j["table"], single["table"]);
 }
 
@@ -195,9 +208,10 @@ TEST(DemSweepCli, TwoMpiRanksGiveTheOneProcessTable) {
   const fs::path dir = temp_dir("mpi");
   const json serial = run_json(kFake + "--db " + (dir / "serial.sqlite").string());
   const auto r = run_process(
-      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
-      "mpirun --oversubscribe -np 2 " + std::string(DOSEKIT_EXE) + " " + kFake + "--db " +
-      (dir / "mpi.sqlite").string() + " --json");
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+      "OMPI_MCA_rmaps_base_oversubscribe=1 "
+      "mpirun --oversubscribe -np 2 " +
+      std::string(DOSEKIT_EXE) + " " + kFake + "--db " + (dir / "mpi.sqlite").string() + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);  // rank 0 alone prints
   EXPECT_EQ(j["ranks"], 2);
@@ -223,8 +237,10 @@ TEST(DemSweepCli, SmallRealDemSweepStoresRunCaseResults) {
   // physics; it checks that run_case's inputs and results reach the store and the table.
   const fs::path dir = temp_dir("real");
   const std::string db = (dir / "real.sqlite").string();
-  const std::string args = "dem sweep --scenario fig8 --g 3.71,9.81 --seeds 1 --particles 40 --stiffness 1000 "
-                           "--settle-t-max 0.1 --t-max 0.3 --db " + db;
+  const std::string args =
+      "dem sweep --scenario fig8 --g 3.71,9.81 --seeds 1 --particles 40 --stiffness 1000 "
+      "--settle-t-max 0.1 --t-max 0.3 --db " +
+      db;
   const json j = run_json(args);
   EXPECT_EQ(j["runner"], "dem");
   EXPECT_EQ(j["cases_run"], 2);
@@ -235,9 +251,13 @@ TEST(DemSweepCli, SmallRealDemSweepStoresRunCaseResults) {
   ASSERT_EQ(store.size(), 2);
   for (std::size_t i = 0; i < 2; ++i) {
     const double g = j["table"][i]["g_m_s2"].get<double>();
-    dosekit::dem::CaseSpec spec{"fig8", {{"particles", "40"}, {"settle_t_max_s", "0.10000000000000001"},
-                                         {"stiffness_n_m", "1000"}, {"t_max_s", "0.29999999999999999"}},
-                                g, 1};
+    dosekit::dem::CaseSpec spec{"fig8",
+                                {{"particles", "40"},
+                                 {"settle_t_max_s", "0.10000000000000001"},
+                                 {"stiffness_n_m", "1000"},
+                                 {"t_max_s", "0.29999999999999999"}},
+                                g,
+                                1};
     const auto o = store.find(spec.key());
     ASSERT_TRUE(o) << spec.key();
     const json inputs = json::parse(o->inputs_json);

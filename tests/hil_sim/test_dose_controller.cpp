@@ -62,10 +62,10 @@ TEST(DoseController, PulsesTheVibratorWhileJammed) {
   // 1 s on, 0.5 s off, restarting the cycle at the step that completes it.
   std::vector<bool> on;
   for (int i = 0; i <= 40; ++i) on.push_back(c.update(in(0.1 * i, 0.001, 0.0, true))->vibrator_on);
-  for (int i = 0; i < 10; ++i) EXPECT_TRUE(on[static_cast<std::size_t>(i)]) << i;     // 0.0 .. 0.9
-  for (int i = 10; i < 15; ++i) EXPECT_FALSE(on[static_cast<std::size_t>(i)]) << i;   // 1.0 .. 1.4
-  EXPECT_TRUE(on[15]);  // 1.5: the next pulse
-  EXPECT_EQ(c.vibrator_pulses(), 3u);  // started at 0, 1.5, 3.0
+  for (int i = 0; i < 10; ++i) EXPECT_TRUE(on[static_cast<std::size_t>(i)]) << i;    // 0.0 .. 0.9
+  for (int i = 10; i < 15; ++i) EXPECT_FALSE(on[static_cast<std::size_t>(i)]) << i;  // 1.0 .. 1.4
+  EXPECT_TRUE(on[15]);                                                // 1.5: the next pulse
+  EXPECT_EQ(c.vibrator_pulses(), 3u);                                 // started at 0, 1.5, 3.0
   EXPECT_FALSE(c.update(in(4.1, 0.001, 0.001, false))->vibrator_on);  // jam over: off
   EXPECT_TRUE(c.last().gate_open);
 }

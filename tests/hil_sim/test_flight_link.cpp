@@ -59,7 +59,8 @@ struct Bench {
   void send(const Bytes& b) { sock.send_to(flight_port, b); }
   // Sends a clock tick and collects the answers up to its "step done".
   std::vector<lk::Telemetry> step(std::uint32_t tick) {
-    send(packet(lk::kApidClock, clock_seq++, lk::ClockTick{tick, tick * 20, lk::ClockAction::step}));
+    send(
+        packet(lk::kApidClock, clock_seq++, lk::ClockTick{tick, tick * 20, lk::ClockAction::step}));
     std::vector<lk::Telemetry> tms;
     for (int i = 0; i < 10; ++i) {
       auto d = sock.receive(5000);
@@ -99,7 +100,8 @@ TEST(FlightLink, BinaryHasNoBenchCodeNoHeapAndNoExceptions) {
   EXPECT_NE(all.out.find("dosekit::flight::"), std::string::npos);
   EXPECT_EQ(all.out.find("dosekit::hil::"), std::string::npos);
   EXPECT_EQ(all.out.find("dosekit::cli::"), std::string::npos);
-  const auto und = dosekit::test::run_process(std::string("nm -C --undefined-only ") + DOSEKIT_FLIGHT_EXE);
+  const auto und =
+      dosekit::test::run_process(std::string("nm -C --undefined-only ") + DOSEKIT_FLIGHT_EXE);
   for (const char* sym : {"operator new", "malloc", "__cxa_throw", "__cxa_allocate_exception"}) {
     EXPECT_EQ(und.out.find(sym), std::string::npos) << sym;
   }
@@ -109,8 +111,8 @@ TEST(FlightLink, BadArgumentsExitWithTwoAndAMessage) {
   const auto r = dosekit::test::run_process(std::string(DOSEKIT_FLIGHT_EXE) + " --bench-port 0");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--bench-port"), std::string::npos);
-  const auto t = dosekit::test::run_process(std::string(DOSEKIT_FLIGHT_EXE) +
-                                            " --bench-port 9 --table /nonexistent.csv --dose-mass 1");
+  const auto t = dosekit::test::run_process(
+      std::string(DOSEKIT_FLIGHT_EXE) + " --bench-port 9 --table /nonexistent.csv --dose-mass 1");
   EXPECT_EQ(t.exit_code, 2);
   EXPECT_NE(t.err.find("/nonexistent.csv"), std::string::npos);
 }

@@ -21,8 +21,8 @@ TEST(LinkFrames, SensorFrameHasTheDocumentedBigEndianLayout) {
   f.flags = lk::kAccelValid | lk::kGateOpen;
   std::array<std::uint8_t, lk::kSensorFrameSize> b{};
   ASSERT_EQ(lk::encode(f, b).value(), lk::kSensorFrameSize);
-  const std::array<std::uint8_t, 17> want = {1, 2, 3, 4, 0x0A, 0x0B, 0x0C, 0x0D, 0x3F, 0x80,
-                                             0, 0, 0xC0, 0, 0, 0, 0x05};
+  const std::array<std::uint8_t, 17> want = {1,    2, 3, 4,    0x0A, 0x0B, 0x0C, 0x0D, 0x3F,
+                                             0x80, 0, 0, 0xC0, 0,    0,    0,    0x05};
   EXPECT_EQ(b, want);
 }
 
@@ -66,7 +66,8 @@ TEST(LinkFrames, EveryFrameRoundTrips) {
   EXPECT_EQ(k2->action, lk::ClockAction::shutdown);
 
   n = lk::encode(lk::Hello{}, b);
-  EXPECT_EQ(lk::decode_hello(std::span<const std::uint8_t>(b.data(), *n))->protocol_version, lk::kProtocolVersion);
+  EXPECT_EQ(lk::decode_hello(std::span<const std::uint8_t>(b.data(), *n))->protocol_version,
+            lk::kProtocolVersion);
 }
 
 TEST(LinkFrames, EncodersRefuseShortBuffers) {
@@ -107,8 +108,8 @@ TEST(LinkFrames, DecodersRejectWrongSizesNonFiniteValuesAndUnknownCodes) {
 
 TEST(LinkFrames, SequenceCountsCompareAcrossTheFourteenBitWrap) {
   EXPECT_TRUE(lk::seq_newer(1, 0));
-  EXPECT_FALSE(lk::seq_newer(0, 0));    // duplicate
-  EXPECT_FALSE(lk::seq_newer(4, 5));    // older (reordered)
+  EXPECT_FALSE(lk::seq_newer(0, 0));      // duplicate
+  EXPECT_FALSE(lk::seq_newer(4, 5));      // older (reordered)
   EXPECT_TRUE(lk::seq_newer(0, 0x3FFF));  // wrap
   EXPECT_TRUE(lk::seq_newer(3, 0x3FFE));
   EXPECT_FALSE(lk::seq_newer(0x3FFE, 3));

@@ -154,7 +154,8 @@ TEST(Plant, SameSeedSameJams) {
 TEST(Plant, ModelFlowLawReplacesTheTableAndMatchesItAtTheRows) {
   const auto table = GroundTable::shipped();
   for (const auto& row : table.rows()) {
-    EXPECT_NEAR(beverloo_station_rate_kg_s(row.g_m_s2), row.mass_rate_kg_s, 1e-9 * row.mass_rate_kg_s);
+    EXPECT_NEAR(beverloo_station_rate_kg_s(row.g_m_s2), row.mass_rate_kg_s,
+                1e-9 * row.mass_rate_kg_s);
   }
   EXPECT_EQ(beverloo_station_rate_kg_s(0.0), 0.0);
   PlantConfig c = no_jams();

@@ -35,7 +35,8 @@ TEST(Profile, InterpolatesLinearlyBetweenCsvPointsAndHoldsAtTheEnds) {
 }
 
 TEST(Profile, ReadsOptionalLateralColumnsCommentsAndBlankLines) {
-  const auto p = GravityProfile::from_csv_text("# tilt test\nt_s,g_m_s2,gx,gy\n\n0,9,1,-1\n1,9,3,1\n", "p.csv");
+  const auto p = GravityProfile::from_csv_text(
+      "# tilt test\nt_s,g_m_s2,gx,gy\n\n0,9,1,-1\n1,9,3,1\n", "p.csv");
   EXPECT_DOUBLE_EQ(p.at(0.5).gx_m_s2, 2.0);
   EXPECT_DOUBLE_EQ(p.at(0.5).gy_m_s2, 0.0);
 }
@@ -43,7 +44,8 @@ TEST(Profile, ReadsOptionalLateralColumnsCommentsAndBlankLines) {
 TEST(Profile, RejectsBadCsvNamingTheLine) {
   EXPECT_NE(error_of("t_s,g_m_s2\n0,1\n1,2\n1,3\n").find("p.csv:4"), std::string::npos);
   EXPECT_NE(error_of("t_s,g_m_s2\n0,1\n1,nan\n").find("p.csv:3"), std::string::npos);
-  EXPECT_NE(error_of("t_s,g_m_s2\n0,1\n1,2,3\n").find("p.csv:3: expected 2 columns"), std::string::npos);
+  EXPECT_NE(error_of("t_s,g_m_s2\n0,1\n1,2,3\n").find("p.csv:3: expected 2 columns"),
+            std::string::npos);
   EXPECT_NE(error_of("t_s,g_m_s2\n0,abc\n1,2\n").find("column g_m_s2"), std::string::npos);
   EXPECT_NE(error_of("time,g\n0,1\n1,2\n").find("p.csv:1: expected the header"), std::string::npos);
   EXPECT_NE(error_of("t_s,g_m_s2\n0,1\n").find("at least two"), std::string::npos);
@@ -61,8 +63,8 @@ TEST(Profile, ParabolaHasPullUpLowGAndPullOutPhasesAtTheFlownLevels) {
                        Case{"parabolic-mars", 0.38, 32.0}}) {
     SCOPED_TRACE(c.name);
     const auto p = GravityProfile::builtin(c.name);
-    EXPECT_DOUBLE_EQ(p.at(10.0).g_m_s2, kG0);          // level flight
-    EXPECT_DOUBLE_EQ(p.at(30.0).g_m_s2, 1.8 * kG0);    // pull-up
+    EXPECT_DOUBLE_EQ(p.at(10.0).g_m_s2, kG0);        // level flight
+    EXPECT_DOUBLE_EQ(p.at(30.0).g_m_s2, 1.8 * kG0);  // pull-up
     // Low-g phase: from 43 s for low_s seconds.
     EXPECT_DOUBLE_EQ(p.at(43.0 + 0.5 * c.low_s).g_m_s2, c.low_g0 * kG0);
     double low_time = 0.0;

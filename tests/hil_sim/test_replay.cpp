@@ -26,7 +26,8 @@ json replay(const std::string& args, int expect_exit = 0) {
   }
 }
 std::string tmp_dir(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("dosekit_hil_" + name + "_" + std::to_string(::getpid()));
+  const auto d = std::filesystem::temp_directory_path() /
+                 ("dosekit_hil_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
   return d.string();
 }
@@ -38,14 +39,15 @@ TEST(Replay, EveryBuiltinProfilePassesInLockstep) {
     const json j = replay("--profile " + name);
     ASSERT_TRUE(j.contains("pass"));
     EXPECT_TRUE(j["pass"].get<bool>()) << j["failures"].dump();
-    for (const char* key : {"t_dose_true_s", "t_dose_est_s", "dose_error_s", "jam_events_true",
-                            "jam_events_detected", "jam_detect_latency_s", "packets_sent",
-                            "packets_rejected", "flight_exit_code"}) {
+    for (const char* key :
+         {"t_dose_true_s", "t_dose_est_s", "dose_error_s", "jam_events_true", "jam_events_detected",
+          "jam_detect_latency_s", "packets_sent", "packets_rejected", "flight_exit_code"}) {
       EXPECT_TRUE(j.contains(key)) << key;
     }
     EXPECT_EQ(j["flight_exit_code"], 0);
     EXPECT_EQ(j["packets_rejected"], 0);  // a clean link rejects nothing
-    EXPECT_LE(std::fabs(j["dose_error_vs_oracle_s"].get<double>()), j["tolerances"]["dose_time_s"].get<double>());
+    EXPECT_LE(std::fabs(j["dose_error_vs_oracle_s"].get<double>()),
+              j["tolerances"]["dose_time_s"].get<double>());
     EXPECT_LE(std::fabs(j["delivered_kg"].get<double>() - j["dose_mass_kg"].get<double>()),
               0.03 * j["dose_mass_kg"].get<double>());
     EXPECT_GT(j["packets_sent"].get<int>(), 1000);
@@ -78,13 +80,15 @@ TEST(Replay, TenPercentLossAndOnePercentCorruptionStayWithinTolerance) {
     EXPECT_GT(j["faults"]["bench_to_flight"]["dropped"].get<int>(), 100);
     EXPECT_GT(j["faults"]["bench_to_flight"]["corrupted"].get<int>(), 5);
     // Every corrupted frame that reached the flight side was rejected there.
-    EXPECT_GE(j["packets_rejected"].get<int>(), j["faults"]["bench_to_flight"]["corrupted"].get<int>() - 1);
+    EXPECT_GE(j["packets_rejected"].get<int>(),
+              j["faults"]["bench_to_flight"]["corrupted"].get<int>() - 1);
     EXPECT_GT(j["flight_stale_steps"].get<int>(), 100);  // the lost frames
   }
 }
 
 TEST(Replay, DuplicatesReorderingAndSensorDropoutsAreSurvived) {
-  const json j = replay("--profile parabolic-mars --duplicate 0.05 --reorder 0.05 --sensor-dropout 0.05");
+  const json j =
+      replay("--profile parabolic-mars --duplicate 0.05 --reorder 0.05 --sensor-dropout 0.05");
   EXPECT_TRUE(j["pass"].get<bool>()) << j["failures"].dump();
   EXPECT_GT(j["packets_rejected"].get<int>(), 100);  // duplicates and overtaken frames
 }
@@ -102,8 +106,8 @@ TEST(Replay, EstimatorLearnsAPlantSlowerOrFasterThanItsTable) {
 TEST(Replay, SameSeedGivesTheSameReplay) {
   const json a = replay("--profile moon-surface --seed 5 --drop 0.05");
   const json b = replay("--profile moon-surface --seed 5 --drop 0.05");
-  for (const char* key : {"t_dose_true_s", "t_dose_est_s", "jams", "packets_sent", "packets_rejected",
-                          "delivered_kg", "jam_detect_latency_s"}) {
+  for (const char* key : {"t_dose_true_s", "t_dose_est_s", "jams", "packets_sent",
+                          "packets_rejected", "delivered_kg", "jam_detect_latency_s"}) {
     EXPECT_EQ(a[key], b[key]) << key;
   }
 }
@@ -129,7 +133,8 @@ TEST(Replay, ASilentFlightSideIsDetectedByTimeout) {
     f << "#!/bin/sh\nexec sleep 30\n";
   }
   std::filesystem::permissions(exe, std::filesystem::perms::owner_all);
-  const auto r = run_dosekit("hil replay --profile fig11 --flight-timeout 0.5 --flight-exe " + exe + " --json");
+  const auto r = run_dosekit("hil replay --profile fig11 --flight-timeout 0.5 --flight-exe " + exe +
+                             " --json");
   EXPECT_EQ(r.exit_code, 1);
   const json j = json::parse(r.out);
   EXPECT_NE(j["error"].get<std::string>().find("did not say hello"), std::string::npos);
@@ -143,8 +148,8 @@ TEST(Replay, OutWritesTheTraceAndPlots) {
   std::ifstream csv(dir + "/trace.csv");
   std::string header;
   std::getline(csv, header);
-  for (const char* col : {"t_s", "g_m_s2", "mass_true_kg", "mass_est_kg", "flow_true_kg_s", "flow_est_kg_s",
-                          "ttd_true_s", "ttd_est_s", "health"}) {
+  for (const char* col : {"t_s", "g_m_s2", "mass_true_kg", "mass_est_kg", "flow_true_kg_s",
+                          "flow_est_kg_s", "ttd_true_s", "ttd_est_s", "health"}) {
     EXPECT_NE(header.find(col), std::string::npos) << col;
   }
   int rows = 0;
@@ -152,7 +157,8 @@ TEST(Replay, OutWritesTheTraceAndPlots) {
   EXPECT_EQ(rows, j["ticks"].get<int>());
   EXPECT_TRUE(std::filesystem::exists(dir + "/summary.json"));
   if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) {
-    for (const char* png : {"gravity.png", "mass.png", "flow.png", "time_to_dose.png", "status.png"}) {
+    for (const char* png :
+         {"gravity.png", "mass.png", "flow.png", "time_to_dose.png", "status.png"}) {
       EXPECT_GT(std::filesystem::file_size(dir + "/" + png), 1000u) << png;
     }
   }
@@ -166,7 +172,8 @@ TEST(Replay, RealtimeModeRunsPacedAndFinishesCleanly) {
     std::ofstream f(dir + "/p.csv");
     f << "t_s,g_m_s2\n0,9.81\n1.5,9.81\n";
   }
-  const auto r = run_dosekit("hil replay --profile-csv " + dir + "/p.csv --mode realtime --dose-mass 0.002 --json");
+  const auto r = run_dosekit("hil replay --profile-csv " + dir +
+                             "/p.csv --mode realtime --dose-mass 0.002 --json");
   const json j = json::parse(r.out);
   EXPECT_EQ(j["mode"], "realtime");
   EXPECT_EQ(j["flight_exit_code"], 0);

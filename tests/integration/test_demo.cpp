@@ -10,9 +10,9 @@
 #include "support/run_process.hpp"
 
 namespace fs = std::filesystem;
-using nlohmann::json;
 using dosekit::test::read_file;
 using dosekit::test::run_dosekit;
+using nlohmann::json;
 
 TEST(Demo, RunsModelsDemAndHilIntoOut) {
   const fs::path dir = fs::temp_directory_path() / "dosekit_test_demo";
@@ -44,8 +44,10 @@ TEST(Demo, RunsModelsDemAndHilIntoOut) {
   EXPECT_GT(rows[0]["mass_rate_kg_s"].get<double>(), rows[1]["mass_rate_kg_s"].get<double>());
   EXPECT_GT(rows[1]["mass_rate_kg_s"].get<double>(), rows[2]["mass_rate_kg_s"].get<double>());
   // Same bed, so the rate goes as sqrt(g) (Beverloo) to within the small bed's noise.
-  const double ratio = rows[0]["mass_rate_kg_s"].get<double>() / rows[2]["mass_rate_kg_s"].get<double>();
-  EXPECT_NEAR(ratio, std::sqrt(rows[0]["g_m_s2"].get<double>() / rows[2]["g_m_s2"].get<double>()), 0.25);
+  const double ratio =
+      rows[0]["mass_rate_kg_s"].get<double>() / rows[2]["mass_rate_kg_s"].get<double>();
+  EXPECT_NEAR(ratio, std::sqrt(rows[0]["g_m_s2"].get<double>() / rows[2]["g_m_s2"].get<double>()),
+              0.25);
   EXPECT_TRUE(j["hil"]["pass"].get<bool>()) << j["hil"].dump(2);
   EXPECT_EQ(j["hil"]["profile"], "parabolic-mars");
 

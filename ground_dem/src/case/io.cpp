@@ -21,7 +21,8 @@ std::vector<Grain> read_bed_csv(const std::string& path) {
     if (line.empty() || line[0] == '#') continue;
     if (!header) {
       if (line != "x_m,y_m,z_m,d_m") {
-        throw std::runtime_error(path + ":" + std::to_string(line_no) + ": header must be 'x_m,y_m,z_m,d_m'");
+        throw std::runtime_error(path + ":" + std::to_string(line_no) +
+                                 ": header must be 'x_m,y_m,z_m,d_m'");
       }
       header = true;
       continue;
@@ -35,14 +36,16 @@ std::vector<Grain> read_bed_csv(const std::string& path) {
       char* end = nullptr;
       v[k] = std::strtod(cell.c_str(), &end);
       if (cell.empty() || end != cell.c_str() + cell.size() || !std::isfinite(v[k])) {
-        throw std::runtime_error(path + ":" + std::to_string(line_no) + ": not a number '" + cell + "'");
+        throw std::runtime_error(path + ":" + std::to_string(line_no) + ": not a number '" + cell +
+                                 "'");
       }
       ++k;
     }
     if (k != 4 || ss.rdbuf()->in_avail() > 0) {
       throw std::runtime_error(path + ":" + std::to_string(line_no) + ": expected 4 columns");
     }
-    if (!(v[3] > 0.0)) throw std::runtime_error(path + ":" + std::to_string(line_no) + ": d_m must be > 0");
+    if (!(v[3] > 0.0))
+      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": d_m must be > 0");
     bed.push_back(Grain{v[0], v[1], v[2], v[3]});
   }
   if (bed.empty()) throw std::runtime_error(path + ": no grains");

@@ -137,8 +137,7 @@ double linear_sse2(const ContactModel& law, double dt, ContactBatch& b) {
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #define DOSEKIT_HAVE_X86_KERNELS 1
-[[gnu::target("avx2")]] double linear_avx2(const ContactModel& law, double dt,
-                                           ContactBatch& b) {
+[[gnu::target("avx2")]] double linear_avx2(const ContactModel& law, double dt, ContactBatch& b) {
   return linear_any(law, dt, b);
 }
 [[gnu::target("avx512f")]] double linear_avx512(const ContactModel& law, double dt,
@@ -164,7 +163,8 @@ double generic(const ContactModel& law, double dt, PairHistory hist, ContactBatc
     const Vec3 w_j{b.wjx[e], b.wjy[e], b.wjz[e]};
     const std::uint32_t k = b.k[e];
     ContactHistory h{hist.xi[k], hist.m_roll[k]};
-    const ContactOut o = law.eval(nrm, overlap, r_i, r_j, b.m_eff[e], r_eff, v_rel, w_i, w_j, dt, h);
+    const ContactOut o =
+        law.eval(nrm, overlap, r_i, r_j, b.m_eff[e], r_eff, v_rel, w_i, w_j, dt, h);
     hist.xi[k] = h.xi;
     hist.m_roll[k] = h.m_roll;
     b.fx[e] = o.f.x;
@@ -224,10 +224,14 @@ BatchKernel batch_kernel_for(const ContactModel& law) {
 
 const char* batch_kernel_name(BatchKernel k) {
   switch (k) {
-    case BatchKernel::generic: return "generic";
-    case BatchKernel::linear_sse2: return "linear-sse2";
-    case BatchKernel::linear_avx2: return "linear-avx2";
-    case BatchKernel::linear_avx512: return "linear-avx512";
+    case BatchKernel::generic:
+      return "generic";
+    case BatchKernel::linear_sse2:
+      return "linear-sse2";
+    case BatchKernel::linear_avx2:
+      return "linear-avx2";
+    case BatchKernel::linear_avx512:
+      return "linear-avx512";
   }
   return "?";
 }
@@ -235,13 +239,18 @@ const char* batch_kernel_name(BatchKernel k) {
 double eval_batch(BatchKernel kern, const ContactModel& law, double dt, PairHistory hist,
                   ContactBatch& b) {
   switch (kern) {
-    case BatchKernel::generic: return generic(law, dt, hist, b);
-    case BatchKernel::linear_sse2: return linear_sse2(law, dt, b);
+    case BatchKernel::generic:
+      return generic(law, dt, hist, b);
+    case BatchKernel::linear_sse2:
+      return linear_sse2(law, dt, b);
 #ifdef DOSEKIT_HAVE_X86_KERNELS
-    case BatchKernel::linear_avx2: return linear_avx2(law, dt, b);
-    case BatchKernel::linear_avx512: return linear_avx512(law, dt, b);
+    case BatchKernel::linear_avx2:
+      return linear_avx2(law, dt, b);
+    case BatchKernel::linear_avx512:
+      return linear_avx512(law, dt, b);
 #else
-    default: return linear_sse2(law, dt, b);
+    default:
+      return linear_sse2(law, dt, b);
 #endif
   }
   return generic(law, dt, hist, b);

@@ -39,7 +39,8 @@ void permute(std::vector<T>& v, const std::vector<std::uint32_t>& order, std::si
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (long long kk = 0; kk < n; ++kk) {
     const auto k = static_cast<std::size_t>(kk);
-    for (std::size_t s = 0; s < per_grain; ++s) scratch[k * per_grain + s] = v[order[k] * per_grain + s];
+    for (std::size_t s = 0; s < per_grain; ++s)
+      scratch[k * per_grain + s] = v[order[k] * per_grain + s];
   }
   v.swap(scratch);
 }

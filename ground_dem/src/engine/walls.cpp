@@ -69,10 +69,14 @@ bool Wall::closest_point(Vec3 p, Vec3& c) const {
       const double dy0 = q.y - hole_y0, dy1 = hole_y1 - q.y;
       const double m = std::min(std::min(dx0, dx1), std::min(dy0, dy1));
       c = q;
-      if (m == dx0) c.x = hole_x0;
-      else if (m == dx1) c.x = hole_x1;
-      else if (m == dy0) c.y = hole_y0;
-      else c.y = hole_y1;
+      if (m == dx0)
+        c.x = hole_x0;
+      else if (m == dx1)
+        c.x = hole_x1;
+      else if (m == dy0)
+        c.y = hole_y0;
+      else
+        c.y = hole_y1;
       return true;
     }
     case Kind::polygon: {

@@ -67,7 +67,8 @@ std::string scalar_text(const std::string& path, const std::string& key, const t
 
 }  // namespace
 
-SweepConfig load_sweep_toml(const std::string& path, const std::set<std::string>& allowed_run_flags) {
+SweepConfig load_sweep_toml(const std::string& path,
+                            const std::set<std::string>& allowed_run_flags) {
   toml::table root;
   try {
     root = toml::parse_file(path);
@@ -85,7 +86,8 @@ SweepConfig load_sweep_toml(const std::string& path, const std::set<std::string>
       cfg.scenario = get_string(path, key, node);
     } else if (key == "g") {
       const toml::array* arr = node.as_array();
-      if (arr == nullptr || arr->empty()) bad(path, node, "key 'g' must be a non-empty array of numbers");
+      if (arr == nullptr || arr->empty())
+        bad(path, node, "key 'g' must be a non-empty array of numbers");
       std::vector<double> g;
       for (const toml::node& e : *arr) {
         const double v = get_number(path, "g", e);

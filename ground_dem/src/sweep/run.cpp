@@ -10,8 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <limits>
 #include <memory>
@@ -128,7 +128,8 @@ std::string recv_text(int& source, int& tag) {
   int count = 0;
   MPI_Get_count(&st, MPI_CHAR, &count);
   std::string text(static_cast<std::size_t>(count), '\0');
-  MPI_Recv(text.data(), count, MPI_CHAR, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  MPI_Recv(text.data(), count, MPI_CHAR, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD,
+           MPI_STATUS_IGNORE);
   source = st.MPI_SOURCE;
   tag = st.MPI_TAG;
   return text;

@@ -39,9 +39,9 @@ constexpr const char* kSchema =
 
 const std::set<std::string>& expected_case_columns() {
   static const std::set<std::string> cols = {
-      "case_key", "scenario", "run_flags", "g_m_s2", "seed", "inputs_json", "code_version",
-      "mass_rate_kg_s", "mass_rate_ci95_kg_s", "t_empty_s", "jammed", "particles", "wall_s",
-      "result_json", "finished_utc"};
+      "case_key",     "scenario",       "run_flags",           "g_m_s2",    "seed",   "inputs_json",
+      "code_version", "mass_rate_kg_s", "mass_rate_ci95_kg_s", "t_empty_s", "jammed", "particles",
+      "wall_s",       "result_json",    "finished_utc"};
   return cols;
 }
 
@@ -71,7 +71,8 @@ class Stmt {
   }
   void bind_int(int i, std::int64_t v) { sqlite3_bind_int64(m_stmt, i, v); }
   double column_real(int i) {
-    if (sqlite3_column_type(m_stmt, i) == SQLITE_NULL) return std::numeric_limits<double>::quiet_NaN();
+    if (sqlite3_column_type(m_stmt, i) == SQLITE_NULL)
+      return std::numeric_limits<double>::quiet_NaN();
     return sqlite3_column_double(m_stmt, i);
   }
   std::string column_text(int i) {
@@ -115,7 +116,9 @@ SweepStore::SweepStore(const std::string& path) : m_path(path) {
   }
 }
 
-SweepStore::~SweepStore() { sqlite3_close(m_db); }
+SweepStore::~SweepStore() {
+  sqlite3_close(m_db);
+}
 
 void SweepStore::exec(const char* sql) {
   char* err = nullptr;
@@ -127,7 +130,8 @@ void SweepStore::exec(const char* sql) {
 }
 
 void SweepStore::validate_or_create() {
-  const std::string refuse = m_path + ": refusing to use this file as a sweep store (left untouched): ";
+  const std::string refuse =
+      m_path + ": refusing to use this file as a sweep store (left untouched): ";
   auto read_int = [&](const char* sql) -> std::int64_t {
     sqlite3_stmt* st = nullptr;
     int rc = sqlite3_prepare_v2(m_db, sql, -1, &st, nullptr);
@@ -154,7 +158,8 @@ void SweepStore::validate_or_create() {
       app_id = read_int("PRAGMA application_id");
       std::int64_t objects = read_int("SELECT count(*) FROM sqlite_master");
       if (app_id == 0 && objects != 0) {
-        throw StoreRefused(refuse + "an SQLite database of another application (application_id 0, " +
+        throw StoreRefused(refuse +
+                           "an SQLite database of another application (application_id 0, " +
                            std::to_string(objects) + " schema objects)");
       }
       if (app_id == 0) {
@@ -163,7 +168,8 @@ void SweepStore::validate_or_create() {
         exec(("PRAGMA user_version=" + std::to_string(kStoreSchemaVersion)).c_str());
         Stmt meta(m_db, "INSERT INTO meta(key, value) VALUES('created_by', ?1)", m_path);
         meta.bind_text(1, std::string("dosekit ") + code_version());
-        if (meta.step() != SQLITE_DONE) throw std::runtime_error(m_path + ": " + sqlite3_errmsg(m_db));
+        if (meta.step() != SQLITE_DONE)
+          throw std::runtime_error(m_path + ": " + sqlite3_errmsg(m_db));
         app_id = kStoreApplicationId;
       }
       exec("COMMIT");
@@ -189,7 +195,8 @@ void SweepStore::validate_or_create() {
     Stmt info(m_db, "SELECT name FROM pragma_table_info('cases')", m_path);
     int rc = 0;
     while ((rc = info.step()) == SQLITE_ROW) cols.insert(info.column_text(0));
-    if (rc != SQLITE_DONE) throw StoreRefused(refuse + "schema unreadable (" + sqlite3_errmsg(m_db) + ")");
+    if (rc != SQLITE_DONE)
+      throw StoreRefused(refuse + "schema unreadable (" + sqlite3_errmsg(m_db) + ")");
   }
   if (cols != expected_case_columns()) {
     throw StoreRefused(refuse + "table 'cases' does not have the sweep store schema");
@@ -204,7 +211,8 @@ bool SweepStore::contains(const std::string& key) {
   Stmt st(m_db, "SELECT 1 FROM cases WHERE case_key = ?1", m_path);
   st.bind_text(1, key);
   int rc = st.step();
-  if (rc != SQLITE_ROW && rc != SQLITE_DONE) throw std::runtime_error(m_path + ": " + sqlite3_errmsg(m_db));
+  if (rc != SQLITE_ROW && rc != SQLITE_DONE)
+    throw std::runtime_error(m_path + ": " + sqlite3_errmsg(m_db));
   return rc == SQLITE_ROW;
 }
 

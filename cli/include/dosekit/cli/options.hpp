@@ -2,7 +2,8 @@
 // Numbers are read strictly (the whole word, finite, base 10) by the helpers here rather than by
 // CLI11's own conversion, so that a value given reads back as exactly the double strtod makes of
 // it; their range checks are CLI::Validators declared on the option. main() turns any CLI11
-// parse error or UsageError into one line on stderr and exit code 2 (docs/architecture.md, "The CLI contract").
+// parse error or UsageError into one line on stderr and exit code 2 (docs/architecture.md, "The CLI
+// contract").
 #pragma once
 
 #include <CLI/CLI.hpp>

@@ -19,20 +19,20 @@ template <class T>
 class DoseController {
  public:
   struct Config {
-    T dose_mass_kg = T(0);       ///< commanded dose (kg), > 0
-    T close_lead_s = T(0);       ///< close when mass + flow * lead >= dose (s), >= 0: covers
-                                 ///< the command latency and the grains still falling
-    T vibrator_pulse_s = T(1);   ///< vibrator on-time of one pulse (s), > 0
-    T vibrator_pause_s = T(0.5); ///< off-time between pulses (s), >= 0
-    bool use_vibrator = true;    ///< false: never pulse (a station without one)
+    T dose_mass_kg = T(0);        ///< commanded dose (kg), > 0
+    T close_lead_s = T(0);        ///< close when mass + flow * lead >= dose (s), >= 0: covers
+                                  ///< the command latency and the grains still falling
+    T vibrator_pulse_s = T(1);    ///< vibrator on-time of one pulse (s), > 0
+    T vibrator_pause_s = T(0.5);  ///< off-time between pulses (s), >= 0
+    bool use_vibrator = true;     ///< false: never pulse (a station without one)
   };
 
   struct Input {
-    T t_s = T(0);                   ///< control step time (s), non-decreasing
-    T delivered_mass_kg = T(0);     ///< estimated delivered mass (kg)
-    T flow_kg_s = T(0);             ///< estimated mass flow (kg/s)
-    bool estimate_valid = false;    ///< mass/flow are usable (not stale, not implausible)
-    bool jammed = false;            ///< estimator health says "jammed"
+    T t_s = T(0);                 ///< control step time (s), non-decreasing
+    T delivered_mass_kg = T(0);   ///< estimated delivered mass (kg)
+    T flow_kg_s = T(0);           ///< estimated mass flow (kg/s)
+    bool estimate_valid = false;  ///< mass/flow are usable (not stale, not implausible)
+    bool jammed = false;          ///< estimator health says "jammed"
   };
 
   /// invalid_parameter when a field is non-finite or out of its stated range.

@@ -28,16 +28,16 @@ inline constexpr std::uint16_t kProtocolVersion = 1;
 /// Bits of SensorFrame::flags.
 inline constexpr std::uint8_t kAccelValid = 0x01;
 inline constexpr std::uint8_t kLoadValid = 0x02;
-inline constexpr std::uint8_t kGateOpen = 0x04;      ///< gate position feedback
-inline constexpr std::uint8_t kVibratorOn = 0x08;    ///< vibrator state feedback
+inline constexpr std::uint8_t kGateOpen = 0x04;    ///< gate position feedback
+inline constexpr std::uint8_t kVibratorOn = 0x08;  ///< vibrator state feedback
 
 /// One sample of the station's sensors, taken at t_ms.
 struct SensorFrame {
-  std::uint32_t tick = 0;     ///< bench tick number of the sample
-  std::uint32_t t_ms = 0;     ///< sample time since the start of the run (ms)
-  float accel_m_s2 = 0.0f;    ///< accelerometer along the hopper axis (m/s^2)
-  float load_kg = 0.0f;       ///< load cell: delivered mass (kg)
-  std::uint8_t flags = 0;     ///< kAccelValid | kLoadValid | kGateOpen | kVibratorOn
+  std::uint32_t tick = 0;   ///< bench tick number of the sample
+  std::uint32_t t_ms = 0;   ///< sample time since the start of the run (ms)
+  float accel_m_s2 = 0.0f;  ///< accelerometer along the hopper axis (m/s^2)
+  float load_kg = 0.0f;     ///< load cell: delivered mass (kg)
+  std::uint8_t flags = 0;   ///< kAccelValid | kLoadValid | kGateOpen | kVibratorOn
 };
 inline constexpr std::size_t kSensorFrameSize = 17;
 
@@ -45,7 +45,7 @@ inline constexpr std::size_t kSensorFrameSize = 17;
 enum class ClockAction : std::uint8_t { step = 0, shutdown = 1 };
 struct ClockTick {
   std::uint32_t tick = 0;
-  std::uint32_t t_ms = 0;   ///< (ms)
+  std::uint32_t t_ms = 0;  ///< (ms)
   ClockAction action = ClockAction::step;
 };
 inline constexpr std::size_t kClockTickSize = 9;
@@ -63,24 +63,24 @@ enum class LinkHealth : std::uint8_t {
 [[nodiscard]] const char* to_string(LinkHealth h) noexcept;
 
 /// Bits of Telemetry::flags.
-inline constexpr std::uint8_t kTtdValid = 0x01;     ///< time_to_dose_s is meaningful
-inline constexpr std::uint8_t kDataStale = 0x02;    ///< no fresh sensor frame at this step
-inline constexpr std::uint8_t kDoseDone = 0x04;     ///< controller has closed the gate at dose
+inline constexpr std::uint8_t kTtdValid = 0x01;   ///< time_to_dose_s is meaningful
+inline constexpr std::uint8_t kDataStale = 0x02;  ///< no fresh sensor frame at this step
+inline constexpr std::uint8_t kDoseDone = 0x04;   ///< controller has closed the gate at dose
 
 /// Estimator telemetry of one control step.
 struct Telemetry {
   std::uint32_t tick = 0;
-  std::uint32_t t_ms = 0;               ///< (ms)
-  float flow_kg_s = 0.0f;               ///< estimated mass flow (kg/s)
-  float flow_sigma_kg_s = 0.0f;         ///< its 1-sigma (kg/s)
-  float mass_kg = 0.0f;                 ///< estimated delivered mass (kg)
-  float time_to_dose_s = 0.0f;          ///< predicted time to reach the dose (s)
-  float time_to_dose_sigma_s = 0.0f;    ///< its 1-sigma (s)
+  std::uint32_t t_ms = 0;             ///< (ms)
+  float flow_kg_s = 0.0f;             ///< estimated mass flow (kg/s)
+  float flow_sigma_kg_s = 0.0f;       ///< its 1-sigma (kg/s)
+  float mass_kg = 0.0f;               ///< estimated delivered mass (kg)
+  float time_to_dose_s = 0.0f;        ///< predicted time to reach the dose (s)
+  float time_to_dose_sigma_s = 0.0f;  ///< its 1-sigma (s)
   LinkHealth health = LinkHealth::unknown;
-  std::uint8_t flags = 0;               ///< kTtdValid | kDataStale | kDoseDone
-  std::uint32_t frames_accepted = 0;    ///< sensor frames used so far
-  std::uint32_t packets_rejected = 0;   ///< datagrams rejected so far (CRC, header, APID, old seq)
-  std::uint32_t stale_steps = 0;        ///< control steps that had no fresh frame
+  std::uint8_t flags = 0;              ///< kTtdValid | kDataStale | kDoseDone
+  std::uint32_t frames_accepted = 0;   ///< sensor frames used so far
+  std::uint32_t packets_rejected = 0;  ///< datagrams rejected so far (CRC, header, APID, old seq)
+  std::uint32_t stale_steps = 0;       ///< control steps that had no fresh frame
 };
 inline constexpr std::size_t kTelemetrySize = 42;
 
@@ -99,10 +99,12 @@ struct Hello {
 inline constexpr std::size_t kHelloSize = 2;
 
 /// Encoders write exactly k...Size bytes and return that count, or buffer_too_small.
-[[nodiscard]] Result<std::size_t> encode(const SensorFrame& f, std::span<std::uint8_t> out) noexcept;
+[[nodiscard]] Result<std::size_t> encode(const SensorFrame& f,
+                                         std::span<std::uint8_t> out) noexcept;
 [[nodiscard]] Result<std::size_t> encode(const ClockTick& f, std::span<std::uint8_t> out) noexcept;
 [[nodiscard]] Result<std::size_t> encode(const Telemetry& f, std::span<std::uint8_t> out) noexcept;
-[[nodiscard]] Result<std::size_t> encode(const ActuatorCommand& f, std::span<std::uint8_t> out) noexcept;
+[[nodiscard]] Result<std::size_t> encode(const ActuatorCommand& f,
+                                         std::span<std::uint8_t> out) noexcept;
 [[nodiscard]] Result<std::size_t> encode(const Hello& f, std::span<std::uint8_t> out) noexcept;
 
 /// Decoders need exactly the payload size (malformed otherwise) and reject values outside
@@ -110,7 +112,8 @@ inline constexpr std::size_t kHelloSize = 2;
 [[nodiscard]] Result<SensorFrame> decode_sensor_frame(std::span<const std::uint8_t> in) noexcept;
 [[nodiscard]] Result<ClockTick> decode_clock_tick(std::span<const std::uint8_t> in) noexcept;
 [[nodiscard]] Result<Telemetry> decode_telemetry(std::span<const std::uint8_t> in) noexcept;
-[[nodiscard]] Result<ActuatorCommand> decode_actuator_command(std::span<const std::uint8_t> in) noexcept;
+[[nodiscard]] Result<ActuatorCommand> decode_actuator_command(
+    std::span<const std::uint8_t> in) noexcept;
 [[nodiscard]] Result<Hello> decode_hello(std::span<const std::uint8_t> in) noexcept;
 
 /// 14-bit CCSDS sequence counts: true if `seq` is newer than `last` (within half the ring).

@@ -26,10 +26,11 @@ struct SpacePacketHeader {
   std::uint8_t version = 0;  ///< 3 bits, must be 0
   PacketType type = PacketType::tm;
   bool sec_hdr = false;
-  std::uint16_t apid = 0;         ///< 11 bits
-  std::uint8_t seq_flags = 3;     ///< 2 bits, 3 = unsegmented
-  std::uint16_t seq_count = 0;    ///< 14 bits
-  std::uint16_t data_length = 0;  ///< octets in the data field - 1 (payload + 2 CRC - 1); set by encode
+  std::uint16_t apid = 0;       ///< 11 bits
+  std::uint8_t seq_flags = 3;   ///< 2 bits, 3 = unsegmented
+  std::uint16_t seq_count = 0;  ///< 14 bits
+  std::uint16_t data_length =
+      0;  ///< octets in the data field - 1 (payload + 2 CRC - 1); set by encode
 };
 
 inline constexpr std::size_t kPrimaryHeaderSize = 6, kCrcSize = 2;

@@ -28,20 +28,34 @@ enum class Status : std::uint8_t {
 /// Short stable name of a status, for logs and telemetry ("out_of_domain").
 [[nodiscard]] constexpr const char* to_string(Status s) noexcept {
   switch (s) {
-    case Status::ok: return "ok";
-    case Status::invalid_parameter: return "invalid_parameter";
-    case Status::out_of_domain: return "out_of_domain";
-    case Status::layer_exited: return "layer_exited";
-    case Status::not_converged: return "not_converged";
-    case Status::stale_input: return "stale_input";
-    case Status::implausible_input: return "implausible_input";
-    case Status::capacity_exceeded: return "capacity_exceeded";
-    case Status::buffer_too_small: return "buffer_too_small";
-    case Status::malformed: return "malformed";
-    case Status::bad_crc: return "bad_crc";
-    case Status::unknown_apid: return "unknown_apid";
-    case Status::not_configured: return "not_configured";
-    case Status::overflow: return "overflow";
+    case Status::ok:
+      return "ok";
+    case Status::invalid_parameter:
+      return "invalid_parameter";
+    case Status::out_of_domain:
+      return "out_of_domain";
+    case Status::layer_exited:
+      return "layer_exited";
+    case Status::not_converged:
+      return "not_converged";
+    case Status::stale_input:
+      return "stale_input";
+    case Status::implausible_input:
+      return "implausible_input";
+    case Status::capacity_exceeded:
+      return "capacity_exceeded";
+    case Status::buffer_too_small:
+      return "buffer_too_small";
+    case Status::malformed:
+      return "malformed";
+    case Status::bad_crc:
+      return "bad_crc";
+    case Status::unknown_apid:
+      return "unknown_apid";
+    case Status::not_configured:
+      return "not_configured";
+    case Status::overflow:
+      return "overflow";
   }
   return "unknown";
 }

@@ -15,10 +15,18 @@ Wall frustum_face(const std::string& name, int f, double a, double z0, double b,
   const double ha = 0.5 * a, hb = 0.5 * b;
   std::vector<Vec3> v;
   switch (f) {
-    case 0: v = {{ha, -ha, z0}, {ha, ha, z0}, {hb, hb, z1}, {hb, -hb, z1}}; break;
-    case 1: v = {{-ha, ha, z0}, {-ha, -ha, z0}, {-hb, -hb, z1}, {-hb, hb, z1}}; break;
-    case 2: v = {{ha, ha, z0}, {-ha, ha, z0}, {-hb, hb, z1}, {hb, hb, z1}}; break;
-    default: v = {{-ha, -ha, z0}, {ha, -ha, z0}, {hb, -hb, z1}, {-hb, -hb, z1}}; break;
+    case 0:
+      v = {{ha, -ha, z0}, {ha, ha, z0}, {hb, hb, z1}, {hb, -hb, z1}};
+      break;
+    case 1:
+      v = {{-ha, ha, z0}, {-ha, -ha, z0}, {-hb, -hb, z1}, {-hb, hb, z1}};
+      break;
+    case 2:
+      v = {{ha, ha, z0}, {-ha, ha, z0}, {-hb, hb, z1}, {hb, hb, z1}};
+      break;
+    default:
+      v = {{-ha, -ha, z0}, {ha, -ha, z0}, {hb, -hb, z1}, {-hb, -hb, z1}};
+      break;
   }
   return Wall::polygon(name, v);
 }
@@ -45,7 +53,8 @@ Scenario build_scenario(const CaseConfig& cfg, double d_max) {
     for (int f = 0; f < 4; ++f) sc.walls.push_back(frustum_face("stage1", f, b, hs, w, 2.0 * hs));
     box_sides(sc, w, true);
     sc.gate = sc.walls.size();
-    sc.walls.push_back(Wall::polygon("gate", {{-ha, -ha, 0}, {ha, -ha, 0}, {ha, ha, 0}, {-ha, ha, 0}}));
+    sc.walls.push_back(
+        Wall::polygon("gate", {{-ha, -ha, 0}, {ha, -ha, 0}, {ha, ha, 0}, {-ha, ha, 0}}));
     sc.straight_z0 = 2.0 * hs;
     sc.straight_area_m2 = w * w;
     sc.converging = {{0.0, a, a}, {hs, b, b}, {2.0 * hs, w, w}};
@@ -74,11 +83,14 @@ Scenario build_scenario(const CaseConfig& cfg, double d_max) {
     const double y0 = -2.5 * L, y1 = 2.5 * L;  // walls overhang the periodic cell
     const double half = 0.5 * cfg.throat_angle_deg * std::numbers::pi / 180.0;
     const double zw = (hw - ha) / std::tan(half);
-    sc.walls.push_back(Wall::polygon("wedge+", {{ha, y0, 0}, {ha, y1, 0}, {hw, y1, zw}, {hw, y0, zw}}));
-    sc.walls.push_back(Wall::polygon("wedge-", {{-ha, y1, 0}, {-ha, y0, 0}, {-hw, y0, zw}, {-hw, y1, zw}}));
+    sc.walls.push_back(
+        Wall::polygon("wedge+", {{ha, y0, 0}, {ha, y1, 0}, {hw, y1, zw}, {hw, y0, zw}}));
+    sc.walls.push_back(
+        Wall::polygon("wedge-", {{-ha, y1, 0}, {-ha, y0, 0}, {-hw, y0, zw}, {-hw, y1, zw}}));
     box_sides(sc, w, false);
     sc.gate = sc.walls.size();
-    sc.walls.push_back(Wall::polygon("gate", {{-ha, y0, 0}, {ha, y0, 0}, {ha, y1, 0}, {-ha, y1, 0}}));
+    sc.walls.push_back(
+        Wall::polygon("gate", {{-ha, y0, 0}, {ha, y0, 0}, {ha, y1, 0}, {-ha, y1, 0}}));
     sc.straight_z0 = zw;
     sc.straight_area_m2 = w * L;
     sc.converging = {{0.0, a, L}, {zw, w, L}};
@@ -91,7 +103,8 @@ Scenario build_scenario(const CaseConfig& cfg, double d_max) {
     sc.outlet_x1 = ha;
     sc.outlet_all_y = true;
   } else {
-    throw ConfigError("scenario", "scenario must be fig8, slot or silo, got '" + cfg.scenario + "'");
+    throw ConfigError("scenario",
+                      "scenario must be fig8, slot or silo, got '" + cfg.scenario + "'");
   }
   sc.z_remove = -d_max;
   sc.bounds = Bounds{{-hw - margin, sc.fill_y0 - margin, sc.z_remove - margin},
@@ -151,8 +164,10 @@ std::vector<Grain> insert_grains(const Scenario& sc, std::size_t count, SizeSamp
       const std::size_t ix = sites[k] % nx, iy = sites[k] / nx;
       Grain g{};
       g.d = sizes.next();
-      g.x = sc.fill_x0 + (static_cast<double>(ix) + 0.5) * sx + jitter * (2.0 * sizes.uniform() - 1.0);
-      g.y = sc.fill_y0 + (static_cast<double>(iy) + 0.5) * sy + jitter * (2.0 * sizes.uniform() - 1.0);
+      g.x = sc.fill_x0 + (static_cast<double>(ix) + 0.5) * sx +
+            jitter * (2.0 * sizes.uniform() - 1.0);
+      g.y = sc.fill_y0 + (static_cast<double>(iy) + 0.5) * sy +
+            jitter * (2.0 * sizes.uniform() - 1.0);
       g.z = z + 0.5 * (s - dmax) * (2.0 * sizes.uniform() - 1.0);
       out.push_back(g);
     }

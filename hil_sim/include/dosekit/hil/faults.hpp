@@ -17,7 +17,9 @@ struct FaultConfig {
   double duplicate_p = 0.0;  ///< packet sent twice
   double reorder_p = 0.0;    ///< packet held back and sent after the next one
   double corrupt_p = 0.0;    ///< one bit flipped (CRC-16 catches every single-bit error)
-  [[nodiscard]] bool any() const { return drop_p > 0 || duplicate_p > 0 || reorder_p > 0 || corrupt_p > 0; }
+  [[nodiscard]] bool any() const {
+    return drop_p > 0 || duplicate_p > 0 || reorder_p > 0 || corrupt_p > 0;
+  }
 };
 
 struct FaultCounts {

@@ -13,7 +13,8 @@ class FlightProcess {
  public:
   /// fork + execv(exe, args). stdout/stderr of the child go to `log_path` (or /dev/null if
   /// empty). Throws LinkError if the fork fails; an exec failure shows as exit code 127.
-  FlightProcess(const std::string& exe, const std::vector<std::string>& args, const std::string& log_path);
+  FlightProcess(const std::string& exe, const std::vector<std::string>& args,
+                const std::string& log_path);
   ~FlightProcess();  ///< kills and reaps a child still running
   FlightProcess(const FlightProcess&) = delete;
   FlightProcess& operator=(const FlightProcess&) = delete;

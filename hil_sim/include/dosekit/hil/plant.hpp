@@ -17,7 +17,7 @@ struct PlantConfig {
   double hopper_mass_kg = 0.2;  ///< initial fill (kg)
   /// Jam hazard while grains flow (1/s): jam_rate_max * max(0, 1 - g/g_jam)^2, g in g0.
   double jam_rate_max_per_s = 0.15;
-  double jam_g_limit_g0 = 0.5;     ///< g_jam: above it no arch forms (g0)
+  double jam_g_limit_g0 = 0.5;  ///< g_jam: above it no arch forms (g0)
   /// Clearing by gravity (1/s): clear_rate_g * max(0, g/g0 - clear_g_threshold).
   double clear_rate_g_per_s = 3.0;
   double clear_g_threshold_g0 = 1.0;
@@ -39,9 +39,9 @@ double beverloo_station_rate_kg_s(double g_m_s2);
 /// One jam of the plant: when it formed, when and how it cleared.
 struct JamEvent {
   double t_start_s = 0.0;
-  double t_end_s = -1.0;     ///< -1: still jammed at the end of the run
-  std::string cleared_by;    ///< "gravity", "vibration" or "" (not cleared)
-  double g_start_m_s2 = 0.0; ///< axial g when it formed
+  double t_end_s = -1.0;      ///< -1: still jammed at the end of the run
+  std::string cleared_by;     ///< "gravity", "vibration" or "" (not cleared)
+  double g_start_m_s2 = 0.0;  ///< axial g when it formed
 };
 
 class Plant {

@@ -21,11 +21,11 @@ enum class Mode { lockstep, realtime };
 
 /// Pass/fail tolerances of a replay (docs/hil.md states and justifies them).
 struct Tolerances {
-  double lead_time_s = 5.0;            ///< t_dose_est_s is the estimate made this long before t_dose_true_s
-  double dose_time_s = 1.0;            ///< |dose_error_vs_oracle_s| limit (s)
-  double dose_mass_rel = 0.03;         ///< |delivered - dose| / dose limit at the end
-  double jam_min_duration_s = 1.0;     ///< shorter jams need not be detected
-  double jam_latency_s = 2.5;          ///< detection within this time of the jam's start
+  double lead_time_s = 5.0;  ///< t_dose_est_s is the estimate made this long before t_dose_true_s
+  double dose_time_s = 1.0;  ///< |dose_error_vs_oracle_s| limit (s)
+  double dose_mass_rel = 0.03;      ///< |delivered - dose| / dose limit at the end
+  double jam_min_duration_s = 1.0;  ///< shorter jams need not be detected
+  double jam_latency_s = 2.5;       ///< detection within this time of the jam's start
 };
 
 struct ReplayConfig {
@@ -34,21 +34,21 @@ struct ReplayConfig {
   std::string table_path = GroundTable::shipped_path();  ///< handed to the flight side
   PlantConfig plant{};
   SensorConfig sensors{};
-  FaultConfig faults{};            ///< applied to both directions (independent streams)
-  double sensor_dropout_p = 0.0;   ///< copied into sensors.dropout_p
-  double sensor_spike_p = 0.0;     ///< copied into sensors.spike_p
+  FaultConfig faults{};                ///< applied to both directions (independent streams)
+  double sensor_dropout_p = 0.0;       ///< copied into sensors.dropout_p
+  double sensor_spike_p = 0.0;         ///< copied into sensors.spike_p
   std::optional<double> dose_mass_kg;  ///< default: what the table delivers by the scenario target
   std::uint64_t seed = 1;
   Mode mode = Mode::lockstep;
   Tolerances tol{};
-  double plant_dt_s = 1e-3;        ///< plant integration step (s)
-  double close_lead_s = 0.02;      ///< flight controller's close anticipation (s): one tick
-  double settle_s = 2.0;           ///< keep running this long after the gate closed at dose
-  std::string flight_exe;          ///< "" = find_flight_executable()
-  std::string flight_log;          ///< child stdout/stderr ("" = /dev/null)
-  double flight_timeout_s = 2.0;   ///< no answer for this long = dead flight side
+  double plant_dt_s = 1e-3;                ///< plant integration step (s)
+  double close_lead_s = 0.02;              ///< flight controller's close anticipation (s): one tick
+  double settle_s = 2.0;                   ///< keep running this long after the gate closed at dose
+  std::string flight_exe;                  ///< "" = find_flight_executable()
+  std::string flight_log;                  ///< child stdout/stderr ("" = /dev/null)
+  double flight_timeout_s = 2.0;           ///< no answer for this long = dead flight side
   std::optional<double> kill_flight_at_s;  ///< test hook: SIGKILL the flight side at this time
-  std::optional<bool> vibrator;    ///< default: the scenario's (fig11: off, others: on)
+  std::optional<bool> vibrator;            ///< default: the scenario's (fig11: off, others: on)
 };
 
 /// One control tick of the trace.
@@ -58,15 +58,15 @@ struct TraceRow {
   double accel_meas_m_s2 = 0.0;
   double load_meas_kg = 0.0;
   bool accel_valid = false, load_valid = false;
-  double flow_true_kg_s = 0.0;     ///< mean plant flow over the tick
-  double mass_true_kg = 0.0;       ///< delivered at the start of the tick
+  double flow_true_kg_s = 0.0;  ///< mean plant flow over the tick
+  double mass_true_kg = 0.0;    ///< delivered at the start of the tick
   bool jammed_true = false;
   bool gate_open = false, vibrator_on = false;  ///< actuator state during the tick
-  bool have_tm = false;            ///< telemetry of this tick reached the bench intact
+  bool have_tm = false;                         ///< telemetry of this tick reached the bench intact
   double flow_est_kg_s = 0.0, flow_sigma_kg_s = 0.0, mass_est_kg = 0.0;
   double ttd_est_s = 0.0, ttd_sigma_s = 0.0;
   bool ttd_valid = false, stale = false;
-  int health = 6;                  ///< dosekit::flight::link::LinkHealth code
+  int health = 6;  ///< dosekit::flight::link::LinkHealth code
 };
 
 struct ReplayResult {
@@ -75,32 +75,35 @@ struct ReplayResult {
   std::string error;                  ///< a run that could not finish (dead flight side ...)
   double dose_mass_kg = 0.0;
   double delivered_kg = 0.0;
-  std::optional<double> t_dose_true_s;   ///< true mass reached the dose, or the gate closed at dose first
-  std::optional<double> t_dose_est_s;   ///< estimate made at t_dose_true_s - lead_time_s
-  std::optional<double> t_estimate_made_s;  ///< when that estimate was made (later than the lead point
-                                            ///< if no valid estimate existed there: jam, stale data)
-  std::optional<double> dose_error_s;   ///< t_dose_est_s - t_dose_true_s
+  std::optional<double>
+      t_dose_true_s;  ///< true mass reached the dose, or the gate closed at dose first
+  std::optional<double> t_dose_est_s;  ///< estimate made at t_dose_true_s - lead_time_s
+  std::optional<double>
+      t_estimate_made_s;               ///< when that estimate was made (later than the lead point
+                                       ///< if no valid estimate existed there: jam, stale data)
+  std::optional<double> dose_error_s;  ///< t_dose_est_s - t_dose_true_s
   /// The perfect-knowledge prediction made at the same instant: true delivered mass, true flow
   /// of the table at the true g of that instant, held constant. What the estimator can know.
   std::optional<double> t_dose_oracle_s;
   std::optional<double> dose_error_vs_oracle_s;  ///< t_dose_est_s - t_dose_oracle_s (scored)
   std::optional<double> t_gate_closed_s;
   int jam_events_true = 0;
-  int jam_events_detectable = 0;        ///< lasted >= jam_min_duration_s
+  int jam_events_detectable = 0;  ///< lasted >= jam_min_duration_s
   int jam_events_detected = 0;
   std::optional<double> jam_detect_latency_s;  ///< worst over the detected jams
   int jam_false_alarms = 0;
-  int jam_alarms_no_gravity = 0;        ///< "jammed" raised while true g < 0.05 g0 and no flow: not scored
+  int jam_alarms_no_gravity =
+      0;  ///< "jammed" raised while true g < 0.05 g0 and no flow: not scored
   std::vector<JamEvent> jams;
-  std::uint64_t packets_sent = 0;         ///< datagrams the bench put on the wire (all APIDs)
-  std::uint64_t packets_received = 0;     ///< datagrams the bench got back
-  std::uint64_t packets_rejected = 0;     ///< rejected by the flight side (its last telemetry)
+  std::uint64_t packets_sent = 0;            ///< datagrams the bench put on the wire (all APIDs)
+  std::uint64_t packets_received = 0;        ///< datagrams the bench got back
+  std::uint64_t packets_rejected = 0;        ///< rejected by the flight side (its last telemetry)
   std::uint64_t packets_rejected_bench = 0;  ///< rejected by the bench (CRC, header, old seq)
   std::uint64_t flight_frames_accepted = 0;
   std::uint64_t flight_stale_steps = 0;
   FaultCounts faults_up, faults_down;
   std::optional<int> flight_exit_code;
-  std::string flight_exit;            ///< "exit code 0", "killed by signal 9 (Killed)"
+  std::string flight_exit;  ///< "exit code 0", "killed by signal 9 (Killed)"
   int ticks = 0;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
@@ -109,10 +112,12 @@ struct ReplayResult {
 
 /// The default dose: what the table delivers, gate open from the start, no jams, by the
 /// scenario's target time (profile.hpp, ScenarioDefaults).
-double default_dose_mass_kg(const GravityProfile& profile, const GroundTable& table, const PlantConfig& plant);
+double default_dose_mass_kg(const GravityProfile& profile, const GroundTable& table,
+                            const PlantConfig& plant);
 
 /// Runs one replay. Throws LinkError when the bench itself cannot run (no flight executable,
 /// sockets); a flight side that dies or stops answering ends the run with result.error set.
-ReplayResult run_replay(const ReplayConfig& config, const std::function<void(double)>& progress = {});
+ReplayResult run_replay(const ReplayConfig& config,
+                        const std::function<void(double)>& progress = {});
 
 }  // namespace dosekit::hil

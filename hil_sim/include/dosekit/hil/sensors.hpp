@@ -10,18 +10,18 @@
 namespace dosekit::hil {
 
 struct SensorConfig {
-  double rate_hz = 50.0;              ///< sample (= control) rate (Hz)
-  double accel_noise_m_s2 = 0.02;     ///< 1-sigma white noise (m/s^2)
-  double accel_bias_m_s2 = 0.01;      ///< constant bias (m/s^2)
-  double accel_quant_m_s2 = 0.005;    ///< LSB (m/s^2); 0 = none
-  double load_noise_kg = 2e-4;        ///< 1-sigma white noise (kg)
-  double load_bias_kg = 0.0;          ///< constant bias (kg)
-  double load_quant_kg = 1e-4;        ///< LSB (kg); 0 = none
-  double load_noise_vib_factor = 3.0; ///< load-cell noise x this while the vibrator runs
-  double dropout_p = 0.0;             ///< probability that a sample of a sensor is invalid
-  double spike_p = 0.0;               ///< probability that a valid sample carries a spike
-  double accel_spike_m_s2 = 5.0;      ///< spike size (random sign) (m/s^2)
-  double load_spike_kg = 0.01;        ///< spike size (random sign) (kg)
+  double rate_hz = 50.0;               ///< sample (= control) rate (Hz)
+  double accel_noise_m_s2 = 0.02;      ///< 1-sigma white noise (m/s^2)
+  double accel_bias_m_s2 = 0.01;       ///< constant bias (m/s^2)
+  double accel_quant_m_s2 = 0.005;     ///< LSB (m/s^2); 0 = none
+  double load_noise_kg = 2e-4;         ///< 1-sigma white noise (kg)
+  double load_bias_kg = 0.0;           ///< constant bias (kg)
+  double load_quant_kg = 1e-4;         ///< LSB (kg); 0 = none
+  double load_noise_vib_factor = 3.0;  ///< load-cell noise x this while the vibrator runs
+  double dropout_p = 0.0;              ///< probability that a sample of a sensor is invalid
+  double spike_p = 0.0;                ///< probability that a valid sample carries a spike
+  double accel_spike_m_s2 = 5.0;       ///< spike size (random sign) (m/s^2)
+  double load_spike_kg = 0.01;         ///< spike size (random sign) (kg)
 };
 
 struct SensorSample {

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "dosekit/dem/engine/particles.hpp"
 #include "dosekit/dem/case/scenario/hopper.hpp"
+#include "dosekit/dem/engine/particles.hpp"
 
 namespace dosekit::dem {
 

@@ -20,18 +20,18 @@ static_assert(sizeof(WallSlot) == 2 * sizeof(std::int32_t) + 6 * sizeof(double),
 inline constexpr std::size_t kWallSlots = 4;  ///< walls one grain can touch at once
 
 struct Particles {
-  std::vector<double> x, y, z;     ///< position (m)
-  std::vector<double> vx, vy, vz;  ///< velocity (m/s)
-  std::vector<double> wx, wy, wz;  ///< angular velocity (rad/s)
-  std::vector<double> fx, fy, fz;  ///< force (N)
-  std::vector<double> tx, ty, tz;  ///< torque (N m)
-  std::vector<double> r;           ///< radius (m)
-  std::vector<double> m;           ///< mass (kg)
-  std::vector<double> inv_m;       ///< 1/m (1/kg); 0 = frozen (a fixed grain of a rough base)
-  std::vector<double> inv_i;       ///< 1/I, I = 2/5 m r^2 (0 = rotation locked)
-  std::vector<std::uint32_t> id;   ///< insertion order, stable across re-sorting, never reused
+  std::vector<double> x, y, z;       ///< position (m)
+  std::vector<double> vx, vy, vz;    ///< velocity (m/s)
+  std::vector<double> wx, wy, wz;    ///< angular velocity (rad/s)
+  std::vector<double> fx, fy, fz;    ///< force (N)
+  std::vector<double> tx, ty, tz;    ///< torque (N m)
+  std::vector<double> r;             ///< radius (m)
+  std::vector<double> m;             ///< mass (kg)
+  std::vector<double> inv_m;         ///< 1/m (1/kg); 0 = frozen (a fixed grain of a rough base)
+  std::vector<double> inv_i;         ///< 1/I, I = 2/5 m r^2 (0 = rotation locked)
+  std::vector<std::uint32_t> id;     ///< insertion order, stable across re-sorting, never reused
   std::vector<std::uint8_t> active;  ///< 0 once the grain has left (compacted at the next rebuild)
-  std::vector<WallSlot> walls;     ///< kWallSlots per grain
+  std::vector<WallSlot> walls;       ///< kWallSlots per grain
   /// Velocities predicted at the force time, v(n+1/2) + dt/2 a(n), so that the dashpots see a
   /// second-order velocity (not a half-step-old one). Scratch, refilled each step; one record
   /// per grain, as the pair pass reads all six of a partner's at once (one or two cache lines,

@@ -17,7 +17,7 @@ struct Wall {
   Vec3 normal;                 ///< unit normal; for a plane it points into the domain
   std::vector<Vec3> vertices;  ///< polygon: convex, in order, coplanar
   double hole_x0 = 0, hole_x1 = 0, hole_y0 = 0, hole_y1 = 0;  ///< plane_with_hole (normal +z)
-  bool hole_open = true;        ///< plane_with_hole: false = the hole is shut (silo gate)
+  bool hole_open = true;  ///< plane_with_hole: false = the hole is shut (silo gate)
   bool enabled = true;
 
   static Wall plane(std::string name, Vec3 point, Vec3 normal);

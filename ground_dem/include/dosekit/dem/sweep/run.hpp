@@ -66,11 +66,11 @@ SweepCounts run_sweep_mpi(const MpiSession& mpi, const std::vector<CaseSpec>& ca
 /// Parameters of the fake runner: Beverloo's law plus seeded noise, W = C·F·√g·(1 + σ·z).
 struct FakeRunnerParams {
   BeverlooGeometry geometry{1856.0, 10.0e-3, 1.0e-3, 1.5, OrificeForm::circle, 0.0};
-  double c = 0.58;              ///< C of the law (-)
-  double noise_rel = 0.03;      ///< σ of the relative noise (-)
-  double fill_mass_kg = 0.02;   ///< t_empty = fill mass / W (s)
-  double jam_g_m_s2 = 0.0;      ///< jam probability exp(−g / jam_g); 0 = never jams
-  std::int64_t kill_at = -1;    ///< test aid: raise(SIGKILL) in the N-th case it runs (0-based)
+  double c = 0.58;             ///< C of the law (-)
+  double noise_rel = 0.03;     ///< σ of the relative noise (-)
+  double fill_mass_kg = 0.02;  ///< t_empty = fill mass / W (s)
+  double jam_g_m_s2 = 0.0;     ///< jam probability exp(−g / jam_g); 0 = never jams
+  std::int64_t kill_at = -1;   ///< test aid: raise(SIGKILL) in the N-th case it runs (0-based)
 };
 
 /// A deterministic runner: the same case always gives the same outcome (noise from a hash

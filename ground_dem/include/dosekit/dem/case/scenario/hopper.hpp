@@ -8,8 +8,8 @@
 #include <random>
 #include <vector>
 
-#include "dosekit/dem/engine/neighbor_list.hpp"
 #include "dosekit/dem/case/case_config.hpp"
+#include "dosekit/dem/engine/neighbor_list.hpp"
 #include "dosekit/dem/engine/walls.hpp"
 
 namespace dosekit::dem {
@@ -17,16 +17,16 @@ namespace dosekit::dem {
 struct Scenario {
   std::vector<Wall> walls;
   std::size_t gate = std::numeric_limits<std::size_t>::max();  ///< wall index of the gate
-  bool gate_is_hole = false;   ///< silo: the gate is the floor's hole being shut
+  bool gate_is_hole = false;  ///< silo: the gate is the floor's hole being shut
   Periodic periodic;
-  Bounds bounds;               ///< cell-grid box; grains leaving it are removed
+  Bounds bounds;  ///< cell-grid box; grains leaving it are removed
   double fill_x0 = 0, fill_x1 = 0, fill_y0 = 0, fill_y1 = 0;  ///< insertion footprint
-  double fill_z0 = 0;          ///< lowest insertion height (grains stack upwards)
-  double z_remove = 0;         ///< grains whose centre falls below this have left
+  double fill_z0 = 0;   ///< lowest insertion height (grains stack upwards)
+  double z_remove = 0;  ///< grains whose centre falls below this have left
   double outlet_x0 = 0, outlet_x1 = 0, outlet_y0 = 0, outlet_y1 = 0;  ///< outlet footprint
-  bool outlet_all_y = false;   ///< slot: the outlet spans the whole periodic length
-  double straight_z0 = 0;      ///< bottom of the straight (prismatic) section
-  double straight_area_m2 = 0; ///< its cross-section
+  bool outlet_all_y = false;        ///< slot: the outlet spans the whole periodic length
+  double straight_z0 = 0;           ///< bottom of the straight (prismatic) section
+  double straight_area_m2 = 0;      ///< its cross-section
   bool straight_has_floor = false;  ///< silo: a wall at straight_z0 (wall layer excluded)
   /// Inner cross-section below the straight section: (z, side along x, side along y) points
   /// from the outlet plane up to straight_z0, each side linear in z between points (fig8:

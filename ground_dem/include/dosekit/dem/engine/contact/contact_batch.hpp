@@ -43,11 +43,11 @@ struct ContactBatch {
 
 /// Which kernel eval_batch runs for a law on this CPU.
 enum class BatchKernel {
-  generic,      ///< ContactModel::eval per contact (Hertz, rolling resistance)
-  linear_sse2,  ///< linear law, no rolling: 2 lanes (x86-64 baseline; elsewhere the
-                ///< compiler's baseline for the CPU)
-  linear_avx2,  ///< 4 lanes
-  linear_avx512 ///< 8 lanes
+  generic,       ///< ContactModel::eval per contact (Hertz, rolling resistance)
+  linear_sse2,   ///< linear law, no rolling: 2 lanes (x86-64 baseline; elsewhere the
+                 ///< compiler's baseline for the CPU)
+  linear_avx2,   ///< 4 lanes
+  linear_avx512  ///< 8 lanes
 };
 
 /// The fastest kernel for `law` that this CPU runs; `generic` where no SIMD kernel covers the

@@ -31,9 +31,10 @@ void read_profile_csv(const std::string& path, Profile& profile) {
   if (!in) throw UsageError("--profile-csv " + path + ": cannot open");
   std::stringstream text;
   text << in.rdbuf();
+  const std::string content = text.str();  // the result's views point into it
   double negative_g = 0.0;
   profile.clear();
-  const fl::ProfileCsvResult r = fl::read_profile_csv(text.str(), [&](const fl::GravityPoint& p) {
+  const fl::ProfileCsvResult r = fl::read_profile_csv(content, [&](const fl::GravityPoint& p) {
     if (p.g_m_s2 < 0.0) {
       negative_g = p.g_m_s2;
       return fl::Status::invalid_parameter;

@@ -31,10 +31,11 @@ GravityProfile GravityProfile::from_csv(const std::string& path) {
   if (!in) throw std::runtime_error("cannot open gravity profile '" + path + "'");
   std::stringstream text;
   text << in.rdbuf();
+  const std::string content = text.str();  // the result's views point into it
   std::vector<double> t;
   std::vector<Vec3> g;
   const flight::ProfileCsvResult r =
-      flight::read_profile_csv(text.str(), [&](const flight::GravityPoint& p) {
+      flight::read_profile_csv(content, [&](const flight::GravityPoint& p) {
         t.push_back(p.t_s);
         g.push_back({p.gx_m_s2, p.gy_m_s2, -p.g_m_s2});  // z up the hopper axis
         return flight::Status::ok;

@@ -69,8 +69,10 @@ struct ProfileCsvResult {
   std::size_t cells = 0;   ///< cells found on the faulty line (column_count)
   std::size_t rows = 0;    ///< data rows the sink accepted
   ProfileCsvLayout layout = ProfileCsvLayout::axis;
-  std::string_view header;  ///< the header line (a view into the text), for messages
-  std::string_view cell;    ///< the faulty cell (a view into the text)
+  /// Views into the text read: valid only while that text lives (read a named string, not a
+  /// temporary, when the result is to be formatted).
+  std::string_view header;  ///< the header line, for messages
+  std::string_view cell;    ///< the faulty cell
   Status sink_status = Status::ok;
   [[nodiscard]] bool ok() const noexcept { return fault == ProfileCsvFault::none; }
 };

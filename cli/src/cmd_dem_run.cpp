@@ -89,6 +89,22 @@ Json to_json(const dem::CaseResult& r, const dem::CaseConfig& c) {
   j["porosity"] = r.porosity;
   j["mass_rate_kg_s"] = r.mass_rate_kg_s;
   j["mass_rate_ci95_kg_s"] = r.mass_rate_ci95_kg_s;
+  j["mass_rate_steady"] = r.mass_rate_steady;
+  if (r.steady) {
+    Json w = Json::object();
+    w["t_start_s"] = r.steady->t_start_s;
+    w["t_end_s"] = r.steady->t_end_s;
+    w["grains"] = r.steady->grains;
+    w["mass_rate_kg_s"] = r.steady->mass_rate_kg_s;
+    w["mass_rate_ci95_kg_s"] = r.steady->mass_rate_ci95_kg_s;
+    w["trend_rel"] = r.steady->trend_rel;
+    j["steady"] = w;
+    j["steady_reason"] = nullptr;
+  } else {
+    j["steady"] = nullptr;
+    j["steady_reason"] = r.steady_reason;
+  }
+  j["beverloo_C"] = r.beverloo_C;
   if (c.scenario == "slot") j["mass_rate_per_m_kg_s_m"] = r.mass_rate_kg_s / c.slot_thickness_m;
   j["t_empty_s"] = dosekit::cli::opt_json(r.t_empty_s);
   j["jammed"] = r.jammed;

@@ -161,3 +161,40 @@ TEST(Case, ContactLawIsReadAndWrittenByNameAndAnUnknownNameIsRefused) {
   EXPECT_EQ(c.contact, dem::ContactLaw::hertz);  // a refused value changes nothing
   EXPECT_STREQ(dem::to_string(dem::StopReason::jammed), "jammed");
 }
+
+TEST(Case, RefusesACaseThatCannotBeADischarge) {
+  dem::CaseConfig c = small_silo();
+  c.orifice_m = 0.5e-3;  // narrower than the 1 mm grains
+  try {
+    dem::validate(c);
+    FAIL();
+  } catch (const dem::ConfigError& e) {
+    EXPECT_EQ(e.field(), "orifice_m");
+    EXPECT_NE(std::string(e.what()).find("largest grain"), std::string::npos) << e.what();
+  }
+  // The largest grain of the default distribution is 1.6 x 2 / 2.6 mm = 1.2308 mm.
+  c.orifice_m = 1.25e-3;
+  EXPECT_NO_THROW(dem::validate(c));
+  c.orifice_m = 1.2e-3;
+  EXPECT_THROW(dem::validate(c), dem::ConfigError);
+}
+
+TEST(Case, AFig8FillThatDoesNotFitItsBoxIsRefusedSayingHowManyFit) {
+  dem::CaseConfig c = dem::default_case("fig8");
+  const std::int64_t fit = dem::fig8_capacity_grains(c);
+  // 35 x 35 x 18 mm box over the 35 -> 22 -> 10 mm stages: 26,427 mm^3; at porosity 0.45,
+  // 1 mm grains of sd 0.1 (0.5393 mm^3 each) -> 26,951 grains.
+  EXPECT_EQ(fit, 26951);
+  c.particles = fit;
+  EXPECT_NO_THROW(dem::validate(c));
+  c.particles = fit + 1;
+  try {
+    dem::validate(c);
+    FAIL();
+  } catch (const dem::ConfigError& e) {
+    EXPECT_EQ(e.field(), "particles");
+    EXPECT_NE(std::string(e.what()).find("26951 fit"), std::string::npos) << e.what();
+  }
+  c.box_height_m = 36e-3;  // a taller box holds more
+  EXPECT_NO_THROW(dem::validate(c));
+}

@@ -246,6 +246,17 @@ StepLimits step_limits(const CaseConfig& c) {
   return s;
 }
 
+std::int64_t fig8_capacity_grains(const CaseConfig& c) {
+  auto frustum = [](double h, double a, double b) { return h / 3.0 * (a * a + a * b + b * b); };
+  const double hs = c.stage_height_m;
+  const double volume = frustum(hs, c.orifice_m, c.stage1_out_m) +
+                        frustum(hs, c.stage1_out_m, c.width_m) +
+                        c.width_m * c.width_m * c.box_height_m;
+  const double d = c.diameter_m, sd = c.diameter_sd_rel;
+  const double grain = std::numbers::pi / 6.0 * d * d * d * (1.0 + 3.0 * sd * sd);
+  return static_cast<std::int64_t>(std::floor(volume * (1.0 - kLoosePorosity) / grain));
+}
+
 void validate(const CaseConfig& c) {
   require(c.scenario == "fig8" || c.scenario == "slot" || c.scenario == "silo", "scenario",
           "must be fig8, slot or silo, got '" + c.scenario + "'");
@@ -257,11 +268,23 @@ void validate(const CaseConfig& c) {
   require(c.orifice_m > 0.0, "orifice_m", "must be > 0, got " + format_double(c.orifice_m));
   require(c.width_m > c.orifice_m, "width_m",
           "must exceed the orifice, got " + format_double(c.width_m));
+  const double d_max = c.size_ratio * 2.0 * c.diameter_m / (1.0 + c.size_ratio);
+  require(c.orifice_m > d_max, "orifice_m",
+          "must exceed the largest grain, d_max " + format_double(d_max) +
+              " m (a narrower outlet cannot discharge), got " + format_double(c.orifice_m));
   if (c.scenario == "fig8") {
     require(c.stage1_out_m > c.orifice_m && c.stage1_out_m < c.width_m, "stage1_out_m",
             "must lie between the orifice and the width");
     require(c.stage_height_m > 0.0, "stage_height_m", "must be > 0");
     require(c.box_height_m > 0.0, "box_height_m", "must be > 0");
+    if (c.init_bed_csv.empty()) {
+      const std::int64_t fit = fig8_capacity_grains(c);
+      require(c.particles <= fit, "particles",
+              "does not fit in the fig8 box: " + std::to_string(c.particles) + " grains asked, " +
+                  std::to_string(fit) + " fit below the top of the " +
+                  format_double(c.box_height_m) + " m box at porosity " +
+                  format_double(kLoosePorosity));
+    }
   }
   require(c.throat_angle_deg > 0.0 && c.throat_angle_deg < 180.0, "throat_angle_deg",
           "must be in (0, 180)");

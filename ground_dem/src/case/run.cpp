@@ -20,6 +20,7 @@
 #include "dosekit/dem/case/scenario/hopper.hpp"
 #include "dosekit/dem/case/steady_fit.hpp"
 #include "dosekit/dem/engine/system.hpp"
+#include "dosekit/flight/beverloo.hpp"
 
 #ifndef DOSEKIT_VERSION_STRING
 #define DOSEKIT_VERSION_STRING "unknown"
@@ -360,6 +361,48 @@ std::string coarse_note(const CaseConfig& c) {
   return s;
 }
 
+// The first time the bed left in the hopper is less than 2 D deep: its mass falls below the
+// hopper's volume up to 2 D at the settled bulk density (+inf if it never does).
+double time_bed_below_two_orifices(const Engine& e, double bulk_density_kg_m3) {
+  const double mass_2d = hopper_volume(e.sc, 0.0, 2.0 * e.cfg.orifice_m) * bulk_density_kg_m3;
+  for (const auto& [t, m] : e.st.discharge) {
+    if (e.st.mass_initial - m < mass_2d) return t;
+  }
+  return e.st.mass_initial < mass_2d ? 0.0 : std::numeric_limits<double>::infinity();
+}
+
+// The steady window of the discharge, its rate as the run's rate, and Beverloo's C of it.
+void steady_result(const Engine& e, CaseResult& r) {
+  const CaseConfig& c = e.cfg;
+  const RunState& st = e.st;
+  if (st.phase != RunPhase::discharging || st.particles_settled == 0) {
+    r.steady_reason = "the gate never opened";
+    return;
+  }
+  const double g = norm(e.sys.gravity.at(0.0));  // at the opening (the profile's t = 0)
+  SteadyOptions o;
+  o.t_from_s = 5.0 * std::sqrt(c.orifice_m / g);
+  o.t_to_s = time_bed_below_two_orifices(e, r.bulk_density_kg_m3);
+  o.grain_mass_kg = st.mass_initial / static_cast<double>(st.particles_settled);
+  SteadySearch found = find_steady_window(st.discharge, o);
+  r.steady_reason = found.reason;
+  r.steady = found.window;
+  if (!r.steady) return;
+  r.mass_rate_kg_s = r.steady->mass_rate_kg_s;
+  r.mass_rate_ci95_kg_s = r.steady->mass_rate_ci95_kg_s;
+  r.mass_rate_steady = true;
+  flight::BeverlooParams<double> p;
+  p.g_m_s2 = g;
+  p.D_m = c.orifice_m;
+  p.d_m = c.diameter_m;
+  p.C = 1.0;
+  p.k = 1.5;
+  p.shape = c.scenario == "slot" ? flight::OrificeShape::slot : flight::OrificeShape::square;
+  p.length_m = c.slot_thickness_m;
+  const flight::Result<double> w1 = flight::beverloo_mass_rate(p, {r.bulk_density_kg_m3, 0.0});
+  if (w1) r.beverloo_C = r.mass_rate_kg_s / *w1;
+}
+
 CaseResult drive(Engine& e, const ProgressFn& progress) {
   using clock = std::chrono::steady_clock;
   const auto t_begin = clock::now();
@@ -475,6 +518,7 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
   } else {
     r.mass_rate_ci95_kg_s = std::numeric_limits<double>::quiet_NaN();
   }
+  steady_result(e, r);
   r.stop_reason = stop;
   r.jammed = stop == StopReason::jammed;
   if (stop == StopReason::empty) r.t_empty_s = st.last_discharge_t - st.t_open;
@@ -536,6 +580,19 @@ std::string result_to_json(const CaseResult& r) {
   o += ",\"bulk_density_kg_m3\":" + num(r.bulk_density_kg_m3);
   o += ",\"mass_rate_kg_s\":" + num(r.mass_rate_kg_s);
   o += ",\"mass_rate_ci95_kg_s\":" + num(r.mass_rate_ci95_kg_s);
+  o += std::string(",\"mass_rate_steady\":") + (r.mass_rate_steady ? "true" : "false");
+  if (r.steady) {
+    const SteadyWindow& w = *r.steady;
+    o += ",\"steady\":{\"t_start_s\":" + num(w.t_start_s) + ",\"t_end_s\":" + num(w.t_end_s) +
+         ",\"grains\":" + std::to_string(w.grains) +
+         ",\"mass_rate_kg_s\":" + num(w.mass_rate_kg_s) +
+         ",\"mass_rate_ci95_kg_s\":" + num(w.mass_rate_ci95_kg_s) +
+         ",\"trend_rel\":" + num(w.trend_rel) + "}";
+    o += ",\"steady_reason\":null";
+  } else {
+    o += ",\"steady\":null,\"steady_reason\":\"" + r.steady_reason + "\"";
+  }
+  o += ",\"beverloo_C\":" + num(r.beverloo_C);
   o += ",\"fit_t0_s\":" + num(r.fit_t0_s) + ",\"fit_t1_s\":" + num(r.fit_t1_s);
   o += ",\"fit_points\":" + std::to_string(r.fit_points);
   o += ",\"t_empty_s\":" + (r.t_empty_s ? num(*r.t_empty_s) : std::string("null"));

@@ -97,8 +97,18 @@ CaseConfig load_case_toml(const std::string& path);
 void set_field(CaseConfig& cfg, const std::string& key, const std::string& value);
 /// Every input as a JSON object (ordered as CaseConfig), for sidecars and the sweep store.
 std::string config_to_json(const CaseConfig& cfg);
-/// Throws ConfigError naming the field for any value out of its domain.
+/// Throws ConfigError naming the field for any value out of its domain, and for a case that
+/// cannot be a discharge: an outlet no wider than the largest grain, a fig8 fill that does not
+/// fit in its box.
 void validate(const CaseConfig& cfg);
+
+/// The loosest porosity of a settled bed that fig8_capacity_grains allows for (the poured,
+/// unvibrated beds of the default material settle at 0.43-0.44).
+inline constexpr double kLoosePorosity = 0.45;
+/// How many grains of the case's size distribution the fig8 hopper holds up to the top of its
+/// box (the two stages and box_height_m of box) at porosity kLoosePorosity: the container's
+/// volume x (1 - porosity) / the mean grain volume (pi/6) d^3 (1 + 3 sd_rel^2).
+[[nodiscard]] std::int64_t fig8_capacity_grains(const CaseConfig& cfg);
 
 /// Time-step limits of a case (s): the contact time of the stiffest, lightest contact
 /// (grain-wall, smallest grain), the largest accepted step (t_c/10), the auto step (t_c/25).

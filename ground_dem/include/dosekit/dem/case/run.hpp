@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "dosekit/dem/case/case_config.hpp"
+#include "dosekit/dem/case/steady_fit.hpp"
 
 namespace dosekit::dem {
 
@@ -25,12 +27,23 @@ enum class StopReason : std::uint8_t {
 [[nodiscard]] const char* to_string(StopReason reason);
 
 struct CaseResult {
-  std::size_t particles = 0;              ///< grains in the settled bed
-  double porosity = 0.0;                  ///< settled bed (slab away from the surface and floor)
-  double bulk_density_kg_m3 = 0.0;        ///< density * (1 - porosity)
-  double mass_rate_kg_s = 0.0;            ///< steady rate, slope of the linear fit
-  double mass_rate_ci95_kg_s = 0.0;       ///< half-width of its 95 % confidence interval
-  double fit_t0_s = 0.0, fit_t1_s = 0.0;  ///< time window of the fit (after the gate opened)
+  std::size_t particles = 0;        ///< grains in the settled bed
+  double porosity = 0.0;            ///< settled bed (slab away from the surface and floor)
+  double bulk_density_kg_m3 = 0.0;  ///< density * (1 - porosity)
+  /// The steady window's rate when one qualifies (mass_rate_steady), else the least-squares
+  /// slope between fit_lo and fit_hi of the discharged mass: a transient, not a reference.
+  double mass_rate_kg_s = 0.0;
+  bool mass_rate_steady = false;
+  /// The steady window (find_steady_window: after 5 sqrt(D/g), while the bed is >= 2 D deep),
+  /// or none, with steady_reason saying why.
+  std::optional<SteadyWindow> steady;
+  std::string steady_reason;
+  /// Beverloo's C of the steady rate, k = 1.5, the orifice's own form (square for fig8 and
+  /// silo, the slot form over the periodic length for slot); NaN without a steady window.
+  double beverloo_C =
+      std::numeric_limits<double>::quiet_NaN();  ///< steady rate, slope of the linear fit
+  double mass_rate_ci95_kg_s = 0.0;              ///< half-width of its 95 % confidence interval
+  double fit_t0_s = 0.0, fit_t1_s = 0.0;         ///< time window of the fit (after the gate opened)
   std::size_t fit_points = 0;
   std::optional<double> t_empty_s;  ///< time of the last discharge when emptied
   bool jammed = false;

@@ -135,6 +135,35 @@ void run_models(const char* type) {
           [&](int i) { sink(time_to_deliver(profile, rate, mass[i], zero)); });
 }
 
+[[gnu::noinline]] fl::Fix64 fix_mul(fl::Fix64 a, fl::Fix64 b) {
+  return a * b;
+}
+[[gnu::noinline]] fl::Fix64 fix_div(fl::Fix64 a, fl::Fix64 b) {
+  return a / b;
+}
+[[gnu::noinline]] fl::Fix64 fix_sqrt(fl::Fix64 a, fl::Fix64) {
+  return sqrt(a);
+}
+
+/// The Fix64 operations alone, on operands from 1e-5 to 3e3 (the models' magnitudes).
+void run_fix64_ops() {
+  static fl::Fix64 a[kPoints], b[kPoints];
+  for (int i = 0; i < kPoints; ++i) {
+    a[i] = fl::Fix64::from_double(1e-5 * __builtin_pow(3e8, static_cast<double>(i) / kPoints));
+    b[i] = fl::Fix64::from_double(
+        3e3 * __builtin_pow(3e-8, static_cast<double>(i * 7 % kPoints) / kPoints));
+  }
+  const auto mul = opaque(&fix_mul);
+  const auto div = opaque(&fix_div);
+  const auto root = opaque(&fix_sqrt);
+  measure("Fix64 operator*", "Fix64",
+          [&](int i) { g_sink = g_sink + static_cast<std::int32_t>(mul(a[i], b[i]).raw()); });
+  measure("Fix64 operator/", "Fix64",
+          [&](int i) { g_sink = g_sink + static_cast<std::int32_t>(div(a[i], b[i]).raw()); });
+  measure("sqrt(Fix64)", "Fix64",
+          [&](int i) { g_sink = g_sink + static_cast<std::int32_t>(root(a[i], b[i]).raw()); });
+}
+
 template <class T>
 void run_estimator(const char* type) {
   static fl::DoseEstimator<T> estimator;
@@ -175,6 +204,7 @@ int main() {
   run_models<float>("float");
   run_models<double>("double");
   run_models<fl::Fix64>("Fix64");
+  run_fix64_ops();
   run_estimator<float>("float");
   run_estimator<double>("double");
   return 0;

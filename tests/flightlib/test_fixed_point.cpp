@@ -92,6 +92,64 @@ TEST(FixedPoint, MultiplyDivideAndSqrtMatchAnExact128BitReference) {
   EXPECT_EQ(sqrt(Fix64::from_raw(INT64_MAX)).raw(), ref_sqrt(INT64_MAX));
 }
 
+TEST(FixedPoint, DivisionAndSqrtAreExactWhereTheirDigitEstimatesNeedCorrecting) {
+  // The quotient-digit estimates of the division are off (and corrected) when the divisor's low
+  // words are near all-ones or zero and the dividend is near a multiple of it; the square root's
+  // Karatsuba steps correct when the value is just below a square. Structured cases there, at
+  // every normalisation shift.
+  std::mt19937_64 rng(777);
+  const std::uint64_t lows[] = {0,           1,           2,           0x7fffffffu, 0x80000000u,
+                                0xfffffffeu, 0xffffffffu, 0xffff0000u, 0x0000ffffu, 0xffff8000u};
+  for (int shift = 0; shift < 63; ++shift) {
+    for (const std::uint64_t low : lows) {
+      for (const std::uint64_t top : {std::uint64_t{1}, std::uint64_t{0x80000000u},
+                                      std::uint64_t{0xffffffffu}, std::uint64_t{0xffff0001u}}) {
+        const std::uint64_t wide = (top << 32) | low;
+        const auto d = static_cast<std::int64_t>((wide >> (shift + 1)) | 1u);
+        for (int j = 0; j < 8; ++j) {
+          // n ~ q d / 2^32 for a random q, nudged by a few LSB either way.
+          const auto q = static_cast<std::int64_t>(rng() >> (1 + rng() % 63));
+          const i128 prod = static_cast<i128>(q) * d;
+          const i128 n128 = (prod >> 32) + static_cast<int>(rng() % 5) - 2;
+          if (n128 < 0 || n128 > INT64_MAX) continue;
+          const auto n = static_cast<std::int64_t>(n128);
+          ASSERT_EQ((Fix64::from_raw(n) / Fix64::from_raw(d)).raw(), ref_div(n, d))
+              << n << " / " << d;
+        }
+      }
+    }
+    // Squares and half-way points (r + 1/2)^2 = r^2 + r + 1/4 around 2^shift.
+    const std::uint64_t r0 = (std::uint64_t{1} << (shift / 2 + 16)) + rng() % 1000;
+    for (const std::uint64_t r : {r0 - 1, r0, r0 + 1}) {
+      for (const int delta : {-1, 0, 1}) {
+        for (const std::uint64_t base : {r * r, r * r + r}) {
+          const u128 v = static_cast<u128>(base) + delta;  // v = x 2^32, x = v >> 32 (+1)
+          for (const u128 x128 : {v >> 32, (v >> 32) + 1}) {
+            if (x128 > static_cast<u128>(INT64_MAX)) continue;
+            const auto x = static_cast<std::int64_t>(x128);
+            ASSERT_EQ(sqrt(Fix64::from_raw(x)).raw(), ref_sqrt(x)) << "sqrt " << x;
+          }
+        }
+      }
+    }
+  }
+  // A dividend whose low quotient digit is estimated two too high (both corrections taken).
+  const std::int64_t n2 = 4331064266773503999;
+  const std::int64_t d2 = 4611686022722355199;
+  EXPECT_EQ((Fix64::from_raw(n2) / Fix64::from_raw(d2)).raw(), ref_div(n2, d2));
+  // Every sqrt of a small raw value, and of the values around each power of two.
+  for (std::int64_t x = 0; x < 70000; ++x) {
+    ASSERT_EQ(sqrt(Fix64::from_raw(x)).raw(), ref_sqrt(x)) << "sqrt " << x;
+  }
+  for (int p = 1; p < 63; ++p) {
+    for (std::int64_t dx = -3; dx <= 3; ++dx) {
+      const std::int64_t x = (std::int64_t{1} << p) + dx;
+      if (x < 0) continue;
+      ASSERT_EQ(sqrt(Fix64::from_raw(x)).raw(), ref_sqrt(x)) << "sqrt " << x;
+    }
+  }
+}
+
 TEST(FixedPoint, OverflowAndInvalidOperationsGiveNaRThatPropagates) {
   const Fix64 big = Fix64::from_double(2.0e9);
   EXPECT_TRUE((big * Fix64(2)).is_nar());

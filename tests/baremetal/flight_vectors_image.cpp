@@ -1,10 +1,13 @@
 // Bare-metal test image: evaluates the shared test vectors (tests/vectors/, the same table the
 // host tests use) with flightlib on the target, for every model and every scalar type (float,
 // double, Fix64), reports through semihosting and exits non-zero on any mismatch.
+// Then the golden integer results (tests/vectors/fix64_golden.hpp: Fix64 arithmetic, every model
+// in Fix64, the flow table, the codecs), which must have the host's raw bits exactly.
 // Also measures each checker's stack high-water mark by painting the unused stack.
 #include <cstdint>
 
 #include "semihosting.hpp"
+#include "vectors/fix64_golden_check.hpp"
 #include "vectors/vector_check.hpp"
 
 extern "C" std::uint32_t __stack_limit[];  // mps2_an500.ld
@@ -86,6 +89,27 @@ int main() {
   run_type<float>("float", totals);
   run_type<double>("double", totals);
   run_type<dosekit::flight::Fix64>("Fix64", totals);
+  {
+    const std::uintptr_t sp = paint_stack();
+    const dosekit::vectors::GoldenTally g = dosekit::vectors::check_golden();
+    const unsigned stack = stack_used_below(sp);
+    totals.passed += g.passed;
+    totals.failed += g.failed;
+    sh::write("golden raw bits (Fix64, flow table, codecs): ");
+    sh::write_unsigned(g.passed);
+    sh::write(" passed, ");
+    sh::write_unsigned(g.failed);
+    sh::write(" failed, stack ");
+    sh::write_unsigned(stack);
+    sh::write(" B\n");
+    if (g.failed != 0U) {
+      sh::write("first mismatch at value ");
+      sh::write_unsigned(static_cast<unsigned>(g.first_mismatch));
+      sh::write(": ");
+      sh::write(g.first_label);
+      sh::write("\n");
+    }
+  }
   sh::write("flight vectors on cortex-m7: ");
   sh::write_unsigned(totals.passed);
   sh::write(" passed, ");

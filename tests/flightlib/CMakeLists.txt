@@ -41,6 +41,17 @@ if(NOT CMAKE_CROSSCOMPILING)
             -P ${PROJECT_SOURCE_DIR}/tests/vectors/check_generated.cmake)
   set_tests_properties(flight_vectors_up_to_date PROPERTIES LABELS flight)
   add_dependencies(dosekit_asan_tests gen_flight_vectors)  # the asan tree runs this test too
+  # Golden integer results (Fix64 raw values, codec bytes) of the host, checked on every target.
+  add_executable(gen_fix64_golden ${PROJECT_SOURCE_DIR}/tests/vectors/gen_fix64_golden.cpp)
+  target_link_libraries(gen_fix64_golden PRIVATE dosekit::flight)
+  target_include_directories(gen_fix64_golden PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  add_test(NAME flight_fix64_golden_up_to_date
+    COMMAND ${CMAKE_COMMAND} -DGEN=$<TARGET_FILE:gen_fix64_golden>
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/fix64_golden.hpp
+            -DREF=${PROJECT_SOURCE_DIR}/tests/vectors/fix64_golden.hpp
+            -P ${PROJECT_SOURCE_DIR}/tests/vectors/check_generated.cmake)
+  set_tests_properties(flight_fix64_golden_up_to_date PROPERTIES LABELS flight)
+  add_dependencies(dosekit_asan_tests gen_fix64_golden)
 endif()
 # Host and cross (aarch64: the test runs under qemu and calls the cross nm on the cross library).
 if(TARGET flight_test_no_heap)

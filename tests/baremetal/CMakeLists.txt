@@ -106,6 +106,11 @@ set(DOSEKIT_BAREMETAL_CLEAN_IMAGES baremetal_runtime_selftest)
 dosekit_add_baremetal_image(baremetal_flight_vectors SOURCES flight_vectors_image.cpp LIBS dosekit::flight)
 dosekit_add_qemu_test(baremetal.flight_vectors IMAGE baremetal_flight_vectors)
 list(APPEND DOSEKIT_BAREMETAL_CLEAN_IMAGES baremetal_flight_vectors)
+#    The freestanding unit checks of every flightlib module (tests/vectors/unit_checks.hpp), the
+#    list the host runs in tests/flightlib/test_unit_checks.cpp.
+dosekit_add_baremetal_image(baremetal_unit_checks SOURCES unit_checks_image.cpp LIBS dosekit::flight)
+dosekit_add_qemu_test(baremetal.unit_checks IMAGE baremetal_unit_checks)
+list(APPEND DOSEKIT_BAREMETAL_CLEAN_IMAGES baremetal_unit_checks)
 
 
 # 5. Footprint of each model per scalar type: one image per (model, type) and a baseline per

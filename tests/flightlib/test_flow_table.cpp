@@ -185,6 +185,21 @@ TEST(FlowTable, Fix64AgreesWithDoubleAcrossTheExampleTable) {
   EXPECT_LT(worst, 1e-6);
 }
 
+TEST(FlowPrior, ATableViewWithARepeatedOrDecreasingGravityIsRefused) {
+  const double y[] = {0.01, 0.02, 0.03}, d[] = {0.01, 0.01, 0.01};
+  const double g_ok[] = {1.0, 2.0, 3.0}, g_dup[] = {1.0, 2.0, 2.0}, g_down[] = {1.0, 3.0, 2.0};
+  const double g_nan[] = {1.0, std::nan(""), 3.0};
+  auto view = [&](const double* g) {
+    return FlowTableView<double>{std::span(g, 3), std::span(y), std::span(d)};
+  };
+  EXPECT_TRUE(FlowPrior<double>::table(view(g_ok)).has_value());
+  for (const double* g : {g_dup, g_down, g_nan}) {
+    const auto p = FlowPrior<double>::table(view(g));
+    ASSERT_FALSE(p.has_value()) << g[1] << " " << g[2];
+    EXPECT_EQ(p.error(), Status::invalid_parameter);
+  }
+}
+
 TEST(FlowPrior, SquareRootLawAndTablePriorsAgreeAtTheNodes) {
   namespace ex = generated::example;
   FlowTable<double> t;

@@ -33,9 +33,10 @@ class FlowPrior {
     return p;
   }
 
-  /// A configured table (its storage must outlive the prior). Errors: invalid_parameter.
+  /// A configured table (its storage must outlive the prior). Errors: invalid_parameter (sizes
+  /// differ, fewer than 2 nodes, a node not finite, g repeated or decreasing).
   [[nodiscard]] static Result<FlowPrior> table(FlowTableView<T> view) noexcept {
-    if (!view.valid()) return fail(Status::invalid_parameter);
+    if (!view.well_formed()) return fail(Status::invalid_parameter);
     FlowPrior p;
     p.m_kind = Kind::table;
     p.m_table = view;

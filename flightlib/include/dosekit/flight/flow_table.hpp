@@ -37,6 +37,18 @@ struct FlowTableView {
     return x.size() >= 2 && y.size() == x.size() && d.size() == x.size();
   }
 
+  /// valid() and every node finite with x strictly increasing: what eval's binary search and
+  /// the Hermite form assume. O(n); checked once where a view is accepted (FlowPrior::table),
+  /// not per eval. A view from FlowTable::view() always is.
+  [[nodiscard]] bool well_formed() const noexcept {
+    if (!valid()) return false;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      if (!is_finite(x[i]) || !is_finite(y[i]) || !is_finite(d[i])) return false;
+      if (i > 0 && !(x[i] > x[i - 1])) return false;  // repeated or decreasing g
+    }
+    return true;
+  }
+
   /// PCHIP value at `x_query`; clamps to the first/last value outside [x0, xn] (out_of_domain).
   [[nodiscard]] Sampled<T> eval(T x_query) const noexcept {
     if (!valid() || !is_finite(x_query)) return {T{}, Status::invalid_parameter};  // NaN / NaR

@@ -194,8 +194,10 @@ class Fix64 {
   /// result does not fit. Hacker's Delight `divlu` (128/64 bits) in base 2^32: the divisor is
   /// normalised to its top bit, each of the two 32-bit quotient digits is estimated by
   /// div_wide_32 from the divisor's top word and corrected at most twice.
-  [[nodiscard]] static constexpr std::uint64_t div_magnitude(std::uint64_t n,
-                                                             std::uint64_t d) noexcept {
+  // Out of line (one copy per image): the inlined form grew each model's flash by ~3 KiB and
+  // its stack by the helpers' frame at every call site.
+  [[nodiscard, gnu::noinline]] static constexpr std::uint64_t div_magnitude(
+      std::uint64_t n, std::uint64_t d) noexcept {
     constexpr std::uint64_t b = std::uint64_t{1} << 32;
     constexpr std::uint64_t kLow = 0xffffffffu;
     const std::uint64_t u1 = n >> 32;  // dividend (u1, u0) = n * 2^32
@@ -303,7 +305,7 @@ class Fix64 {
   /// it reads hi * 2^64 with hi in [2^62, 2^64) (the low 64 bits are zero: x has at most 63
   /// significant bits); one Karatsuba step over sqrtrem_64(hi) (b = 2^32, a1 = a0 = 0) gives
   /// floor(sqrt(hi 2^64)), and floor(sqrt(x 2^32)) is that shifted right by k.
-  [[nodiscard]] static constexpr std::uint64_t isqrt_q32(std::uint64_t x) noexcept {
+  [[nodiscard, gnu::noinline]] static constexpr std::uint64_t isqrt_q32(std::uint64_t x) noexcept {
     if (x == 0) return 0;
     const int z = clz64(x);                      // >= 1
     const int shift = (64 + z) & ~1;             // total left shift of x: 2k + 32, even, >= 64

@@ -160,6 +160,27 @@ set_tests_properties(baremetal.stack_budgets baremetal.stack_check_catches_over_
 set_tests_properties(baremetal.stack_check_catches_over_budget PROPERTIES
   PASS_REGULAR_EXPRESSION "OVER .* entry points, [1-9][0-9]* over budget or unbounded")
 
+# 8. Worst-case instructions per call of every per-tick entry point (m7_worst_case_image.cpp,
+#    counted under QEMU -icount) against instruction_budgets.txt, and proof that an over-budget
+#    entry fails the check.
+dosekit_add_baremetal_image(baremetal_m7_worst_case SOURCES m7_worst_case_image.cpp LIBS dosekit::flight)
+list(APPEND DOSEKIT_BAREMETAL_CLEAN_IMAGES baremetal_m7_worst_case)
+set(DOSEKIT_QEMU_BASE ${DOSEKIT_QEMU_SYSTEM_ARM} -M ${DOSEKIT_QEMU_MACHINE} -cpu ${DOSEKIT_QEMU_CPU}
+    -nographic -monitor none -semihosting-config enable=on,target=native)
+foreach(kind budgets check_catches_over_budget)
+  set(file instruction_budgets.txt)
+  if(kind STREQUAL "check_catches_over_budget")
+    set(file instruction_budgets_probe.txt)
+  endif()
+  add_test(NAME baremetal.instruction_${kind}
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/instruction_report.py
+      "--qemu=${DOSEKIT_QEMU_BASE}" --image $<TARGET_FILE:baremetal_m7_worst_case>
+      --budgets ${CMAKE_CURRENT_SOURCE_DIR}/${file})
+  set_tests_properties(baremetal.instruction_${kind} PROPERTIES LABELS "flight;baremetal" TIMEOUT 300)
+endforeach()
+set_tests_properties(baremetal.instruction_check_catches_over_budget PROPERTIES
+  PASS_REGULAR_EXPRESSION "\\| OVER \\|.* [1-9][0-9]* over budget")
+
 # 7. No image that links flightlib holds a heap or exception symbol (checked on the final ELFs).
 set(clean_files "")
 foreach(image IN LISTS DOSEKIT_BAREMETAL_CLEAN_IMAGES)

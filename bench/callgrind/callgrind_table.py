@@ -16,7 +16,7 @@ ENTRY_POINTS = [
     ("dla_state", r"dosekit::flight::dla_state<{T}>\("),
     ("dla_empty_time", r"dosekit::flight::dla_empty_time<{T}>\("),
     ("time_to_deliver (4-point profile)", r"dosekit::flight::time_to_deliver<{T}>\("),
-    ("DoseEstimator::update (one tick)", r"dosekit::flight::DoseEstimator<{T}, 128ul>::update\("),
+    ("DoseEstimator::update (one tick)", r"dosekit::flight::DoseEstimator<{T}>::update\("),
 ]
 TYPES = [("float", "float"), ("double", "double"), ("Fix64", "dosekit::flight::Fix64")]
 NAME = re.compile(r"^c?fn=\((\d+)\)(?: (.*))?$")

@@ -125,6 +125,42 @@ std::vector<LogRow> read_log(const std::string& path) {
   return rows;
 }
 
+// Load-cell noise measured in the log, for a user who does not know it: the robust sigma of the
+// second differences of consecutive valid masses, 1.4826 median|d2 m| / sqrt(6) (d2 of white
+// noise has variance 6 sigma^2; a smooth flow contributes ~r' dt^2, nothing; spikes and the
+// rare flow step do not move a median). Rows with the vibrator off are used when there are at
+// least 16 such triples, else the vibrating ones divided by the configured factor. nullopt
+// when the log has fewer than 16 triples or shows no noise at all (a quantised, silent cell).
+std::optional<double> log_mass_sigma(const std::vector<LogRow>& log, double vib_factor) {
+  std::vector<double> quiet, vib;
+  for (std::size_t i = 2; i < log.size(); ++i) {
+    const auto& a = log[i - 2].s;
+    const auto& b = log[i - 1].s;
+    const auto& c = log[i].s;
+    if (!a.mass_valid || !b.mass_valid || !c.mass_valid) continue;
+    if (a.vibrator_on != c.vibrator_on || b.vibrator_on != c.vibrator_on) continue;
+    const double d2 = std::fabs(c.mass_kg - 2.0 * b.mass_kg + a.mass_kg);
+    if (!std::isfinite(d2)) continue;
+    (c.vibrator_on ? vib : quiet).push_back(d2);
+  }
+  const auto robust_sigma = [](std::vector<double>& v) {
+    const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    return 1.4826 * *mid / std::sqrt(6.0);
+  };
+  constexpr std::size_t kMin = 16;
+  double sigma = 0.0;
+  if (quiet.size() >= kMin) {
+    sigma = robust_sigma(quiet);
+  } else if (vib.size() >= kMin) {
+    sigma = robust_sigma(vib) / vib_factor;
+  } else {
+    return std::nullopt;
+  }
+  if (!(sigma > 0.0)) return std::nullopt;
+  return sigma;
+}
+
 std::string num(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.9g", v);
@@ -136,6 +172,7 @@ struct EstimateCmd {
   std::optional<std::string> table, model, out;
   ModelOptions opts;
   fl::DoseConfig<double> cfg;
+  std::optional<double> mass_sigma_kg;
   bool json = false;
 };
 
@@ -172,13 +209,17 @@ int run_estimate(EstimateCmd& o) {
                      dts.end());
     cfg.tick_s = dts[dts.size() / 2];
   }
+  std::string sigma_from = "option";
+  if (o.mass_sigma_kg) {
+    cfg.mass_sigma_kg = *o.mass_sigma_kg;
+  } else if (const auto measured = log_mass_sigma(log, cfg.vibration_noise_factor)) {
+    cfg.mass_sigma_kg = *measured;
+    sigma_from = "log";
+  } else {
+    sigma_from = "default";
+  }
   auto est = std::make_unique<fl::DoseEstimator<double>>();
   if (const auto s = est->configure(cfg); s != fl::Status::ok) {
-    if (s == fl::Status::capacity_exceeded) {
-      throw UsageError("--jam-window " + num(cfg.jam_window_s) +
-                       " s spans more than 126 ticks of " + num(cfg.tick_s) +
-                       " s (the estimator's fixed window)");
-    }
     throw UsageError(std::string("estimator rejected the configuration: ") + fl::to_string(s));
   }
 
@@ -233,6 +274,9 @@ int run_estimate(EstimateCmd& o) {
   r["stale_samples"] = stale;
   r["implausible_samples"] = implausible;
   r["tick_s"] = cfg.tick_s;
+  r["mass_sigma_kg"] = cfg.mass_sigma_kg;
+  r["mass_sigma_from"] = sigma_from;
+  r["jam_threshold"] = e.jam_threshold;
   r["model"] = prior.info;
   if (out_path) r["trace"] = *out_path;
   emit(r, json);
@@ -252,11 +296,19 @@ RunFn setup_estimate(CLI::App& app) {
   add_double(app, "--target-mass", cfg.target_mass_kg, "dose to deliver (kg)")
       ->required()
       ->check(check::positive());
-  add_double(app, "--mass-sigma", cfg.mass_sigma_kg, "load cell noise, 1 sigma (kg)")
+  add_double(app, "--mass-sigma", o->mass_sigma_kg,
+             "load cell noise, 1 sigma (kg); default: measured in the log")
+      ->check(check::positive());
+  add_double(app, "--force-sigma", cfg.force_sigma_n,
+             "load cell force noise, 1 sigma (N): adds force/|g| to the mass noise")
+      ->check(check::non_negative());
+  add_double(app, "--jam-false-alarms", cfg.jam_false_alarms_per_h,
+             "jam test's design false-alarm rate (per dosing hour)")
       ->check(check::positive());
   add_double(app, "--accel-sigma", cfg.accel_sigma_m_s2, "accelerometer noise, 1 sigma (m/s^2)")
       ->check(check::positive());
-  add_double(app, "--jam-window", cfg.jam_window_s, "jam detection window (s)")
+  add_double(app, "--jam-window", cfg.jam_window_s,
+             "settling time after the gate opens before jams are tested, and resumed hold (s)")
       ->check(check::positive());
   add_double(app, "--stale-after", cfg.stale_after_s, "inputs older than this are stale (s)")
       ->check(check::positive());

@@ -1,5 +1,5 @@
-// DoseEstimator: Kalman filter over [mass, flow, correction] + window-slope jam detector
-// (see dose_estimator.hpp for the model). Instantiated for float and double.
+// DoseEstimator: Kalman filter over [mass, flow, correction] + a CUSUM jam/resume test and a
+// running-sum slope (see dose_estimator.hpp for the model). Instantiated for float and double.
 #include "dosekit/flight/dose_estimator.hpp"
 
 #include <limits>
@@ -27,32 +27,57 @@ T sqrt_of(T v) noexcept {
 
 }  // namespace
 
-template <class T, std::size_t W>
-Status DoseEstimator<T, W>::configure(const Config& cfg) noexcept {
+template <class T>
+Status DoseEstimator<T>::configure(const Config& cfg) noexcept {
   m_configured = false;
   const T one = static_cast<T>(1);
   const bool ok =
       cfg.prior.kind() != FlowPrior<T>::Kind::none && positive(cfg.target_mass_kg) &&
-      positive(cfg.mass_sigma_kg) && positive(cfg.accel_sigma_m_s2) && positive(cfg.tick_s) &&
-      positive(cfg.flow_tau_s) && positive(cfg.flow_noise_rel) && positive(cfg.correction_sigma0) &&
+      positive(cfg.mass_sigma_kg) && finite(cfg.force_sigma_n) && !(cfg.force_sigma_n < T{}) &&
+      positive(cfg.accel_sigma_m_s2) && positive(cfg.tick_s) && positive(cfg.flow_tau_s) &&
+      positive(cfg.flow_noise_rel) && positive(cfg.correction_sigma0) &&
       positive(cfg.correction_noise) && positive(cfg.jam_window_s) && positive(cfg.jam_fraction) &&
-      positive(cfg.resume_fraction) && cfg.jam_fraction < cfg.resume_fraction &&
-      !(cfg.resume_fraction > one) && positive(cfg.spike_sigma) && cfg.spike_reseat_ticks > 0 &&
-      positive(cfg.stale_after_s) && finite(cfg.slow_g_m_s2) && !(cfg.slow_g_m_s2 < T{}) &&
-      positive(cfg.accel_max_m_s2) && finite(cfg.vibration_noise_factor) &&
-      !(cfg.vibration_noise_factor < one);
+      cfg.jam_fraction < one && positive(cfg.resume_fraction) && cfg.resume_fraction < one &&
+      positive(cfg.jam_flow_tolerance) && positive(cfg.jam_false_alarms_per_h) &&
+      positive(cfg.spike_sigma) && cfg.spike_reseat_ticks > 0 && positive(cfg.stale_after_s) &&
+      finite(cfg.slow_g_m_s2) && !(cfg.slow_g_m_s2 < T{}) && positive(cfg.accel_max_m_s2) &&
+      finite(cfg.vibration_noise_factor) && !(cfg.vibration_noise_factor < one);
   if (!ok) return Status::invalid_parameter;
-  // Samples the window must hold at the nominal tick rate, plus one at each end.
-  const T needed = cfg.jam_window_s / cfg.tick_s + static_cast<T>(2);
-  if (!(needed <= static_cast<T>(W))) return Status::capacity_exceeded;
+  // Threshold from the false-alarm target: mean run length in ticks = ticks per hour / rate,
+  // for the smaller of the two references (the test that alarms more easily).
+  const double rho = static_cast<double>(cfg.jam_flow_tolerance);
+  const double k_jam = (1.0 - static_cast<double>(cfg.jam_fraction)) / rho;
+  const double k_res = static_cast<double>(cfg.resume_fraction) / rho;
+  const double arl =
+      3600.0 / static_cast<double>(cfg.tick_s) / static_cast<double>(cfg.jam_false_alarms_per_h);
+  const double h = cusum_threshold(k_jam < k_res ? k_jam : k_res, arl);
+  if (!(h > 0.0) || !(h < 1e6)) return Status::invalid_parameter;  // NaN fails both
   m_cfg = cfg;
+  m_threshold = static_cast<T>(h);
+  m_noise_unit = noise_at(static_cast<T>(kG0), false);
+  typename FlowChangeTest<T>::Config tc;
+  tc.noise_unit_kg = m_noise_unit;
+  tc.flow_tolerance_rel = cfg.jam_flow_tolerance;
+  tc.jam_fraction = cfg.jam_fraction;
+  tc.resume_fraction = cfg.resume_fraction;
+  tc.threshold = m_threshold;
+  if (m_test.configure(tc) != Status::ok) return Status::invalid_parameter;
   reset_state();
   m_configured = true;
   return Status::ok;
 }
 
-template <class T, std::size_t W>
-void DoseEstimator<T, W>::reset_state() noexcept {
+template <class T>
+T DoseEstimator<T>::noise_at(T g, bool vibrating) const noexcept {
+  const T g_min = static_cast<T>(0.01 * kG0);
+  const T ga = abs_of(g) > g_min ? abs_of(g) : g_min;
+  const T f = m_cfg.force_sigma_n / ga;
+  const T s = sqrt_of(m_cfg.mass_sigma_kg * m_cfg.mass_sigma_kg + f * f);
+  return vibrating ? s * m_cfg.vibration_noise_factor : s;
+}
+
+template <class T>
+void DoseEstimator<T>::reset_state() noexcept {
   m_started = false;
   m_x = Vec3(T{}, T{}, static_cast<T>(1));
   m_P = Mat3::Zero();
@@ -71,15 +96,23 @@ void DoseEstimator<T, W>::reset_state() noexcept {
   m_p_prev = m_g_prev = T{};
   m_flowing_prev = false;
   m_pending = false;
-  m_win_head = m_win_size = 0;
-  m_sigma_now = m_cfg.mass_sigma_kg;
+  m_pending_in_slope = false;
+  slope_reset();
+  m_test.reset();
+  m_t_test = T{};
+  m_test_armed = false;
+  m_c_old = m_c_new = static_cast<T>(1);
+  m_c_var_old = m_c_var_new = m_cfg.correction_sigma0 * m_cfg.correction_sigma0;
+  m_t_c_new = T{};
+  m_c_clean = false;
+  m_sigma_now = m_noise_unit;
   m_est = Estimate{};
   m_est.correction = static_cast<T>(1);
   m_est.correction_sd = m_cfg.correction_sigma0;
 }
 
-template <class T, std::size_t W>
-void DoseEstimator<T, W>::predict(T dt, T p, bool flowing) noexcept {
+template <class T>
+void DoseEstimator<T>::predict(T dt, T p, bool flowing) noexcept {
   const T half = static_cast<T>(0.5), one = static_cast<T>(1);
   const T a = m_cfg.flow_tau_s / (m_cfg.flow_tau_s + dt);
   const T pe = flowing ? p : T{};
@@ -91,7 +124,9 @@ void DoseEstimator<T, W>::predict(T dt, T p, bool flowing) noexcept {
   // Process noise: flow fluctuates around c p (relative), the accelerometer's noise moves p
   // (sqrt law: dp/p = dg/(2g)), c drifts only while grains flow (unobservable otherwise).
   const T c = abs_of(m_x(2));
-  const T flow_scale = pe * c;
+  // While jammed the flow model is "none", but the flow may come back any tick: keep the flow
+  // uncertainty of c p so that the spike gate does not reject the resumption as an outlier.
+  const T flow_scale = (flowing || m_jammed ? p : T{}) * c;
   const T g = m_g_last > m_cfg.accel_sigma_m_s2 ? m_g_last : m_cfg.accel_sigma_m_s2;
   const T sigma_p =
       flowing ? (one - a) * c * p * m_cfg.accel_sigma_m_s2 / (static_cast<T>(2) * g) : T{};
@@ -106,8 +141,8 @@ void DoseEstimator<T, W>::predict(T dt, T p, bool flowing) noexcept {
   m_P(2, 2) += q_c;
 }
 
-template <class T, std::size_t W>
-bool DoseEstimator<T, W>::measure(T z, T sigma) noexcept {
+template <class T>
+bool DoseEstimator<T>::measure(T z, T sigma) noexcept {
   const T r = sigma * sigma;
   const T s = m_P(0, 0) + r;
   const T nu = z - m_x(0);
@@ -122,104 +157,136 @@ bool DoseEstimator<T, W>::measure(T z, T sigma) noexcept {
   return true;
 }
 
-template <class T, std::size_t W>
-void DoseEstimator<T, W>::push_window(T t_s, T mass_kg, T prior_kg_s) noexcept {
-  // Drop what has left the window (keep one sample just beyond it so the span covers W).
-  while (m_win_size > 1) {
-    const std::size_t second = (m_win_head + 1) % W;
-    if (t_s - m_win[second].t_s < m_cfg.jam_window_s) break;
-    m_win_head = second;
-    --m_win_size;
+template <class T>
+void DoseEstimator<T>::slope_add(T t_s, T mass_kg) noexcept {
+  DecaySums& w = m_slope;
+  const T z = mass_kg / m_noise_unit;
+  if (!w.any) {
+    w = DecaySums{};
+    w.any = true;
+    w.t_first = w.t_last = t_s;
+    w.z_last = z;
+    w.s0 = w.q0 = static_cast<T>(1);
+    return;
   }
-  if (m_win_size == W) {  // faster ticks than configured: the window just gets shorter
-    m_win_head = (m_win_head + 1) % W;
-    --m_win_size;
-  }
-  m_win[(m_win_head + m_win_size) % W] = WindowEntry{t_s, mass_kg, m_x(2), m_P(2, 2), prior_kg_s};
-  ++m_win_size;
+  const T dt = t_s - w.t_last;
+  if (!(dt > T{})) return;
+  // Decay with time constant tau (implicit form: bounded for any dt), then move the time
+  // origin to the new sample (t_i -> t_i - dt) and the mass origin to it (z_i -> z_i - dz).
+  const T tau = static_cast<T>(0.5) * m_cfg.jam_window_s;
+  const T a = tau / (tau + dt);
+  const T a2 = a * a;
+  w.s2 = a * (w.s2 - static_cast<T>(2) * dt * w.s1 + dt * dt * w.s0);
+  w.stz = a * (w.stz - dt * w.sz);
+  w.s1 = a * (w.s1 - dt * w.s0);
+  w.s0 = a * w.s0;
+  w.sz = a * w.sz;
+  w.q2 = a2 * (w.q2 - static_cast<T>(2) * dt * w.q1 + dt * dt * w.q0);
+  w.q1 = a2 * (w.q1 - dt * w.q0);
+  w.q0 = a2 * w.q0;
+  const T dz = z - w.z_last;
+  w.stz -= dz * w.s1;
+  w.sz -= dz * w.s0;
+  w.s0 += static_cast<T>(1);  // the new sample at t = 0, z = 0 adds to s0 and q0 only
+  w.q0 += static_cast<T>(1);
+  w.t_last = t_s;
+  w.z_last = z;
 }
 
-template <class T, std::size_t W>
-typename DoseEstimator<T, W>::Slope DoseEstimator<T, W>::window_slope(T t_now) const noexcept {
-  Slope out;
-  if (m_win_size < 5) return out;
-  const WindowEntry& oldest = m_win[m_win_head];
-  const WindowEntry& newest = m_win[(m_win_head + m_win_size - 1) % W];
-  if (t_now - oldest.t_s < static_cast<T>(0.75) * m_cfg.jam_window_s) return out;
-  // Least squares on values relative to the newest sample (small numbers for float).
-  const T n = static_cast<T>(m_win_size);
-  T st{}, sm{}, sp{};
-  for (std::size_t i = 0; i < m_win_size; ++i) {
-    const WindowEntry& e = m_win[(m_win_head + i) % W];
-    st += e.t_s - newest.t_s;
-    sm += e.mass_kg - newest.mass_kg;
-    sp += e.prior_kg_s;
+template <class T>
+bool DoseEstimator<T>::slope_decreasing(T t_now) const noexcept {
+  const DecaySums& w = m_slope;
+  // Enough history: five samples' weight and 0.75 of the window since the sums started.
+  if (!w.any || w.s0 < static_cast<T>(5) ||
+      t_now - w.t_first < static_cast<T>(0.75) * m_cfg.jam_window_s) {
+    return false;
   }
-  out.mean_prior = sp / n;
-  const T mt = st / n, mm = sm / n;
-  T sxx{}, sxy{};
-  for (std::size_t i = 0; i < m_win_size; ++i) {
-    const WindowEntry& e = m_win[(m_win_head + i) % W];
-    const T dt = e.t_s - newest.t_s - mt;
-    sxx += dt * dt;
-    sxy += dt * (e.mass_kg - newest.mass_kg - mm);
-  }
-  if (!(sxx > T{})) return out;
-  out.slope = sxy / sxx;
-  out.sd = m_sigma_now / sqrt_of(sxx);
-  out.ok = true;
-  return out;
+  const T tm = w.s1 / w.s0;
+  const T sxx = w.s2 - tm * w.s1;
+  if (!(sxx > T{})) return false;
+  const T slope = (w.stz - tm * w.sz) / sxx;  // noise units per second
+  // Var(slope) = sigma^2 sum w^2 (t - tm)^2 / sxx^2, sigma in noise units.
+  const T wq = w.q2 - static_cast<T>(2) * tm * w.q1 + tm * tm * w.q0;
+  const T sig = m_sigma_now / m_noise_unit;
+  const T sd = sig * sqrt_of(wq > T{} ? wq : T{}) / sxx;
+  return slope < -static_cast<T>(5) * sd;
 }
 
-template <class T, std::size_t W>
-void DoseEstimator<T, W>::detect_flow_events(T t_now, T p, bool gate_open) noexcept {
-  m_est.jam_detected_now = false;
-  const Slope s = window_slope(t_now);
-  const T four = static_cast<T>(4);
-  // Mass may not go down by more than the noise allows (5 sigma of the window slope).
-  m_decreasing = s.ok && s.slope < -static_cast<T>(5) * s.sd;
-  if (m_resumed_recent && t_now - m_t_resumed > m_cfg.jam_window_s) m_resumed_recent = false;
-  if (!gate_open || !s.ok || t_now - m_t_gate_open < m_cfg.jam_window_s) return;
-  // Expected flow over the same window the slope covers (a gravity step inside the window
-  // must not look like a jam), with c from the window's oldest sample: the filter may have
-  // spent the window learning "no flow" (a hopper that never starts), which must not hide
-  // the jam. While jammed, c is frozen at its pre-jam value anyway.
-  (void)p;
-  const T expected = m_win[m_win_head].correction * s.mean_prior;
-  if (!m_jammed) {
-    if (s.slope < m_cfg.jam_fraction * expected && expected - s.slope > four * s.sd) {
-      m_jammed = true;
-      m_resumed_recent = false;
-      ++m_est.jam_count;
-      m_est.last_jam_t_s = t_now;
-      m_est.jam_detected_now = true;
-      // The filter has spent the detection latency learning "the model is wrong": undo that
-      // by restoring c from the oldest window sample (taken before the flow stopped).
-      const WindowEntry& before = m_win[m_win_head];
-      m_x(2) = before.correction;
-      m_P(2, 2) = before.correction_var;
-      m_P(0, 2) = m_P(2, 0) = m_P(1, 2) = m_P(2, 1) = T{};
-    }
-  } else {
-    const T need = m_cfg.resume_fraction * expected > four * s.sd ? m_cfg.resume_fraction * expected
-                                                                  : four * s.sd;
-    if (s.slope > need) {
-      m_jammed = false;
-      m_resumed_recent = true;
-      m_t_resumed = t_now;
-    }
+template <class T>
+void DoseEstimator<T>::feed_test(T t_s, T mass_kg, T p, bool gate_open) noexcept {
+  const bool armed = gate_open && t_s - m_t_gate_open >= m_cfg.jam_window_s;
+  if (armed && !m_test_armed) {
+    // Start the test on the settled flow: the start-up transient is not a jam.
+    m_test.reset();
+    m_test.hold(m_jammed);
+  }
+  m_test_armed = armed;
+  // c for the test: a snapshot from before any change it is looking for. While the flow stops
+  // the filter starts to learn "the model is wrong", and the test's expected flow must not
+  // follow that during the detection latency. So the snapshots (two, swapped every half
+  // window: the older is jam_window_s / 2 to jam_window_s old) advance only while the test is
+  // armed, not jammed and at rest on every sample of the half window (its data agreed with
+  // "flowing" throughout); until then c is the value at the gate's opening.
+  if (!armed || m_jammed || !m_test.at_rest()) m_c_clean = false;
+  if (m_c_clean && t_s - m_t_c_new >= static_cast<T>(0.5) * m_cfg.jam_window_s) {
+    m_c_old = m_c_new;
+    m_c_var_old = m_c_var_new;
+    m_c_new = m_x(2);
+    m_c_var_new = m_P(2, 2);
+    m_t_c_new = t_s;
+  }
+  if (!m_c_clean && armed && !m_jammed && m_test.at_rest()) {
+    m_c_clean = true;  // a new half window starts clean
+    m_t_c_new = t_s;
+  }
+  const T c = m_c_old > T{} ? m_c_old : T{};
+  const T expected = gate_open ? c * p : T{};
+  const T dt = t_s - m_t_test;
+  m_t_test = t_s;
+  const FlowEvent ev = m_test.observe(dt, mass_kg, m_sigma_now, expected, armed);
+  if (ev == FlowEvent::jam) {
+    m_jammed = true;
+    m_resumed_recent = false;
+    ++m_est.jam_count;
+    m_est.last_jam_t_s = t_s;
+    m_est.jam_detected_now = true;
+    // The filter has spent the detection latency learning "the model is wrong": undo that by
+    // restoring c from the change-point estimate (taken before the flow stopped).
+    m_x(2) = m_c_old;
+    m_P(2, 2) = m_c_var_old;
+    m_P(0, 2) = m_P(2, 0) = m_P(1, 2) = m_P(2, 1) = T{};
+  } else if (ev == FlowEvent::resume) {
+    m_jammed = false;
+    m_resumed_recent = true;
+    m_t_resumed = t_s;
+    // The flow came back some ticks before this: re-seat the mass on the sample so that the
+    // filter does not learn the mass that arrived meanwhile as "the model is low" (c inflated
+    // for seconds, then a false jam as it relaxes), and start the snapshots of c afresh.
+    m_x(0) = mass_kg;
+    m_P(0, 1) = m_P(1, 0) = m_P(0, 2) = m_P(2, 0) = T{};
+    m_P(0, 0) = m_sigma_now * m_sigma_now;
+    m_rejects = 0;
+    m_pending = false;
+    m_c_old = m_c_new = m_x(2);
+    m_c_var_old = m_c_var_new = m_P(2, 2);
+    m_t_c_new = t_s;
+    m_c_clean = false;
   }
 }
 
-template <class T, std::size_t W>
-void DoseEstimator<T, W>::publish(T t_now, T p, T g, bool flowing, bool implausible,
-                                  bool stale) noexcept {
+template <class T>
+void DoseEstimator<T>::publish(T t_now, T p, T g, bool flowing, bool implausible,
+                               bool stale) noexcept {
   Estimate& e = m_est;
   e.t_s = t_now;
   e.mass_kg = m_x(0);
   e.mass_sd_kg = sqrt_of(m_P(0, 0));
   e.flow_kg_s = m_x(1);
   e.flow_sd_kg_s = sqrt_of(m_P(1, 1));
+  e.mass_flow_cov = m_P(0, 1);
+  e.mass_noise_kg = m_sigma_now;
+  e.jam_statistic = m_test.statistic();
+  e.jam_threshold = m_threshold;
   e.correction = m_x(2);
   e.correction_sd = sqrt_of(m_P(2, 2));
   e.prior_flow_kg_s = flowing ? p : T{};
@@ -264,8 +331,8 @@ void DoseEstimator<T, W>::publish(T t_now, T p, T g, bool flowing, bool implausi
   }
 }
 
-template <class T, std::size_t W>
-void DoseEstimator<T, W>::apply_input_changes(T p, T g, bool flowing) noexcept {
+template <class T>
+void DoseEstimator<T>::apply_input_changes(T p, T g, bool flowing) noexcept {
   // The inputs for the next interval are known now. Two of their changes act on the flow at
   // once, as linear maps of the state (covariance mapped alike):
   Mat3 a = Mat3::Identity();
@@ -292,8 +359,8 @@ void DoseEstimator<T, W>::apply_input_changes(T p, T g, bool flowing) noexcept {
   m_flowing_prev = flowing;
 }
 
-template <class T, std::size_t W>
-Status DoseEstimator<T, W>::update(const Sample& s) noexcept {
+template <class T>
+Status DoseEstimator<T>::update(const Sample& s) noexcept {
   if (!m_configured) return Status::not_configured;
   if (!finite(s.t_s) || !(s.t_s > m_t_last)) {
     return Status::stale_input;  // out of order, duplicated or no time: the state is untouched
@@ -322,16 +389,20 @@ Status DoseEstimator<T, W>::update(const Sample& s) noexcept {
   const T g = m_have_g ? m_g_last : T{};
   const Sampled<T> prior = m_have_g ? m_cfg.prior.rate_kg_s(g) : Sampled<T>{};
   const T p = prior.status == Status::invalid_parameter ? T{} : prior.value;
-  m_sigma_now =
-      m_cfg.mass_sigma_kg * (s.vibrator_on ? m_cfg.vibration_noise_factor : static_cast<T>(1));
+  m_sigma_now = noise_at(m_have_g ? g : static_cast<T>(kG0), s.vibrator_on);
 
   if (s.gate_open && !m_gate_was_open) {
     m_t_gate_open = s.t_s;
-    m_win_head = m_win_size = 0;  // the detection window only ever spans an open gate
+    slope_reset();  // the decreasing-mass slope only ever spans one gate state
+    m_c_old = m_c_new = m_x(2);
+    m_c_var_old = m_c_var_new = m_P(2, 2);
+    m_t_c_new = s.t_s;
   }
+  if (!s.gate_open && m_gate_was_open) slope_reset();
   if (!s.gate_open) {
     m_jammed = false;  // a shut gate is not a jam
     m_resumed_recent = false;
+    m_test.hold(false);
   }
   m_gate_was_open = s.gate_open;
 
@@ -355,7 +426,8 @@ Status DoseEstimator<T, W>::update(const Sample& s) noexcept {
     m_p_prev = p;
     m_g_prev = g;
     apply_input_changes(p, g, s.gate_open);
-    push_window(s.t_s, s.mass_kg, p);
+    slope_add(s.t_s, s.mass_kg);
+    feed_test(s.t_s, s.mass_kg, p, s.gate_open);
     publish(s.t_s, p, g, s.gate_open, implausible, !m_have_g);
     return ret;
   }
@@ -365,28 +437,37 @@ Status DoseEstimator<T, W>::update(const Sample& s) noexcept {
   const T dt = s.t_s - m_t_last;
   m_t_last = s.t_s;
   predict(dt, m_p_prev, m_flowing_prev);
+  m_est.jam_detected_now = false;
   if (mass_ok) {
     const T innovation = s.mass_kg - m_x(0);
     if (measure(s.mass_kg, m_sigma_now)) {
       m_rejects = 0;
       m_pending = false;
       m_t_mass = s.t_s;
-      push_window(s.t_s, s.mass_kg, p);
+      slope_add(s.t_s, s.mass_kg);
+      feed_test(s.t_s, s.mass_kg, p, s.gate_open);
     } else {
       ret = Status::implausible_input;
-      implausible = true;
-      // A one-tick outlier never reaches the detection window; a deviation that repeats with
-      // the same sign on the next tick is a signal (drift, step) and goes in, with its
-      // predecessor, so the window slope sees it.
       const bool up = innovation > T{};
+      // While jammed, a mass above the no-flow prediction is what a resumption looks like: it
+      // goes to the resume test (whose clipping bounds what one or two spikes can add) and the
+      // health stays jammed. Otherwise the jam test sees only accepted (or re-seated) samples:
+      // two spikes of the same sign in a row are not rare (p^2 / 2 per tick) and must not look
+      // like a stop.
+      const bool resumption = m_jammed && up;
+      implausible = !resumption;
+      if (resumption) feed_test(s.t_s, s.mass_kg, p, s.gate_open);
+      // A one-tick outlier never reaches the decreasing-mass slope; a deviation that repeats
+      // with the same sign on the next tick is a signal (drift, step) and goes in, with its
+      // predecessor.
       if (m_pending && m_pending_up == up) {
-        if (!m_pending_in_window) push_window(m_pending_t, m_pending_mass, p);
-        push_window(s.t_s, s.mass_kg, p);
-        m_pending_in_window = true;  // later repeats push only themselves
+        if (!m_pending_in_slope) slope_add(m_pending_t, m_pending_mass);
+        slope_add(s.t_s, s.mass_kg);
+        m_pending_in_slope = true;  // later repeats add only themselves
       } else {
         m_pending = true;
         m_pending_up = up;
-        m_pending_in_window = false;
+        m_pending_in_slope = false;
         m_pending_t = s.t_s;
         m_pending_mass = s.mass_kg;
       }
@@ -399,10 +480,12 @@ Status DoseEstimator<T, W>::update(const Sample& s) noexcept {
         m_rejects = 0;
         m_pending = false;
         m_t_mass = s.t_s;
+        if (!resumption) feed_test(s.t_s, s.mass_kg, p, s.gate_open);
       }
     }
   }
-  detect_flow_events(s.t_s, p, s.gate_open);
+  m_decreasing = slope_decreasing(s.t_s);
+  if (m_resumed_recent && s.t_s - m_t_resumed > m_cfg.jam_window_s) m_resumed_recent = false;
   apply_input_changes(p, g, s.gate_open && !m_jammed);
   const bool stale = s.t_s - m_t_mass > m_cfg.stale_after_s || !m_have_g ||
                      s.t_s - m_t_accel > m_cfg.stale_after_s;

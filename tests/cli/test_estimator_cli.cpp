@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <sstream>
 #include <string>
 
@@ -151,8 +152,54 @@ TEST(EstimateCli, BadLogsExitTwoWithTheLineNumber) {
                          " --target-mass 0.1 --bogus 1",
                      "--bogus");
   expect_usage_error("estimate --samples " + kLog + " --model table --table " + kTable +
-                         " --target-mass 0.1 --jam-window 5",
-                     "--jam-window");
+                         " --target-mass 0.1 --jam-false-alarms 0",
+                     "--jam-false-alarms");
+  expect_usage_error("estimate --samples " + kLog + " --model table --table " + kTable +
+                         " --target-mass 0.1 --force-sigma -1",
+                     "--force-sigma");
+}
+
+TEST(EstimateCli, SmallMarsOutletStopIsReportedWithinOneSecondWithTheNoiseFromTheLog) {
+  // Issue 23 as a new user ran it: a 2 mm outlet, 100 um grains on Mars (Beverloo: 0.305 g/s;
+  // the log's flow is 0.5 g/s), load cell 0.05 g at 100 Hz, flow stopped at 5 s, log to 8 s,
+  // no --mass-sigma. The old estimator assumed its 1 g default and reported no jam at all
+  // (flow estimate decaying 0.49 -> 0.33 g/s); now the noise is measured in the log and the
+  // stop is reported once, within 1 s, and held to the end.
+  std::mt19937 rng(23);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::ostringstream log;
+  log << "t_s,accel_m_s2,mass_kg,gate\n";
+  double m = 0.0;
+  for (int i = 0; i <= 800; ++i) {
+    const double t = i * 0.01;
+    const double t_prev = (i - 1) * 0.01;
+    if (i > 0 && t_prev >= 0.5 - 1e-9 && t_prev < 5.0 - 1e-9) m += 5e-4 * 0.01;
+    char row[128];
+    std::snprintf(row, sizeof row, "%.2f,%.5f,%.9f,%d\n", t, 3.71 + 0.05 * n01(rng),
+                  m + 5e-5 * n01(rng), t >= 0.5 - 1e-9 ? 1 : 0);
+    log << row;
+  }
+  const std::string path = write_temp("mars_2mm.csv", log.str());
+  const std::string trace = temp_path("mars_2mm_trace.csv");
+  const auto r = run_dosekit("estimate --samples " + path +
+                             " --model beverloo --D 0.002 --d 1e-4 --target-mass 0.01 --out " +
+                             trace + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["mass_sigma_from"], "log");
+  EXPECT_NEAR(j["mass_sigma_kg"].get<double>(), 5e-5, 1e-5);
+  ASSERT_EQ(j["jam_events"].size(), 1U) << j.dump();
+  const double t_jam = j["jam_events"][0]["t_detect_s"].get<double>();
+  EXPECT_GT(t_jam, 5.0);
+  EXPECT_LT(t_jam, 6.0);
+  EXPECT_EQ(j["health"], "jammed");
+  const auto t = dosekit::cli::CsvTable::read(trace);
+  const auto ct = t.require("t_s"), st = t.require("status");
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    const double ti = t.number(i, ct);
+    if (ti < 5.0) EXPECT_NE(t.field(i, st), "jammed") << ti;
+    if (ti >= t_jam) EXPECT_EQ(t.field(i, st), "jammed") << ti;
+  }
 }
 
 TEST(PacketCli, EncodeProducesTheGoldenPacket) {

@@ -112,14 +112,20 @@ TYPED_TEST(DoseEstimatorT, ConfigureRejectsInvalidSettingsAndUpdateNeedsConfigur
   bad.prior = FlowPrior<T>{};
   EXPECT_EQ(est.configure(bad), Status::invalid_parameter);
   bad = cfg;
-  bad.resume_fraction = bad.jam_fraction;  // no hysteresis
+  bad.jam_fraction = static_cast<T>(1);  // the reference must lie between stopped and flowing
+  EXPECT_EQ(est.configure(bad), Status::invalid_parameter);
+  bad = cfg;
+  bad.force_sigma_n = static_cast<T>(-1);
   EXPECT_EQ(est.configure(bad), Status::invalid_parameter);
   bad = cfg;
   bad.mass_sigma_kg = T{};
   EXPECT_EQ(est.configure(bad), Status::invalid_parameter);
   bad = cfg;
-  bad.jam_window_s = static_cast<T>(2);  // 200 ticks > 128-sample window
-  EXPECT_EQ(est.configure(bad), Status::capacity_exceeded);
+  bad.jam_false_alarms_per_h = T{};  // no threshold for a zero false-alarm rate
+  EXPECT_EQ(est.configure(bad), Status::invalid_parameter);
+  bad = cfg;
+  bad.jam_window_s = static_cast<T>(5);  // no sample window any more: any settle time is fine
+  EXPECT_EQ(est.configure(bad), Status::ok);
   EXPECT_FALSE(FlowPrior<T>::sqrt_law(T{}, static_cast<T>(kG0)).has_value());
 }
 
@@ -421,6 +427,89 @@ TYPED_TEST(DoseEstimatorT, PersistentLoadCellStepIsReseatedAfterTheConfiguredTic
   }
   EXPECT_EQ(rejected, 10);
   EXPECT_NEAR(static_cast<double>(est.estimate().mass_kg), 0.03, 1e-4);
+}
+
+TYPED_TEST(DoseEstimatorT, SmallOutletOnMarsJamIsReportedWithinOneSecondOfTheStop) {
+  // The failing case of issue 23: a 2 mm outlet, 100 um grains on Mars, about 0.5 g/s, load
+  // cell 0.05 g at 100 Hz, flow stopped at 5 s, log to 8 s. The prior is Beverloo's 0.305 g/s
+  // (so the filter must learn c = 1.64 first). The window-slope detector with fraction
+  // thresholds reported the stop at 5.27 s and then a false resume at 6.98 s; the CUSUM must
+  // report it once, within 1 s, and hold it to the end; none before the stop.
+  using T = TypeParam;
+  for (std::uint32_t seed : {1U, 2U, 3U, 4U, 5U}) {
+    Scenario sc;
+    sc.seed = seed;
+    sc.t_end_s = 8.0;
+    sc.sigma_m = 5e-5;
+    const double root = std::sqrt(kMars / kG0);
+    sc.c_true = 0.5e-3 / (kRateRef * root);  // make_log's flow: 0.5 g/s at Mars
+    sc.blocked = [](double t) { return t >= 5.0; };
+    const auto log = make_log(sc);
+    auto cfg = make_config<T>(0.01, sc);
+    cfg.prior =
+        FlowPrior<T>::sqrt_law(static_cast<T>(0.305e-3 / root), static_cast<T>(kG0)).value();
+    dosekit::flight::DoseEstimator<T> est;
+    ASSERT_EQ(est.configure(cfg), Status::ok);
+    double t_flag = -1;
+    for (const auto& k : log) {
+      ASSERT_EQ(est.update(sample_of<T>(k)), Status::ok);
+      const auto& e = est.estimate();
+      if (k.t < 5.0) ASSERT_NE(e.health, DoseHealth::jammed) << "seed " << seed << " t " << k.t;
+      if (e.jam_detected_now && t_flag < 0) t_flag = k.t;
+      if (t_flag > 0) ASSERT_EQ(e.health, DoseHealth::jammed) << "seed " << seed << " t " << k.t;
+    }
+    ASSERT_GT(t_flag, 5.0) << "seed " << seed;
+    EXPECT_LT(t_flag - 5.0, 1.0) << "seed " << seed;
+    EXPECT_EQ(est.estimate().jam_count, 1U) << "seed " << seed;
+  }
+}
+
+TYPED_TEST(DoseEstimatorT, JamLatencyInNoiseUnitsDoesNotDependOnTheFlowScale) {
+  // The same run at 24 g/s with 1 g noise and at 0.024 g/s with 1 mg noise (everything / 1000)
+  // must give the same detection tick: the test works in noise units. The old detector's
+  // fractions of kg/s happened to scale too; what it lacked is checked above.
+  using T = TypeParam;
+  double latency[2] = {-1, -1};
+  for (int i = 0; i < 2; ++i) {
+    const double f = i == 0 ? 1.0 : 1e-3;
+    Scenario sc;
+    sc.t_end_s = 5.0;
+    sc.blocked = [](double t) { return t >= 3.0; };
+    auto log = make_log(sc);
+    for (auto& k : log) k.mass_meas *= f;
+    auto cfg = make_config<T>(1.0, sc);
+    cfg.prior = FlowPrior<T>::sqrt_law(static_cast<T>(kRateRef * f), static_cast<T>(kG0)).value();
+    cfg.mass_sigma_kg = static_cast<T>(sc.sigma_m * f);
+    dosekit::flight::DoseEstimator<T> est;
+    ASSERT_EQ(est.configure(cfg), Status::ok);
+    for (const auto& k : log) {
+      (void)est.update(sample_of<T>(k));
+      if (est.estimate().jam_detected_now && latency[i] < 0) latency[i] = k.t - 3.0;
+    }
+  }
+  ASSERT_GT(latency[0], 0.0);
+  EXPECT_NEAR(latency[1], latency[0], 0.011);
+}
+
+TYPED_TEST(DoseEstimatorT, LoadCellNoiseGrowsAsForceNoiseOverGravity) {
+  // sigma_m^2 = sigma_e^2 + (sigma_F / g)^2, x 3 with the vibrator: at Mars with sigma_e = 0.1 g
+  // and sigma_F = 1 mN: sqrt(1e-8 + (1e-3 / 3.71)^2) = 2.874e-4 kg.
+  using T = TypeParam;
+  Scenario sc;
+  auto cfg = make_config<T>(0.1, sc);
+  cfg.mass_sigma_kg = static_cast<T>(1e-4);
+  cfg.force_sigma_n = static_cast<T>(1e-3);
+  dosekit::flight::DoseEstimator<T> est;
+  ASSERT_EQ(est.configure(cfg), Status::ok);
+  dosekit::flight::DoseSample<T> s;
+  s.accel_m_s2 = static_cast<T>(kMars);
+  ASSERT_EQ(est.update(s), Status::ok);
+  const double want = std::sqrt(1e-8 + std::pow(1e-3 / kMars, 2));
+  EXPECT_NEAR(static_cast<double>(est.estimate().mass_noise_kg), want, 1e-6 * want);
+  s.t_s = static_cast<T>(0.01);
+  s.vibrator_on = true;
+  ASSERT_EQ(est.update(s), Status::ok);
+  EXPECT_NEAR(static_cast<double>(est.estimate().mass_noise_kg), 3 * want, 3e-6 * want);
 }
 
 TEST(DoseEstimator, FloatAndDoubleAgreeOnTheMarsRun) {

@@ -93,6 +93,19 @@ TEST(Replay, DuplicatesReorderingAndSensorDropoutsAreSurvived) {
   EXPECT_GT(j["packets_rejected"].get<int>(), 100);  // duplicates and overtaken frames
 }
 
+TEST(Replay, HeavySensorDropoutsAndSpikesRaiseNoFalseJamAlarm) {
+  // Issue 23's run: a fifth of the samples lost and 5 % spikes on parabolic-mars gave 5 false
+  // jam alarms with the window-slope detector (pairs of same-sign spikes entered its window).
+  // Three seeds, each must pass with no false alarm.
+  for (const char* seed : {"1", "2", "3"}) {
+    SCOPED_TRACE(seed);
+    const json j = replay(std::string("--profile parabolic-mars --sensor-dropout 0.2 ") +
+                          "--sensor-spike 0.05 --seed " + seed);
+    EXPECT_EQ(j["jam_false_alarms"].get<int>(), 0);
+    EXPECT_TRUE(j["pass"].get<bool>()) << j["failures"].dump();
+  }
+}
+
 TEST(Replay, EstimatorLearnsAPlantSlowerOrFasterThanItsTable) {
   // The flight prior is the shipped table; the plant runs 20 % slow, 25 % fast, or on the
   // exact Beverloo law instead of the interpolated table.

@@ -14,18 +14,31 @@
 // (through p) while c learns slowly how wrong the model is; keeping c separate from r is what
 // makes a 0.16 g -> 2 g step trackable within tau instead of within the learning time of c.
 //
-// Jam detection runs beside the filter on the raw load-cell window (jam_window_s): the
-// least-squares slope of mass over the window against the flow expected from c p. Jammed when
-// the slope falls below jam_fraction of it (and the deficit is significant against the load-cell
-// noise), resumed when it climbs above resume_fraction. While jammed the filter's flow model
-// is "no flow" and c is restored to its value from before the jam, so a blockage never teaches
-// the filter that the model is wrong.
+// Load-cell noise model. A load cell measures the force m g; the station divides by the
+// measured g, so the force noise sigma_F becomes a mass noise sigma_F / |g|, beside the part
+// that is already in kg after compensation (electronics, quantisation, sigma_e):
+//   sigma_m(g)^2 = sigma_e^2 + (sigma_F / max(|g|, 0.01 g0))^2,   x vibration_noise_factor
+// (mass_sigma_kg = sigma_e, force_sigma_n = sigma_F) while the vibrator runs. It sets both the
+// filter's measurement noise and the jam test's.
 //
-// Rules: no heap, no exceptions; fixed memory (Eigen fixed-size 3x3, a ring buffer of
-// WindowCapacity samples), bounded work per tick (O(WindowCapacity)). Stale or invalid inputs
-// are never fed into the state: flagged-invalid or NaN values are skipped, time that does not
-// advance rejects the whole sample, spikes are gated by the innovation.
-// Context: one task; not reentrant, not thread-safe (one instance per dosing station).
+// Jam detection (flow_change_test.hpp): a CUSUM on the normalised innovations of a scalar
+// filter that holds "flow = c p" (flowing) or "flow = 0" (jammed), with c the filter's
+// correction; jammed when the flow sits below jam_fraction of c p long enough for the
+// false-alarm target (jam_false_alarms_per_h), resumed the same way above resume_fraction.
+// The test runs once the gate has been open jam_window_s; its c is a snapshot taken while the
+// test agreed with "flowing" (jam_window_s/2 to jam_window_s old; c at the gate's opening until
+// then), so the filter's learning during the detection latency cannot hide the stop.
+// While jammed the filter's flow model is "no flow" and c is restored to that lagged value, so
+// a blockage never teaches the filter that the model is wrong.
+// Mass decreasing beyond the noise: the slope of an exponentially weighted least-squares fit
+// (time constant jam_window_s / 2, running sums, O(1)) below -5 sigma of that slope.
+//
+// Rules: no heap, no exceptions; fixed memory (Eigen fixed-size 3x3 and a few scalars), and
+// every update() is O(1) with no data-dependent loop: the detection and slope work is running
+// sums and one CUSUM step per sample, whatever the tick rate or jam_window_s. Stale or invalid
+// inputs are never fed into the state: flagged-invalid or NaN values are skipped, time that does
+// not advance rejects the whole sample, spikes are gated by the innovation. Context: one task; not
+// reentrant, not thread-safe (one instance per dosing station).
 #pragma once
 
 #include <Eigen/Core>
@@ -35,6 +48,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "dosekit/flight/flow_change_test.hpp"
 #include "dosekit/flight/flow_prior.hpp"
 #include "dosekit/flight/status.hpp"
 #include "dosekit/flight/units.hpp"
@@ -86,24 +100,27 @@ struct DoseSample {
 
 template <class T>
 struct DoseConfig {
-  FlowPrior<T> prior;                            ///< model prior flow at g
-  T target_mass_kg = static_cast<T>(0.1);        ///< commanded dose (kg)
-  T mass_sigma_kg = static_cast<T>(1e-3);        ///< load-cell noise (1 sigma, kg)
-  T accel_sigma_m_s2 = static_cast<T>(0.05);     ///< accelerometer noise (1 sigma)
-  T tick_s = static_cast<T>(0.01);               ///< nominal tick period (s)
-  T flow_tau_s = static_cast<T>(0.05);           ///< flow response time (s)
-  T flow_noise_rel = static_cast<T>(0.2);        ///< flow process noise, x prior, per sqrt(s)
-  T correction_sigma0 = static_cast<T>(0.3);     ///< initial sigma of c (model trust)
-  T correction_noise = static_cast<T>(0.02);     ///< drift of c per sqrt(s)
-  T jam_window_s = static_cast<T>(0.4);          ///< jam/resume/decrease detection window
-  T jam_fraction = static_cast<T>(0.3);          ///< jammed below this x expected flow
-  T resume_fraction = static_cast<T>(0.5);       ///< resumed above this x expected flow
-  T spike_sigma = static_cast<T>(6);             ///< innovation gate (sigmas)
-  std::uint16_t spike_reseat_ticks = 10;         ///< consecutive rejects before re-seating m
-  T stale_after_s = static_cast<T>(0.1);         ///< no valid data this long = stale
-  T slow_g_m_s2 = static_cast<T>(0.2 * kG0);     ///< below it, "slow" (m/s^2)
-  T accel_max_m_s2 = static_cast<T>(50);         ///< |a| above it is implausible
-  T vibration_noise_factor = static_cast<T>(3);  ///< load-cell sigma x this when vibrating
+  FlowPrior<T> prior;                               ///< model prior flow at g
+  T target_mass_kg = static_cast<T>(0.1);           ///< commanded dose (kg)
+  T mass_sigma_kg = static_cast<T>(1e-3);           ///< load-cell noise in kg (1 sigma, sigma_e)
+  T force_sigma_n = T{};                            ///< load-cell force noise (1 sigma, N, sigma_F)
+  T accel_sigma_m_s2 = static_cast<T>(0.05);        ///< accelerometer noise (1 sigma)
+  T tick_s = static_cast<T>(0.01);                  ///< nominal tick period (s)
+  T flow_tau_s = static_cast<T>(0.05);              ///< flow response time (s)
+  T flow_noise_rel = static_cast<T>(0.2);           ///< flow process noise, x prior, per sqrt(s)
+  T correction_sigma0 = static_cast<T>(0.3);        ///< initial sigma of c (model trust)
+  T correction_noise = static_cast<T>(0.02);        ///< drift of c per sqrt(s)
+  T jam_window_s = static_cast<T>(0.4);             ///< settle after opening, resumed hold (s)
+  T jam_fraction = static_cast<T>(0.5);             ///< jam test's reference, x expected flow
+  T resume_fraction = static_cast<T>(0.5);          ///< resume test's reference, x expected flow
+  T jam_flow_tolerance = static_cast<T>(0.2);       ///< rho: flow deviation the test follows
+  T jam_false_alarms_per_h = static_cast<T>(1e-4);  ///< design false-alarm rate (per hour)
+  T spike_sigma = static_cast<T>(6);                ///< innovation gate (sigmas)
+  std::uint16_t spike_reseat_ticks = 10;            ///< consecutive rejects before re-seating m
+  T stale_after_s = static_cast<T>(0.1);            ///< no valid data this long = stale
+  T slow_g_m_s2 = static_cast<T>(0.2 * kG0);        ///< below it, "slow" (m/s^2)
+  T accel_max_m_s2 = static_cast<T>(50);            ///< |a| above it is implausible
+  T vibration_noise_factor = static_cast<T>(3);     ///< load-cell sigma x this when vibrating
 };
 
 /// What the estimator believes after a tick. Never NaN or inf: a time to dose that cannot be
@@ -120,23 +137,25 @@ struct DoseEstimate {
   bool t_done_valid = false;
   bool dose_complete = false;
   DoseHealth health = DoseHealth::not_started;
+  T mass_flow_cov{};  ///< covariance of mass and flow (kg^2/s)
+  T mass_noise_kg{};  ///< load-cell sigma assumed this tick (noise model)
+  T jam_statistic{};  ///< CUSUM statistic of the flow test (0 = agrees with the held state)
+  T jam_threshold{};  ///< its alarm threshold h
   bool jam_detected_now = false;  ///< true on the tick a jam was flagged
   std::uint32_t jam_count = 0;
   T last_jam_t_s{};  ///< time of the latest jam detection
 };
 
-template <class T, std::size_t WindowCapacity = 128>
+template <class T>
 class DoseEstimator {
-  static_assert(WindowCapacity >= 8, "the detection window needs a few samples");
-
  public:
   using Config = DoseConfig<T>;
   using Sample = DoseSample<T>;
   using Estimate = DoseEstimate<T>;
 
   /// Validates and stores the configuration and resets the state. Errors: invalid_parameter
-  /// (a value not finite/positive, no prior, resume_fraction <= jam_fraction or > 1),
-  /// capacity_exceeded (jam_window_s / tick_s + 2 samples exceed WindowCapacity).
+  /// (a value not finite/positive, no prior, jam_fraction or resume_fraction not in (0, 1),
+  /// force_sigma_n < 0, a false-alarm target that gives no finite threshold).
   [[nodiscard]] Status configure(const Config& cfg) noexcept;
 
   /// One tick. Returns ok when the sample was used entirely; stale_input when the sample was
@@ -152,21 +171,23 @@ class DoseEstimator {
   using Vec3 = Eigen::Matrix<T, 3, 1>;
   using Mat3 = Eigen::Matrix<T, 3, 3>;
 
-  struct WindowEntry {
-    T t_s{}, mass_kg{}, correction{}, correction_var{}, prior_kg_s{};
+  // Exponentially weighted least-squares slope of mass against time, by running sums with the
+  // times relative to the newest sample and masses relative to the newest, in noise units:
+  // sums of w, w t, w t^2, w z, w t z and of w^2, w^2 t, w^2 t^2 (for the slope's variance).
+  struct DecaySums {
+    T s0{}, s1{}, s2{}, sz{}, stz{}, q0{}, q1{}, q2{}, z_last{}, t_last{}, t_first{};
+    bool any = false;
   };
-  struct Slope {
-    T slope{}, sd{}, mean_prior{};
-    bool ok = false;
-  };
+  void slope_reset() noexcept { m_slope = DecaySums{}; }
+  void slope_add(T t_s, T mass_kg) noexcept;
+  [[nodiscard]] bool slope_decreasing(T t_now) const noexcept;
+  [[nodiscard]] T noise_at(T g, bool vibrating) const noexcept;
+  void feed_test(T t_s, T mass_kg, T p, bool gate_open) noexcept;
 
   void reset_state() noexcept;
   void predict(T dt, T p, bool flowing) noexcept;
   bool measure(T mass_kg, T sigma_kg) noexcept;  // false: gated out as a spike
-  void push_window(T t_s, T mass_kg, T prior_kg_s) noexcept;
   void apply_input_changes(T p, T g, bool flowing) noexcept;
-  [[nodiscard]] Slope window_slope(T t_now) const noexcept;
-  void detect_flow_events(T t_now, T p, bool gate_open) noexcept;
   void publish(T t_now, T p, T g, bool flowing, bool implausible, bool stale) noexcept;
 
   Config m_cfg{};
@@ -193,15 +214,21 @@ class DoseEstimator {
   bool m_flowing_prev = false;
   bool m_pending = false;  // a rejected load-cell sample waiting to see if the deviation repeats
   bool m_pending_up = false;
-  bool m_pending_in_window = false;
+  bool m_pending_in_slope = false;
   T m_pending_t{}, m_pending_mass{};
-  std::array<WindowEntry, WindowCapacity> m_win{};
-  std::size_t m_win_head = 0;  // index of the oldest entry
-  std::size_t m_win_size = 0;
+  DecaySums m_slope{};
+  FlowChangeTest<T> m_test{};
+  T m_threshold{};
+  T m_t_test{};  // time of the last sample fed to the test
+  bool m_test_armed = false;
+  T m_c_old{}, m_c_var_old{};  // c and its variance jam_window_s / 2 .. jam_window_s ago
+  T m_c_new{}, m_c_var_new{}, m_t_c_new{};  // the newer snapshot and its time
+  bool m_c_clean = false;                   // the test has been at rest since m_t_c_new
+  T m_noise_unit{};                         // sigma_m at g0 without vibration (the test's unit)
   Estimate m_est{};
 };
 
 }  // namespace dosekit::flight
 
 // The member functions are defined in src/dose_estimator.cpp and instantiated there for float
-// and double (WindowCapacity = 128).
+// and double.

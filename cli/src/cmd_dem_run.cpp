@@ -31,7 +31,8 @@ struct RunFlag {
 
 /// --help's type of a run flag's value (ground_dem parses it).
 const char* value_type(const std::string& field) {
-  for (const char* text : {"g_profile_csv", "contact", "init_bed_csv", "out_dir"}) {
+  for (const char* text :
+       {"g_profile_csv", "contact", "cohesion_model", "init_bed_csv", "out_dir"}) {
     if (field == text) return "TEXT";
   }
   for (const char* count :
@@ -55,7 +56,16 @@ const std::vector<RunFlag>& run_flags() {
       {"stiffness", "stiffness_n_m", "normal contact stiffness, linear law (N/m)"},
       {"contact", "contact", "contact law: linear or hertz"},
       {"young", "young_pa", "Young's modulus, hertz law (Pa)"},
-      {"cohesion", "cohesion_n", "constant cohesive pull-off force (N)"},
+      {"cohesion-model", "cohesion_model", "cohesion law: none, sjkr (hertz only) or vdw"},
+      {"cohesion-energy-density", "cohesion_energy_density_j_m3",
+       "sjkr: cohesion energy density k_c (J/m^3)"},
+      {"hamaker", "hamaker_j", "vdw: Hamaker constant (J)"},
+      {"cutoff", "vdw_cutoff_m", "vdw: surface gap beyond which the force is zero (m)"},
+      {"min-separation", "vdw_min_separation_m",
+       "vdw: gap below which the force is held (m; default 4e-10)"},
+      {"bond", "bond_lunar",
+       "cohesion strength: pull-off of two mean grains = B x a mean grain's weight at 1.62 m/s^2"},
+      {"cohesion", "cohesion_n", "removed (use --cohesion-model and --bond); 0 is accepted"},
       {"rolling-friction", "rolling_friction", "rolling friction coefficient (-)"},
       {"dt", "dt_s", "time step (s; default from the contact time)"},
       {"seed", "seed", "random seed of the fill"},
@@ -99,6 +109,10 @@ Json to_json(const dem::CaseResult& r, const dem::CaseConfig& c) {
   j["particle_steps_per_s"] = r.particle_steps_per_s;
   j["threads"] = r.threads;
   j["contact_kernel"] = r.contact_kernel;
+  j["cohesion_model"] = dem::to_string(c.cohesion_model);
+  j["pull_off_n"] = r.pull_off_n;
+  j["bond_number"] = dosekit::cli::opt_json(
+      std::isfinite(r.bond_number) ? std::optional<double>(r.bond_number) : std::nullopt);
   j["bulk_density_kg_m3"] = r.bulk_density_kg_m3;
   j["fit_t0_s"] = r.fit_t0_s;
   j["fit_t1_s"] = r.fit_t1_s;

@@ -55,7 +55,8 @@ struct RunFlag {
 
 /// --help's type of a run flag's value (ground_dem parses it).
 const char* value_type(const std::string& field) {
-  for (const char* text : {"g_profile_csv", "contact", "init_bed_csv", "out_dir"}) {
+  for (const char* text :
+       {"g_profile_csv", "contact", "cohesion_model", "init_bed_csv", "out_dir"}) {
     if (field == text) return "TEXT";
   }
   for (const char* count :
@@ -77,7 +78,16 @@ const std::vector<RunFlag>& flag_fields() {
       {"stiffness", "stiffness_n_m", "normal contact stiffness, linear law (N/m)"},
       {"contact", "contact", "contact law: linear or hertz"},
       {"young", "young_pa", "Young's modulus, hertz law (Pa)"},
-      {"cohesion", "cohesion_n", "constant cohesive pull-off force (N)"},
+      {"cohesion-model", "cohesion_model", "cohesion law: none, sjkr (hertz only) or vdw"},
+      {"cohesion-energy-density", "cohesion_energy_density_j_m3",
+       "sjkr: cohesion energy density k_c (J/m^3)"},
+      {"hamaker", "hamaker_j", "vdw: Hamaker constant (J)"},
+      {"cutoff", "vdw_cutoff_m", "vdw: surface gap beyond which the force is zero (m)"},
+      {"min-separation", "vdw_min_separation_m",
+       "vdw: gap below which the force is held (m; default 4e-10)"},
+      {"bond", "bond_lunar",
+       "cohesion strength: pull-off of two mean grains = B x a mean grain's weight at 1.62 m/s^2"},
+      {"cohesion", "cohesion_n", "removed (use --cohesion-model and --bond); 0 is accepted"},
       {"rolling-friction", "rolling_friction", "rolling friction coefficient (-)"},
       {"dt", "dt_s", "time step (s; default from the contact time)"},
       {"t-max", "t_max_s", "longest discharge after the gate opens (s)"},

@@ -184,9 +184,10 @@ FigureInfo fig11(const std::string& dir, bool quick, int threads) {
       << t_switch + 100.0 << "," << 2.0 * kG0 << "\n";
   }
   c.g_profile_csv = prof;
-  const double grain_mass = c.density_kg_m3 * 3.14159265358979 / 6.0 * std::pow(c.diameter_m, 3);
-  const double bond_lunar = 4.0;  // cohesion / weight at lunar gravity
-  c.cohesion_n = bond_lunar * grain_mass * 1.62;
+  const double bond_lunar = 4.0;  // pull-off / weight of a mean grain at lunar gravity
+  c.cohesion_model = dem::CohesionModel::vdw;
+  c.bond_lunar = bond_lunar;
+  c.vdw_cutoff_m = 0.01 * c.diameter_m;
   c.jam_window_s = t_switch + 0.25;  // do not stop on the lunar blockage: wait for 2 g
   c.t_max_s = t_switch + (quick ? 1.0 : 3.0);
   progress("figures: DEM fig11 (lunar, then 2 g, cohesion)");
@@ -218,7 +219,9 @@ FigureInfo fig11(const std::string& dir, bool quick, int threads) {
                {{csv, 1, 2, "DEM (dosekit), Bo = 4 at lunar g", "lines lw 2"}}});
   Json extra = Json::object();
   extra["t_switch_s"] = t_switch;
-  extra["cohesion_n"] = c.cohesion_n;
+  extra["cohesion_model"] = dem::to_string(c.cohesion_model);
+  extra["pull_off_n"] = r.pull_off_n;
+  extra["bond_number"] = r.bond_number;
   extra["bond_lunar"] = bond_lunar;
   extra["mass_initial_kg"] = r.mass_initial_kg;
   extra["mass_at_switch_kg"] = mass_at_switch;

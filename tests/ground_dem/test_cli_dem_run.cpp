@@ -72,4 +72,30 @@ TEST(CliDemRun, BadInputExitsTwoNamingTheOption) {
   expect_usage_error("dem run --orifice 0.05 --json", "--width");
   expect_usage_error("dem run --config /nonexistent/case.toml --json", "--config");
   expect_usage_error("dem run --resume /nonexistent --json", "--resume");
+  // Cohesion: the removed constant pull-off says what replaces it; bad combinations are named.
+  expect_usage_error("dem run --cohesion 1e-6 --json", "--cohesion-model");
+  expect_usage_error("dem run --cohesion-model glue --json", "--cohesion-model");
+  expect_usage_error("dem run --bond 2 --json", "--bond");
+  expect_usage_error("dem run --cohesion-model vdw --bond 2 --json", "--cutoff");
+  expect_usage_error("dem run --cohesion-model vdw --bond 2 --hamaker 1e-19 --cutoff 1e-5 --json",
+                     "--bond");
+  expect_usage_error("dem run --cohesion-model sjkr --bond 2 --json", "hertz");
+  expect_usage_error("dem run --cohesion-energy-density 1e4 --json", "sjkr");
+}
+
+TEST(CliDemRun, JsonReportsTheBondNumberAtTheCasesGravityAndNullWithoutCohesion) {
+  // --bond 2 sets two mean grains' pull-off to twice a mean grain's lunar weight: at g = 3.24
+  // the case's Bo is 1.
+  const auto r = run_dosekit(std::string(kSmall) +
+                             " --cohesion-model vdw --bond 2 --cutoff 1e-5 --g 3.24 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["bond_number"].get<double>(), 1.0, 1e-9);
+  EXPECT_EQ(j["cohesion_model"], "vdw");
+  EXPECT_EQ(j["contact_kernel"], "generic");
+  const double m = 2900.0 * 3.14159265358979 / 6.0 * 1e-9;  // mean grain (1 mm)
+  EXPECT_NEAR(j["pull_off_n"].get<double>() / (2.0 * m * 1.62), 1.0, 1e-9);
+  const auto dry = run_dosekit(std::string(kSmall) + " --json");
+  ASSERT_EQ(dry.exit_code, 0) << dry.err;
+  EXPECT_TRUE(nlohmann::json::parse(dry.out)["bond_number"].is_null());
 }

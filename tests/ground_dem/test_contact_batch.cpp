@@ -1,7 +1,8 @@
 // The batch kernels of the contact law (contact_batch.hpp) against ContactModel::eval, contact
 // by contact, bit for bit: every kernel this CPU runs, on contacts that stick, slide, start
 // with no spring, carry a spring along the normal (nothing left after the projection), for the
-// default law, the chute's law (no tangential dashpot), k_t != k_n and cohesion.
+// default law, the chute's law (no tangential dashpot), k_t != k_n; the generic kernel also
+// for Hertz, rolling resistance and the cohesion laws.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -19,14 +20,13 @@ namespace dem = dosekit::dem;
 
 namespace {
 
-dem::ContactModel linear_law(double k_t_over_k_n, bool tangential_damping, double cohesion_n) {
+dem::ContactModel linear_law(double k_t_over_k_n, bool tangential_damping) {
   dem::ContactModel m;
   m.linear.k_n = 1e4;
   m.linear.k_t = 1e4 * k_t_over_k_n;
   m.linear.beta = dem::damping_ratio_from_restitution(0.5);
   m.linear.tangential_damping = tangential_damping;
   m.tangential.mu = 0.6;
-  m.cohesion_n = cohesion_n;
   return m;
 }
 
@@ -85,7 +85,8 @@ std::uint64_t bits(double v) {
 void expect_kernel_equals_eval(dem::BatchKernel kern, const dem::ContactModel& law,
                                const std::vector<Contact>& cs) {
   const double dt = 2e-6;
-  const bool need_r_eff = law.hertz || law.rolling.mu_r > 0.0;
+  const bool need_r_eff =
+      law.hertz || law.rolling.mu_r > 0.0 || law.cohesion.law != dem::CohesionLaw::none;
   std::vector<dem::Vec3> xi(cs.size()), m_roll(cs.size());
   for (std::size_t e = 0; e < cs.size(); ++e) {
     xi[e] = cs[e].h.xi;
@@ -152,8 +153,9 @@ void expect_kernel_equals_eval(dem::BatchKernel kern, const dem::ContactModel& l
         EXPECT_EQ(bits(m_roll[first + e].z), bits(h.m_roll.z));
       }
       const dem::Vec3 f_t = o.f - (dem::dot(o.f, nrm)) * nrm;
-      if (dem::norm(f_t) >=
-          0.999999 * law.tangential.mu * std::abs(dem::dot(o.f, nrm) + law.cohesion_n)) {
+      // The Coulomb limit takes the normal model's force: the cohesion's attraction added back.
+      const double f_coh = law.cohesion.force_n(overlap, c.r_i, c.r_j, r_eff);
+      if (dem::norm(f_t) >= 0.999999 * law.tangential.mu * std::abs(dem::dot(o.f, nrm) + f_coh)) {
         ++slides;
       }
     }
@@ -179,8 +181,8 @@ TEST(ContactBatch, EveryLinearKernelGivesTheScalarLawsBits) {
       continue;
     }
     ++ran;
-    for (const dem::ContactModel& law : {linear_law(1.0, true, 0.0), linear_law(1.0, false, 0.0),
-                                         linear_law(0.7, true, 0.0), linear_law(1.0, true, 2e-5)}) {
+    for (const dem::ContactModel& law :
+         {linear_law(1.0, true), linear_law(1.0, false), linear_law(0.7, true)}) {
       expect_kernel_equals_eval(kern, law, cs);
     }
   }
@@ -189,21 +191,33 @@ TEST(ContactBatch, EveryLinearKernelGivesTheScalarLawsBits) {
 
 TEST(ContactBatch, TheGenericKernelCoversHertzAndRollingResistance) {
   const std::vector<Contact> cs = contacts(300, 11);
-  dem::ContactModel hertz = linear_law(1.0, true, 0.0);
+  dem::ContactModel hertz = linear_law(1.0, true);
   hertz.hertz = true;
   hertz.hertz_model.young_eff = 5e6;
   hertz.hertz_model.shear_eff = 2e6;
   hertz.hertz_model.beta = hertz.linear.beta;
-  dem::ContactModel rolling = linear_law(1.0, true, 0.0);
+  dem::ContactModel rolling = linear_law(1.0, true);
   rolling.rolling.mu_r = 0.1;
   EXPECT_EQ(dem::batch_kernel_for(hertz), dem::BatchKernel::generic);
   EXPECT_EQ(dem::batch_kernel_for(rolling), dem::BatchKernel::generic);
   expect_kernel_equals_eval(dem::BatchKernel::generic, hertz, cs);
   expect_kernel_equals_eval(dem::BatchKernel::generic, rolling, cs);
+  // Cohesion: van der Waals on the linear law, SJKR on Hertz.
+  dem::ContactModel vdw = linear_law(1.0, true);
+  vdw.cohesion.law = dem::CohesionLaw::vdw;
+  vdw.cohesion.hamaker_j = 1e-19;
+  vdw.cohesion.cutoff_m = 1e-5;
+  dem::ContactModel sjkr = hertz;
+  sjkr.cohesion.law = dem::CohesionLaw::sjkr;
+  sjkr.cohesion.energy_density_j_m3 = 3e4;
+  for (const dem::ContactModel& law : {vdw, sjkr}) {
+    EXPECT_EQ(dem::batch_kernel_for(law), dem::BatchKernel::generic);
+    expect_kernel_equals_eval(dem::BatchKernel::generic, law, cs);
+  }
 }
 
 TEST(ContactBatch, TheLinearLawGetsTheBestKernelUnderTheCapOfDosekitDemSimd) {
-  const dem::ContactModel law = linear_law(1.0, true, 0.0);
+  const dem::ContactModel law = linear_law(1.0, true);
   ::unsetenv("DOSEKIT_DEM_SIMD");
   const dem::BatchKernel best = dem::batch_kernel_for(law);
   EXPECT_NE(best, dem::BatchKernel::generic);

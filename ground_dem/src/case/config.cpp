@@ -46,6 +46,25 @@ std::optional<ContactLaw> contact_law_from_string(std::string_view name) {
   return std::nullopt;
 }
 
+const char* to_string(CohesionModel model) {
+  switch (model) {
+    case CohesionModel::none:
+      return "none";
+    case CohesionModel::sjkr:
+      return "sjkr";
+    case CohesionModel::vdw:
+      return "vdw";
+  }
+  return "unknown";
+}
+
+std::optional<CohesionModel> cohesion_model_from_string(std::string_view name) {
+  if (name == "none") return CohesionModel::none;
+  if (name == "sjkr") return CohesionModel::sjkr;
+  if (name == "vdw") return CohesionModel::vdw;
+  return std::nullopt;
+}
+
 std::string format_double(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.17g", v);
@@ -85,6 +104,15 @@ struct TextSetter {
     f = *law;
     found = true;
   }
+  void operator()(const char* name, CohesionModel& f) {
+    if (key != name) return;
+    const std::optional<CohesionModel> model = cohesion_model_from_string(value);
+    if (!model) {
+      throw ConfigError(key, key + " must be none, sjkr or vdw, got '" + value + "'");
+    }
+    f = *model;
+    found = true;
+  }
   void operator()(const char* name, double& f) {
     if (key != name) return;
     char* end = nullptr;
@@ -120,6 +148,17 @@ struct TextSetter {
 }  // namespace
 
 void set_field(CaseConfig& cfg, const std::string& key, const std::string& value) {
+  if (key == "cohesion_n") {
+    // The constant pull-off force of earlier versions (no range, no dependence on the contact):
+    // 0 (its old default, in old checkpoints and case files) is accepted and means nothing.
+    char* end = nullptr;
+    const double v = std::strtod(value.c_str(), &end);
+    if (!value.empty() && end == value.c_str() + value.size() && v == 0.0) return;
+    throw ConfigError(key,
+                      "cohesion_n (a constant pull-off force) was removed: use cohesion_model "
+                      "vdw or sjkr (--cohesion-model) with bond_lunar (--bond) or the law's "
+                      "strength (hamaker_j, cohesion_energy_density_j_m3); see docs/ground_dem.md");
+  }
   TextSetter s{key, value};
   visit_fields(cfg, s);
   if (!s.found) throw ConfigError(key, "unknown case key '" + key + "'");
@@ -138,6 +177,7 @@ std::string config_to_json(const CaseConfig& cfg) {
     std::string& o;
     void operator()(const char* n, const std::string& f) { k(n), o += json_string(f); }
     void operator()(const char* n, const ContactLaw& f) { k(n), o += json_string(to_string(f)); }
+    void operator()(const char* n, const CohesionModel& f) { k(n), o += json_string(to_string(f)); }
     void operator()(const char* n, const double& f) {
       k(n);
       o += std::isfinite(f) ? format_double(f) : "null";
@@ -155,6 +195,9 @@ std::string config_to_text(const CaseConfig& cfg) {
     std::string& o;
     void operator()(const char* n, const std::string& f) { o += std::string(n) + "=" + f + "\n"; }
     void operator()(const char* n, const ContactLaw& f) {
+      o += std::string(n) + "=" + to_string(f) + "\n";
+    }
+    void operator()(const char* n, const CohesionModel& f) {
       o += std::string(n) + "=" + to_string(f) + "\n";
     }
     void operator()(const char* n, const double& f) {
@@ -226,6 +269,49 @@ void require(bool ok, const char* field, const std::string& msg) {
 }
 }  // namespace
 
+namespace {
+// The cohesion fields: the model's own parameters only, its strength given once (directly or
+// by bond_lunar), and SJKR only with the Hertz law.
+void validate_cohesion(const CaseConfig& c) {
+  require(c.cohesion_energy_density_j_m3 >= 0.0, "cohesion_energy_density_j_m3",
+          "must be >= 0 (J/m^3)");
+  require(c.hamaker_j >= 0.0, "hamaker_j", "must be >= 0 (J)");
+  require(c.vdw_cutoff_m >= 0.0, "vdw_cutoff_m", "must be >= 0 (m)");
+  require(c.vdw_min_separation_m > 0.0, "vdw_min_separation_m", "must be > 0 (m)");
+  require(c.bond_lunar >= 0.0, "bond_lunar", "must be >= 0");
+  const bool sjkr = c.cohesion_model == CohesionModel::sjkr;
+  const bool vdw = c.cohesion_model == CohesionModel::vdw;
+  require(c.bond_lunar == 0.0 || sjkr || vdw, "bond_lunar",
+          "needs a cohesion model (cohesion_model sjkr or vdw)");
+  require(c.cohesion_energy_density_j_m3 == 0.0 || sjkr, "cohesion_energy_density_j_m3",
+          "is the SJKR law's: it needs cohesion_model sjkr");
+  require(c.hamaker_j == 0.0 || vdw, "hamaker_j",
+          "is the van der Waals law's: it needs "
+          "cohesion_model vdw");
+  require(c.vdw_cutoff_m == 0.0 || vdw, "vdw_cutoff_m",
+          "is the van der Waals law's: it needs cohesion_model vdw");
+  if (sjkr) {
+    // With the linear spring both the spring and k_c A grow as the overlap: a pull-off of a
+    // few grain weights needs k_c A to cancel nearly all of k_n d, leaving a contact far softer
+    // than k_n (LIGGGHTS: "derived for the Hertzian style, may not be appropriate for the
+    // Hookean styles").
+    require(c.contact == ContactLaw::hertz, "cohesion_model",
+            "sjkr needs contact = hertz (with the linear spring the cohesion cancels the "
+            "stiffness); use vdw with the linear law");
+    require((c.bond_lunar > 0.0) != (c.cohesion_energy_density_j_m3 > 0.0), "bond_lunar",
+            "or cohesion_energy_density_j_m3: give exactly one (the SJKR strength)");
+  }
+  if (vdw) {
+    require((c.bond_lunar > 0.0) != (c.hamaker_j > 0.0), "bond_lunar",
+            "or hamaker_j: give exactly one (the van der Waals strength)");
+    require(c.vdw_cutoff_m > c.vdw_min_separation_m && c.vdw_cutoff_m <= c.diameter_m,
+            "vdw_cutoff_m",
+            "must lie in (vdw_min_separation_m, diameter_m] (the force's range), got " +
+                format_double(c.vdw_cutoff_m));
+  }
+}
+}  // namespace
+
 StepLimits step_limits(const CaseConfig& c) {
   const double d_min = 2.0 * c.diameter_m / (1.0 + c.size_ratio);
   const double m_min = c.density_kg_m3 * std::numbers::pi / 6.0 * d_min * d_min * d_min;
@@ -279,7 +365,7 @@ void validate(const CaseConfig& c) {
   require(c.young_pa > 0.0, "young_pa", "must be > 0");
   require(c.poisson >= 0.0 && c.poisson < 0.5, "poisson", "must be in [0, 0.5)");
   require(c.rolling_friction >= 0.0, "rolling_friction", "must be >= 0");
-  require(c.cohesion_n >= 0.0, "cohesion_n", "must be >= 0 (N)");
+  validate_cohesion(c);
   require(c.skin_rel > 0.0 && c.skin_rel <= 1.0, "skin_rel", "must be in (0, 1]");
   require(c.threads >= 1 && c.threads <= 256, "threads", "must be in [1, 256]");
   require(c.t_max_s > 0.0, "t_max_s", "must be > 0");

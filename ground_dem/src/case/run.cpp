@@ -2,6 +2,7 @@
 #include "dosekit/dem/case/run.hpp"
 
 #include "dosekit/dem/engine/contact/contact_batch.hpp"
+#include "dosekit/dem/engine/contact/pull_off.hpp"
 
 #include <sys/stat.h>
 
@@ -83,7 +84,13 @@ struct Engine {
   double d_mean = 0.0, d_max = 0.0;
 };
 
-ContactModel make_law(const CaseConfig& c, double mu) {
+}  // namespace
+
+double mean_grain_mass_kg(const CaseConfig& c) {
+  return c.density_kg_m3 * std::numbers::pi / 6.0 * c.diameter_m * c.diameter_m * c.diameter_m;
+}
+
+ContactModel case_contact_law(const CaseConfig& c, double mu) {
   ContactModel m;
   m.hertz = c.contact == ContactLaw::hertz;
   const double beta = damping_ratio_from_restitution(c.restitution);
@@ -93,9 +100,38 @@ ContactModel make_law(const CaseConfig& c, double mu) {
   m.hertz_model.beta = beta;
   m.tangential.mu = mu;
   m.rolling.mu_r = c.rolling_friction;
-  m.cohesion_n = c.cohesion_n;
+  switch (c.cohesion_model) {
+    case CohesionModel::none:
+      m.cohesion.law = CohesionLaw::none;
+      break;
+    case CohesionModel::sjkr:
+      m.cohesion.law = CohesionLaw::sjkr;
+      break;
+    case CohesionModel::vdw:
+      m.cohesion.law = CohesionLaw::vdw;
+      break;
+  }
+  m.cohesion.energy_density_j_m3 = c.cohesion_energy_density_j_m3;
+  m.cohesion.hamaker_j = c.hamaker_j;
+  m.cohesion.cutoff_m = c.vdw_cutoff_m;
+  m.cohesion.min_separation_m = c.vdw_min_separation_m;
+  if (c.bond_lunar > 0.0) {  // the strength for F_pull(mean, mean) = Bo m g_moon
+    const double r = 0.5 * c.diameter_m;
+    set_cohesion_for_pull_off(m, r, r, c.bond_lunar * mean_grain_mass_kg(c) * kLunarG_m_s2);
+  }
   return m;
 }
+
+double pull_off_mean_n(const CaseConfig& c) {
+  return pull_off(case_contact_law(c, c.friction), 0.5 * c.diameter_m, 0.5 * c.diameter_m).force_n;
+}
+
+double bond_number(const CaseConfig& c, double g_m_s2) {
+  if (c.cohesion_model == CohesionModel::none) return std::numeric_limits<double>::quiet_NaN();
+  return pull_off_mean_n(c) / (mean_grain_mass_kg(c) * g_m_s2);
+}
+
+namespace {
 
 void set_gate(Engine& e, bool open) {
   Wall& g = e.sys.walls[e.sc.gate];
@@ -115,8 +151,8 @@ void prepare(Engine& e) {
   e.d_max = c.size_ratio * d_min;
   e.sc = build_scenario(c, e.d_max);
   e.sys.walls = e.sc.walls;
-  e.sys.prm.pair = make_law(c, c.friction);
-  e.sys.prm.wall = make_law(c, c.wall_friction);
+  e.sys.prm.pair = case_contact_law(c, c.friction);
+  e.sys.prm.wall = case_contact_law(c, c.wall_friction);
   e.sys.prm.dt_s = c.dt_s > 0.0 ? c.dt_s : e.lim.dt_auto_s;
   e.sys.prm.skin_m = c.skin_rel * c.diameter_m;
   e.sys.prm.periodic = e.sc.periodic;
@@ -490,6 +526,8 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
   r.particle_steps_per_s = r.wall_s > 0.0 ? st.particle_steps / r.wall_s : 0.0;
   r.threads = s.prm.threads;
   r.contact_kernel = batch_kernel_name(batch_kernel_for(s.prm.pair));
+  r.pull_off_n = pull_off_mean_n(c);
+  r.bond_number = bond_number(c, norm(s.gravity.at(0.0)));
   r.discharge = st.discharge;
   r.coarse_graining_note = coarse_note(c);
   return r;
@@ -552,6 +590,8 @@ std::string result_to_json(const CaseResult& r) {
   o += ",\"particle_steps_per_s\":" + num(r.particle_steps_per_s);
   o += ",\"threads\":" + std::to_string(r.threads);
   o += ",\"contact_kernel\":\"" + r.contact_kernel + "\"";
+  o += ",\"pull_off_n\":" + num(r.pull_off_n);
+  o += ",\"bond_number\":" + num(r.bond_number);
   o += "}";
   return o;
 }

@@ -18,7 +18,8 @@ inline Vec3 select(bool c, Vec3 a, Vec3 b) {
   return {c ? a.x : b.x, c ? a.y : b.y, c ? a.z : b.z};
 }
 
-// The linear law with the Cundall-Strack tangential spring and no rolling resistance: the
+// The linear law with the Cundall-Strack tangential spring, no rolling resistance and no
+// cohesion: the
 // operations of ContactModel::eval (normal_linear.hpp, tangential_history.hpp) in the same
 // order, with the branches of the tangential model computed both ways and selected, so that
 // the loop has no control flow and vectorises across contacts.
@@ -31,7 +32,7 @@ template <DampT kDampT>
                                                  ContactBatch& b) {
   const double k_n = law.linear.k_n, k_t = law.linear.k_t;
   const double two_beta = 2.0 * law.linear.beta;  // eval: 2.0 * beta * sqrt(..), left to right
-  const double mu = law.tangential.mu, pull = law.cohesion_n;
+  const double mu = law.tangential.mu;
   const double neg_inv_k_t = -1.0 / k_t;
   const std::size_t n = b.n;
   // Restrict pointers: the compiler may then assume the outputs alias no input.
@@ -103,7 +104,7 @@ template <DampT kDampT>
     xi = select(slide, neg_inv_k_t * (f_t + gamma_t * v_t), xi);
     // Assembly (ContactModel::eval).
     const Vec3 nxf = cross(nrm, f_t);
-    const Vec3 f = (f_n - pull) * nrm + f_t;
+    const Vec3 f = f_n * nrm + f_t;  // eval's (f_n - f_coh) * n + f_t: f_coh = 0, f_n - 0 = f_n
     const Vec3 t_i = (-r_i) * nxf;
     const Vec3 t_j = (-r_j) * nxf;
     fx[e] = f.x;
@@ -148,7 +149,8 @@ double linear_sse2(const ContactModel& law, double dt, ContactBatch& b) {
 
 // Any law: ContactModel::eval per contact, the history updated in place.
 double generic(const ContactModel& law, double dt, PairHistory hist, ContactBatch& b) {
-  const bool need_r_eff = law.hertz || law.rolling.mu_r > 0.0;
+  const bool need_r_eff =
+      law.hertz || law.rolling.mu_r > 0.0 || law.cohesion.law != CohesionLaw::none;
   double worst = 0.0;
   for (std::size_t e = 0; e < b.n; ++e) {
     const double r_i = b.r_i[e], r_j = b.r_j[e];
@@ -157,7 +159,7 @@ double generic(const ContactModel& law, double dt, PairHistory hist, ContactBatc
     const Vec3 nrm = (1.0 / dist) * Vec3{b.dx[e], b.dy[e], b.dz[e]};
     const double overlap = r_sum - dist;
     worst = std::max(worst, overlap / (2.0 * std::min(r_i, r_j)));
-    const double r_eff = need_r_eff ? r_i * r_j / r_sum : 0.0;  // linear, no rolling: unused
+    const double r_eff = need_r_eff ? r_i * r_j / r_sum : 0.0;  // else unused
     const Vec3 v_rel{b.vx[e], b.vy[e], b.vz[e]};
     const Vec3 w_i{b.wix[e], b.wiy[e], b.wiz[e]};
     const Vec3 w_j{b.wjx[e], b.wjy[e], b.wjz[e]};
@@ -213,7 +215,8 @@ bool batch_kernel_available(BatchKernel k) {
 
 BatchKernel batch_kernel_for(const ContactModel& law) {
   const BatchKernel cap = simd_cap();
-  if (law.hertz || law.rolling.mu_r > 0.0 || cap == BatchKernel::generic) {
+  if (law.hertz || law.rolling.mu_r > 0.0 || law.cohesion.law != CohesionLaw::none ||
+      cap == BatchKernel::generic) {
     return BatchKernel::generic;
   }
   for (BatchKernel k : {BatchKernel::linear_avx512, BatchKernel::linear_avx2}) {

@@ -174,7 +174,11 @@ void System::predict_velocities(double h) {
 
 void System::rebuild() {
   ahead_.valid = false;  // the displacements count from this build
-  nl.build(p, walls, prm.skin_m, prm.periodic, prm.bounds, prm.threads);
+  // A cohesion law with a range (van der Waals) acts up to r_i + r_j + range: the lists reach
+  // that far plus the skin, so that a pair unlisted at this build stays out of range while no
+  // grain has moved half the skin (the rebuild test in step() is unchanged).
+  const double range = std::max(prm.pair.cohesion.range_m(), prm.wall.cohesion.range_m());
+  nl.build(p, walls, prm.skin_m + range, prm.periodic, prm.bounds, prm.threads);
   ++rebuilds;
 }
 
@@ -302,6 +306,7 @@ struct System::ForcePass {
   double Lx, Ly;             ///< periodic lengths (m), where wrap_x, wrap_y
   const ContactModel* law;   ///< grain-grain
   const ContactModel* wlaw;  ///< grain-wall
+  double range;              ///< grain-grain: the pair interacts within r_i + r_j + range (m)
   BatchKernel kern;
   bool spring_out;      ///< the kernel returns the spring in the batch (the SIMD kernels)
   bool split;           ///< more than one thread: the blocks are weighed
@@ -358,7 +363,8 @@ inline void add_wall_contacts(const Wall* walls, const std::uint16_t* wlist, std
     bool wall_touch = walls[static_cast<std::size_t>(w)].closest_point(x_i, c);
     Vec3 d = x_i - c;
     const double d2 = dot(d, d);
-    wall_touch = wall_touch && d2 < r_i * r_i && d2 > 0.0;
+    const double reach = r_i + law.cohesion.range_m();  // contact, or a cohesion law's range
+    wall_touch = wall_touch && d2 < reach * reach && d2 > 0.0;
     WallSlot* slot = nullptr;
     for (std::size_t s = 0; s < kWallSlots; ++s) {
       if (slots[s].wall == w) slot = &slots[s];
@@ -469,6 +475,7 @@ System::ForcePass System::plan_force_pass(double kick_h, bool integrate) {
       .Ly = prm.periodic.y.length(),
       .law = &prm.pair,
       .wlaw = &prm.wall,
+      .range = prm.pair.cohesion.range_m(),
       .kern = kern,
       .spring_out = kern != BatchKernel::generic,
       .split = split,
@@ -556,7 +563,7 @@ std::size_t System::test_pairs(const ForcePass& pass, std::uint32_t k, std::uint
   Vec3* __restrict spring = nl.xi.data();
   Vec3* m_roll = nl.m_roll.data();
   const bool wrap_x = pass.wrap_x, wrap_y = pass.wrap_y;
-  const double Lx = pass.Lx, Ly = pass.Ly;
+  const double Lx = pass.Lx, Ly = pass.Ly, range = pass.range;
   for (; k < k_end; ++k) {
     const std::uint32_t i = owner[k], j = partner[k];
     if ((k & 1U) == 0) {  // an address, not a pointer into the array: it may lie past its end
@@ -566,9 +573,10 @@ std::size_t System::test_pairs(const ForcePass& pass, std::uint32_t k, std::uint
     Vec3 d{x[i] - x[j], y[i] - y[j], z[i] - z[j]};
     if (wrap_x) d.x = min_image(d.x, Lx);
     if (wrap_y) d.y = min_image(d.y, Ly);
-    const double r_sum = rad[i] + rad[j];
+    // `touch`: within the law's reach (in contact, or in a cohesion law's range).
+    const double r_reach = (rad[i] + rad[j]) + range;
     const double d2 = dot(d, d);
-    const bool touch = (d2 < r_sum * r_sum) & (active[i] != 0) & (active[j] != 0);
+    const bool touch = (d2 < r_reach * r_reach) & (active[i] != 0) & (active[j] != 0);
     if (touching[k] != static_cast<std::uint8_t>(touch)) {  // rare: a contact starts or ends
       if (!touch) {                                         // it ended: forget its history
         spring[k] = Vec3{};

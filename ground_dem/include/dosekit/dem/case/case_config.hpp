@@ -25,6 +25,20 @@ enum class ContactLaw : std::uint8_t {
 /// The law named `name`; nullopt for any other text.
 [[nodiscard]] std::optional<ContactLaw> contact_law_from_string(std::string_view name);
 
+/// The cohesion law of a case, added to either normal law (docs/ground_dem.md, Cohesion).
+enum class CohesionModel : std::uint8_t {
+  none,  ///< no cohesion
+  sjkr,  ///< simplified JKR (LIGGGHTS): cohesion energy density x contact area; Hertz only
+  vdw,   ///< van der Waals (Hamaker) with a minimum separation and a cut-off: acts before contact
+};
+/// "none" | "sjkr" | "vdw": the name in TOML, on the command line and in JSON.
+[[nodiscard]] const char* to_string(CohesionModel model);
+/// The model named `name`; nullopt for any other text.
+[[nodiscard]] std::optional<CohesionModel> cohesion_model_from_string(std::string_view name);
+
+/// Lunar surface gravity (m/s^2), the reference of bond_lunar.
+inline constexpr double kLunarG_m_s2 = 1.62;
+
 /// Invalid case input. `field()` is the CaseConfig field at fault (e.g. "dt_s"), so a front end
 /// can name its own option for it.
 class ConfigError : public std::invalid_argument {
@@ -69,7 +83,15 @@ struct CaseConfig {
   double young_pa = 5.0e6;                  ///< Hertz: Young's modulus (Pa)
   double poisson = 0.25;                    ///< Hertz: Poisson ratio
   double rolling_friction = 0.0;            ///< rolling resistance coefficient mu_r (EPSD model)
-  double cohesion_n = 0.0;                  ///< constant pull-off force while in contact (N)
+  // --- cohesion (docs/ground_dem.md): the law's strength is either given or set by bond_lunar
+  CohesionModel cohesion_model = CohesionModel::none;
+  double cohesion_energy_density_j_m3 = 0.0;  ///< SJKR: k_c (J/m^3)
+  double hamaker_j = 0.0;                     ///< vdW: Hamaker constant A_H (J)
+  double vdw_cutoff_m = 0.0;                  ///< vdW: no force at surface gaps >= this (m)
+  double vdw_min_separation_m = 4.0e-10;      ///< vdW: the force is held at its value here (m)
+  /// > 0: sets k_c or A_H so that two mean grains' pull-off force is bond_lunar x a mean
+  /// grain's weight at kLunarG_m_s2, whatever the stiffness (0: the strength as given).
+  double bond_lunar = 0.0;
   // --- numerics ---
   double dt_s = 0.0;       ///< 0 = auto (t_c / 25); refused above t_c / 10
   double skin_rel = 0.25;  ///< Verlet skin / mean diameter

@@ -35,7 +35,12 @@ void visit_fields(C& c, F& f) {
   f("young_pa", c.young_pa);
   f("poisson", c.poisson);
   f("rolling_friction", c.rolling_friction);
-  f("cohesion_n", c.cohesion_n);
+  f("cohesion_model", c.cohesion_model);
+  f("cohesion_energy_density_j_m3", c.cohesion_energy_density_j_m3);
+  f("hamaker_j", c.hamaker_j);
+  f("vdw_cutoff_m", c.vdw_cutoff_m);
+  f("vdw_min_separation_m", c.vdw_min_separation_m);
+  f("bond_lunar", c.bond_lunar);
   f("dt_s", c.dt_s);
   f("skin_rel", c.skin_rel);
   f("seed", c.seed);

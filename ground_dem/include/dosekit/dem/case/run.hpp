@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "dosekit/dem/case/case_config.hpp"
+#include "dosekit/dem/engine/contact/contact_model.hpp"
 
 namespace dosekit::dem {
 
@@ -49,9 +50,24 @@ struct CaseResult {
   /// The contact-law kernel that ran (contact_batch.hpp: "linear-avx512", ..., "generic"); the
   /// results do not depend on it, only the speed.
   std::string contact_kernel;
+  double pull_off_n = 0.0;  ///< pull-off force of two mean grains (N; 0 without cohesion)
+  /// Bo = pull_off_n / (m g) of a mean grain at the case's g (at the gate opening where a
+  /// profile is given); NaN (null in JSON) without cohesion.
+  double bond_number = 0.0;
   std::vector<std::pair<double, double>> discharge;  ///< (t_s after opening, discharged mass kg)
   std::string coarse_graining_note;  ///< the stiffness / upscaling statement for every output
 };
+
+/// The contact law of a case with Coulomb friction mu (the grain-grain and the grain-wall laws
+/// differ only in it): normal, tangential, rolling and cohesion parts, the cohesion's strength
+/// set from bond_lunar where that is given (pull_off.hpp).
+[[nodiscard]] ContactModel case_contact_law(const CaseConfig& c, double mu);
+/// Mass of a grain of the mean diameter (kg).
+[[nodiscard]] double mean_grain_mass_kg(const CaseConfig& c);
+/// The pull-off force of two mean grains under the case's law (N; 0 without cohesion).
+[[nodiscard]] double pull_off_mean_n(const CaseConfig& c);
+/// Bo = pull_off_mean_n / (m g) of a mean grain at gravity g; NaN without cohesion.
+[[nodiscard]] double bond_number(const CaseConfig& c, double g_m_s2);
 
 /// Called about every 0.01 s of simulated time (never from a worker thread).
 using ProgressFn = std::function<void(double t_sim_s, double mass_out_kg, std::size_t left)>;

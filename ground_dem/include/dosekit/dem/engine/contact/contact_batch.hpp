@@ -43,16 +43,16 @@ struct ContactBatch {
 
 /// Which kernel eval_batch runs for a law on this CPU.
 enum class BatchKernel {
-  generic,       ///< ContactModel::eval per contact (Hertz, rolling resistance)
-  linear_sse2,   ///< linear law, no rolling: 2 lanes (x86-64 baseline; elsewhere the
+  generic,       ///< ContactModel::eval per contact (Hertz, rolling resistance, cohesion)
+  linear_sse2,   ///< linear law, no rolling, no cohesion: 2 lanes (x86-64 baseline; elsewhere the
                  ///< compiler's baseline for the CPU)
   linear_avx2,   ///< 4 lanes
   linear_avx512  ///< 8 lanes
 };
 
 /// The fastest kernel for `law` that this CPU runs; `generic` where no SIMD kernel covers the
-/// law (Hertz, rolling resistance). DOSEKIT_DEM_SIMD in the environment caps it: `off` (the
-/// scalar law per contact), `sse2`, `avx2`, `avx512`; results are the same bits under each.
+/// law (Hertz, rolling resistance, cohesion). DOSEKIT_DEM_SIMD in the environment caps it: `off`
+/// (the scalar law per contact), `sse2`, `avx2`, `avx512`; results are the same bits under each.
 [[nodiscard]] BatchKernel batch_kernel_for(const ContactModel& law);
 [[nodiscard]] const char* batch_kernel_name(BatchKernel k);
 /// Whether this CPU can run kernel `k` (generic and sse2 always; on x86-64 only).

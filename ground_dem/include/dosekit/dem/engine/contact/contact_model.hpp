@@ -1,8 +1,9 @@
 // The contact law of a pair (grain-grain or grain-wall), composed of the small sub-models:
-// normal (linear or Hertz), tangential spring with history, rolling resistance, cohesion.
-// One evaluator, written once, used by both the pair loop and the wall loop.
+// normal (linear or Hertz), tangential spring with history, rolling resistance, cohesion
+// (cohesion.hpp). One evaluator, written once, used by both the pair loop and the wall loop.
 #pragma once
 
+#include "dosekit/dem/engine/contact/cohesion.hpp"
 #include "dosekit/dem/engine/contact/normal_hertz.hpp"
 #include "dosekit/dem/engine/contact/normal_linear.hpp"
 #include "dosekit/dem/engine/contact/rolling_epsd.hpp"
@@ -29,15 +30,23 @@ struct ContactModel {
   NormalHertz hertz_model;
   TangentialHistory tangential;
   RollingEpsd rolling;
-  double cohesion_n = 0.0;  ///< constant pull-off force while in contact (N)
+  Cohesion cohesion;
 
-  /// n: unit normal from j to i; overlap > 0; r_i, r_j radii (r_j = 0 for a wall);
+  /// n: unit normal from j to i; overlap > 0, or > -cohesion.range_m() (a gap within the
+  /// cohesion law's range: then only the cohesive force, and the contact's history is reset);
+  /// r_i, r_j radii (r_j = 0 for a wall); r_eff = R* (used by Hertz, rolling and cohesion);
   /// v_rel = v_i - v_j; w_i, w_j angular velocities (w_j = 0 for a wall).
   // Inlined into the pair and wall loops (called once per contact per step).
   [[nodiscard, gnu::always_inline]] inline ContactOut eval(Vec3 n, double overlap, double r_i,
                                                            double r_j, double m_eff, double r_eff,
                                                            Vec3 v_rel, Vec3 w_i, Vec3 w_j,
                                                            double dt, ContactHistory& h) const {
+    if (cohesion.law == CohesionLaw::vdw && overlap <= 0.0) {  // apart, within the range
+      h = ContactHistory{};
+      ContactOut apart;
+      apart.f = (-cohesion.force_n(overlap, r_i, r_j, r_eff)) * n;
+      return apart;
+    }
     const double v_n = dot(v_rel, n);
     double f_n = 0.0, k_t = 0.0, gamma_t = 0.0, k_roll = 0.0;
     if (hertz) {
@@ -60,7 +69,11 @@ struct ContactModel {
     const Vec3 f_t = tangential.eval(h.xi, n, v_t, f_abs, k_t, gamma_t, dt);
     const Vec3 nxf = cross(n, f_t);
     ContactOut out;
-    out.f = (f_n - cohesion_n) * n + f_t;
+    // The Coulomb limit above and the rolling limit below take the normal model's force
+    // (cohesion.hpp: LIGGGHTS' default); the attraction only adds to the force.
+    const double f_coh =
+        cohesion.law == CohesionLaw::none ? 0.0 : cohesion.force_n(overlap, r_i, r_j, r_eff);
+    out.f = (f_n - f_coh) * n + f_t;
     out.t_i = (-r_i) * nxf;
     out.t_j = (-r_j) * nxf;
     if (rolling.mu_r > 0.0) {

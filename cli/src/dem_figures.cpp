@@ -13,6 +13,7 @@
 #include "dosekit/cli/figures.hpp"
 #include "dosekit/cli/gnuplot.hpp"
 #include "dosekit/dem/case/run.hpp"
+#include "dosekit/dem/engine/gravity.hpp"
 #include "dosekit/flight/beverloo.hpp"
 #include "dosekit/flight/kirya.hpp"
 #include "dosekit/flight/units.hpp"
@@ -169,24 +170,26 @@ std::vector<FigureInfo> gravity_sweep(const std::string& dir, bool quick, int th
 }
 
 FigureInfo fig11(const std::string& dir, bool quick, int threads) {
-  // Lunar gravity from the gate opening until t_switch, then 2 g (paper Fig. 11). Cohesion
-  // makes the lunar-gravity blockage the paper saw: a constant pull-off force of a few grain
-  // weights at lunar g (Bond number Bo = F_c / (m g)), which 2 g overcomes.
+  // Lunar gravity from the gate opening until t_switch, then 2 g0 (paper Fig. 11). Van der
+  // Waals cohesion of Bond number kBondLunar at lunar g (pull-off of two mean grains / a mean
+  // grain's weight; kBondLunar x 1.62 / 19.61 at 2 g0) over an outlet of kOrificeD grain
+  // diameters: an arch that cohesion holds under lunar weight, and that 2 g0 breaks.
+  constexpr double kBondLunar = 100.0, kOrificeD = 5.0;
   const DemPlan pl = plan(quick);
   dem::CaseConfig c = base_case(pl, threads);
   const double t_switch = quick ? 0.5 : 2.0;
   const std::string prof = dir + "/fig11_profile.csv";
   {
     std::ofstream f(prof);
-    f << "t_s,g\n0," << 1.62 << "\n"
-      << t_switch << "," << 1.62 << "\n"
+    f << "t_s,g\n0," << dem::kLunarG_m_s2 << "\n"
+      << t_switch << "," << dem::kLunarG_m_s2 << "\n"
       << t_switch + 0.05 << "," << 2.0 * kG0 << "\n"
       << t_switch + 100.0 << "," << 2.0 * kG0 << "\n";
   }
   c.g_profile_csv = prof;
-  const double bond_lunar = 4.0;  // pull-off / weight of a mean grain at lunar gravity
+  c.orifice_m = kOrificeD * c.diameter_m;
   c.cohesion_model = dem::CohesionModel::vdw;
-  c.bond_lunar = bond_lunar;
+  c.bond_lunar = kBondLunar;
   c.vdw_cutoff_m = 0.01 * c.diameter_m;
   c.jam_window_s = t_switch + 0.25;  // do not stop on the lunar blockage: wait for 2 g
   c.t_max_s = t_switch + (quick ? 1.0 : 3.0);
@@ -197,18 +200,29 @@ FigureInfo fig11(const std::string& dir, bool quick, int threads) {
                   m * 1e3, left);
     progress(line);
   });
+  // The mass curve on a 10 ms grid from the gate opening to the last discharge (at least to
+  // just past the switch), with the profile's g at each time.
+  const dem::GravityProfile g_of_t = dem::GravityProfile::from_csv(prof);
+  const double t_last = r.discharge.empty() ? 0.0 : r.discharge.back().first;
+  const double t_end = std::max(t_last + 0.01, t_switch + 0.1);  // the last discharge inside
   std::vector<std::vector<double>> rows;
-  double mass_at_switch = 0.0;
-  for (const auto& [t, m] : r.discharge) {
-    rows.push_back({t, m, t < t_switch ? 1.62 : 2.0 * kG0});
-    if (t <= t_switch) mass_at_switch = m;
+  std::size_t k = 0;
+  double mass = 0.0, mass_at_switch = 0.0;
+  for (int step = 0; 0.01 * step <= t_end + 1e-9; ++step) {
+    const double t = 0.01 * step;
+    while (k < r.discharge.size() && r.discharge[k].first <= t) mass = r.discharge[k++].second;
+    if (t <= t_switch) mass_at_switch = mass;
+    rows.push_back({t, dem::norm(g_of_t.at(t)), mass});
   }
   const std::string csv = dir + "/fig11.csv";
-  write_csv(csv, "t_s,mass_kg,g_m_s2", rows);
+  write_csv(csv, "t_s,g_m_s2,mass_kg", rows);
   char extra_cmd[128];
   std::snprintf(extra_cmd, sizeof extra_cmd,
                 "set key top left\nset arrow from %g, graph 0 to %g, graph 1 nohead dt 3", t_switch,
                 t_switch);
+  char label[96];
+  std::snprintf(label, sizeof label, "DEM (dosekit), Bo = %g at lunar g, outlet %g d", kBondLunar,
+                kOrificeD);
   render_plot({dir + "/fig11.png",
                "Fig. 11: mass discharged, lunar gravity then 2 g (cohesive)",
                "t after gate opening (s)",
@@ -216,13 +230,15 @@ FigureInfo fig11(const std::string& dir, bool quick, int threads) {
                false,
                false,
                extra_cmd,
-               {{csv, 1, 2, "DEM (dosekit), Bo = 4 at lunar g", "lines lw 2"}}});
+               {{csv, 1, 3, label, "lines lw 2"}}});
   Json extra = Json::object();
   extra["t_switch_s"] = t_switch;
   extra["cohesion_model"] = dem::to_string(c.cohesion_model);
+  extra["orifice_m"] = c.orifice_m;
   extra["pull_off_n"] = r.pull_off_n;
   extra["bond_number"] = r.bond_number;
-  extra["bond_lunar"] = bond_lunar;
+  extra["bond_lunar"] = kBondLunar;
+  extra["bond_2g0"] = kBondLunar * dem::kLunarG_m_s2 / (2.0 * kG0);
   extra["mass_initial_kg"] = r.mass_initial_kg;
   extra["mass_at_switch_kg"] = mass_at_switch;
   extra["mass_discharged_kg"] = r.mass_discharged_kg;

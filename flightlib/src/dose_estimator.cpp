@@ -40,7 +40,8 @@ Status DoseEstimator<T, W>::configure(const Config& cfg) noexcept {
       !(cfg.resume_fraction > one) && positive(cfg.spike_sigma) && cfg.spike_reseat_ticks > 0 &&
       positive(cfg.stale_after_s) && finite(cfg.slow_g_m_s2) && !(cfg.slow_g_m_s2 < T{}) &&
       positive(cfg.accel_max_m_s2) && finite(cfg.vibration_noise_factor) &&
-      !(cfg.vibration_noise_factor < one);
+      !(cfg.vibration_noise_factor < one) && positive(cfg.max_time_step_s) &&
+      cfg.max_time_step_s > cfg.tick_s;
   if (!ok) return Status::invalid_parameter;
   // Samples the window must hold at the nominal tick rate, plus one at each end.
   const T needed = cfg.jam_window_s / cfg.tick_s + static_cast<T>(2);
@@ -58,6 +59,8 @@ void DoseEstimator<T, W>::reset_state() noexcept {
   m_P = Mat3::Zero();
   m_t_mass = m_t_accel = m_g_last = T{};
   m_t_last = -std::numeric_limits<T>::max();  // any finite first time is "after" it
+  m_t_last_in = m_t_rejected_in = m_t_offset = T{};
+  m_have_time = m_have_rejected = false;
   m_have_g = false;
   m_gate_was_open = false;
   m_t_gate_open = T{};
@@ -293,11 +296,65 @@ void DoseEstimator<T, W>::apply_input_changes(T p, T g, bool flowing) noexcept {
 }
 
 template <class T, std::size_t W>
-Status DoseEstimator<T, W>::update(const Sample& s) noexcept {
-  if (!m_configured) return Status::not_configured;
-  if (!finite(s.t_s) || !(s.t_s > m_t_last)) {
-    return Status::stale_input;  // out of order, duplicated or no time: the state is untouched
+bool DoseEstimator<T, W>::to_time_base(T t, T& t_internal) noexcept {
+  // See "Time base" in the header. A step is on a base when 0 < t - t_base <= max_time_step_s.
+  const auto on = [this, t](T t_base) {
+    const T step = t - t_base;
+    return step > T{} && !(step > m_cfg.max_time_step_s);
+  };
+  bool ok = finite(t);
+  if (ok && m_have_time && !on(m_t_last_in)) {
+    ok = m_have_rejected && on(m_t_rejected_in);
+    if (ok) {
+      // The clock stepped at the rejected sample: place that instant one nominal tick after
+      // the last accepted one, internal = t - offset.
+      m_t_offset += m_t_rejected_in - m_t_last_in - m_cfg.tick_s;
+      ++m_est.time_rebases;
+    }
   }
+  t_internal = t - m_t_offset;
+  if (ok && !(t_internal > m_t_last)) ok = false;  // a step below the internal time's resolution
+  if (!ok) {
+    if (!finite(t)) {
+      ++m_est.time_invalid;
+    } else if (m_have_time && !(t > m_t_last_in)) {
+      ++m_est.time_backwards;
+    } else {
+      ++m_est.time_jumps;
+    }
+    m_have_rejected = finite(t);
+    m_t_rejected_in = t;
+    return false;
+  }
+  m_have_time = true;
+  m_have_rejected = false;
+  m_t_last_in = t;
+  return true;
+}
+
+template <class T, std::size_t W>
+Status DoseEstimator<T, W>::update(const Sample& in) noexcept {
+  if (!m_configured) return Status::not_configured;
+  const std::uint32_t rebases = m_est.time_rebases;
+  Sample s = in;
+  if (!to_time_base(in.t_s, s.t_s)) {
+    // Rejected whole: the state (and the estimate's values) stay as they were.
+    m_est.health = DoseHealth::time_fault;
+    m_est.jam_detected_now = false;
+    return Status::stale_input;
+  }
+  const Status ret = update_on_time_base(s);
+  // Report on the caller's clock (t_done_s and last_jam_t_s are rewritten on the tick they
+  // change, so the offset is added once).
+  m_est.t_s = in.t_s;
+  if (m_est.t_done_valid) m_est.t_done_s += m_t_offset;
+  if (m_est.jam_detected_now) m_est.last_jam_t_s += m_t_offset;
+  if (m_est.time_rebases != rebases) m_est.health = DoseHealth::time_fault;
+  return ret;
+}
+
+template <class T, std::size_t W>
+Status DoseEstimator<T, W>::update_on_time_base(const Sample& s) noexcept {
   Status ret = Status::ok;
   bool implausible = false;
   if (!s.accel_valid) {

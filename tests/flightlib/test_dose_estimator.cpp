@@ -375,6 +375,128 @@ TYPED_TEST(DoseEstimatorT, StaleNanOutOfOrderAndSpikyInputsNeverCorruptTheState)
               0.01 * static_cast<double>(a.t_done_s));
 }
 
+TYPED_TEST(DoseEstimatorT, OneFutureTimestampIsRejectedAndNeverLatches) {
+  // A single sample stamped 100 s in the future (a corrupted clock field) amid a clean Mars
+  // log: that sample is rejected with stale_input and a health that says so, the very next
+  // sample on the old clock is used again, and at the end the run agrees with the clean run.
+  // Accepting the future time would reject every later sample (they are all "older").
+  using T = TypeParam;
+  Scenario sc;
+  sc.t_end_s = 6.0;
+  const auto log = make_log(sc);
+  dosekit::flight::DoseEstimator<T> clean, faulty;
+  ASSERT_EQ(clean.configure(make_config<T>(0.3, sc)), Status::ok);
+  ASSERT_EQ(faulty.configure(make_config<T>(0.3, sc)), Status::ok);
+  for (std::size_t i = 0; i < log.size(); ++i) {
+    const auto s = sample_of<T>(log[i]);
+    ASSERT_EQ(clean.update(s), Status::ok);
+    if (i == 300) {
+      auto future = s;
+      future.t_s = static_cast<T>(log[i].t + 100.0);
+      ASSERT_EQ(faulty.update(future), Status::stale_input);
+      EXPECT_EQ(faulty.estimate().health, DoseHealth::time_fault);
+      EXPECT_EQ(faulty.estimate().t_s, static_cast<T>(log[i - 1].t));  // state not advanced
+      EXPECT_EQ(faulty.estimate().time_jumps, 1U);
+    }
+    ASSERT_EQ(faulty.update(s), Status::ok) << "tick " << i;
+    if (i > 300) {
+      ASSERT_EQ(faulty.estimate().health, DoseHealth::nominal) << "tick " << i;
+    }
+  }
+  const auto& a = clean.estimate();
+  const auto& b = faulty.estimate();
+  EXPECT_NEAR(static_cast<double>(b.flow_kg_s), static_cast<double>(a.flow_kg_s),
+              0.01 * static_cast<double>(a.flow_kg_s));
+  EXPECT_NEAR(static_cast<double>(b.mass_kg), static_cast<double>(a.mass_kg), 1e-3);
+  EXPECT_EQ(b.time_jumps, 1U);
+  EXPECT_EQ(b.time_backwards + b.time_invalid + b.time_rebases, 0U);
+}
+
+TYPED_TEST(DoseEstimatorT, AClockThatStepsForwardOrBackIsRebasedAfterOneSample) {
+  // The caller's clock leaps +100 s, or falls back 2.5 s, at tick 300 and runs on from there.
+  // The first stepped sample is rejected and counted; the next one confirms the step,
+  // re-initialises the time base (health time_fault on that tick) and is used; from then on
+  // every sample is used, the estimate reports the caller's clock, and the run ends where the
+  // clean run ends (the stepped run lost one sample), its completion time shifted by the step.
+  using T = TypeParam;
+  Scenario sc;
+  sc.t_end_s = 6.0;
+  const auto log = make_log(sc);
+  for (const double step_s : {100.0, -2.5}) {
+    SCOPED_TRACE(step_s);
+    dosekit::flight::DoseEstimator<T> clean, stepped;
+    ASSERT_EQ(clean.configure(make_config<T>(0.3, sc)), Status::ok);
+    ASSERT_EQ(stepped.configure(make_config<T>(0.3, sc)), Status::ok);
+    for (std::size_t i = 0; i < log.size(); ++i) {
+      const auto s = sample_of<T>(log[i]);
+      ASSERT_EQ(clean.update(s), Status::ok);
+      auto f = s;
+      if (i >= 300) f.t_s = static_cast<T>(log[i].t + step_s);
+      const Status st = stepped.update(f);
+      const auto& e = stepped.estimate();
+      if (i == 300) {
+        ASSERT_EQ(st, Status::stale_input);
+        EXPECT_EQ(e.health, DoseHealth::time_fault);
+        EXPECT_EQ(step_s > 0 ? e.time_jumps : e.time_backwards, 1U);
+      } else if (i == 301) {
+        ASSERT_EQ(st, Status::ok);
+        EXPECT_EQ(e.health, DoseHealth::time_fault);  // says that the time base moved
+        EXPECT_EQ(e.time_rebases, 1U);
+      } else {
+        ASSERT_EQ(st, Status::ok) << "tick " << i;
+        if (i > 301) {
+          ASSERT_EQ(e.health, DoseHealth::nominal) << "tick " << i;
+        }
+      }
+      if (i != 300) {
+        ASSERT_EQ(e.t_s, f.t_s) << "tick " << i;
+      }
+    }
+    const auto& a = clean.estimate();
+    const auto& b = stepped.estimate();
+    EXPECT_NEAR(static_cast<double>(b.flow_kg_s), static_cast<double>(a.flow_kg_s),
+                0.01 * static_cast<double>(a.flow_kg_s));
+    EXPECT_NEAR(static_cast<double>(b.mass_kg), static_cast<double>(a.mass_kg), 1e-3);
+    ASSERT_TRUE(a.t_done_valid && b.t_done_valid);
+    EXPECT_NEAR(static_cast<double>(b.t_done_s), static_cast<double>(a.t_done_s) + step_s, 0.05);
+    EXPECT_EQ(b.time_jumps + b.time_backwards, 1U);
+    EXPECT_EQ(b.time_rebases, 1U);
+  }
+}
+
+TYPED_TEST(DoseEstimatorT, TimesOffEveryBaseAreEachRejectedAndCounted) {
+  // NaN, a repeat, a 5 s jump, then a stamp 0.5 s back: four rejected samples, each counted
+  // under its reason and each reported as time_fault; none of them is a confirmed step, and
+  // the next sample on the old clock is used.
+  using T = TypeParam;
+  Scenario sc;
+  dosekit::flight::DoseEstimator<T> est;
+  ASSERT_EQ(est.configure(make_config<T>(0.3, sc)), Status::ok);
+  auto at = [](double t) {
+    dosekit::flight::DoseSample<T> s;
+    s.t_s = static_cast<T>(t);
+    s.accel_m_s2 = static_cast<T>(kMars);
+    s.mass_kg = static_cast<T>(0.01);
+    return s;
+  };
+  for (int i = 0; i <= 100; ++i) ASSERT_EQ(est.update(at(i * 0.01)), Status::ok);
+  const double bad[] = {std::nan(""), 1.0, 6.0, 0.5};
+  for (const double t : bad) {
+    ASSERT_EQ(est.update(at(t)), Status::stale_input) << t;
+    EXPECT_EQ(est.estimate().health, DoseHealth::time_fault) << t;
+  }
+  const auto& e = est.estimate();
+  EXPECT_EQ(e.time_invalid, 1U);
+  EXPECT_EQ(e.time_backwards, 2U);
+  EXPECT_EQ(e.time_jumps, 1U);
+  ASSERT_EQ(est.update(at(1.01)), Status::ok);
+  EXPECT_EQ(e.health, DoseHealth::nominal);
+  EXPECT_EQ(e.time_rebases, 0U);
+  auto cfg = make_config<T>(0.3, sc);
+  cfg.max_time_step_s = cfg.tick_s;  // every ordinary step would be a fault
+  EXPECT_EQ(est.configure(cfg), Status::invalid_parameter);
+}
+
 TYPED_TEST(DoseEstimatorT, MassDecreasingBeyondNoiseIsImplausible) {
   // Gate shut, the load cell drifts down at 20 g/s (a leaking pan, a failing bridge): the
   // window slope is far below -5 sigma, so within the window (0.4 s) health is implausible.

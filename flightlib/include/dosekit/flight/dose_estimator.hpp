@@ -23,8 +23,21 @@
 //
 // Rules: no heap, no exceptions; fixed memory (Eigen fixed-size 3x3, a ring buffer of
 // WindowCapacity samples), bounded work per tick (O(WindowCapacity)). Stale or invalid inputs
-// are never fed into the state: flagged-invalid or NaN values are skipped, time that does not
-// advance rejects the whole sample, spikes are gated by the innovation.
+// are never fed into the state: flagged-invalid or NaN values are skipped, spikes are gated by
+// the innovation, and a sample whose time is off the time base is rejected whole.
+//
+// Time base. A sample is on the time base when 0 < t - t_last <= max_time_step_s (t_last: the
+// last accepted sample). Any other time (not finite, not after t_last, or more than
+// max_time_step_s ahead) rejects that one sample: stale_input, health time_fault, a counter
+// (time_invalid / time_backwards / time_jumps), the state untouched, and t_last kept, so one
+// bad stamp never latches: the next sample on the old clock is used at once. The rejected time
+// is remembered; when the next sample lies 0 < t - t_rejected <= max_time_step_s after it, the
+// clock itself has stepped (forward or back) and the time base is re-initialised there: the
+// filter's internal time runs on as if the step had lasted one nominal tick (internal =
+// caller's time - offset, the offset absorbing the step), that sample is used, time_rebases
+// counts it and the health of that tick is time_fault. So a clock step costs one sample, and
+// no sequence of stamps stops the estimator for longer than it keeps sending bad ones.
+// Every time the estimate reports (t_s, t_done_s, last_jam_t_s) is on the caller's clock.
 // Context: one task; not reentrant, not thread-safe (one instance per dosing station).
 #pragma once
 
@@ -50,6 +63,7 @@ enum class DoseHealth : std::uint8_t {
   stale,        ///< no usable load-cell or accelerometer data for longer than stale_after_s
   implausible,  ///< NaN with a valid flag, a spike, or mass decreasing beyond the noise
   not_started,  ///< configured, no valid load-cell sample yet
+  time_fault,   ///< this tick's time was off the time base: sample rejected, or time base reset
 };
 
 [[nodiscard]] constexpr const char* to_string(DoseHealth h) noexcept {
@@ -68,6 +82,8 @@ enum class DoseHealth : std::uint8_t {
       return "implausible";
     case DoseHealth::not_started:
       return "not_started";
+    case DoseHealth::time_fault:
+      return "time_fault";
   }
   return "unknown";
 }
@@ -75,7 +91,7 @@ enum class DoseHealth : std::uint8_t {
 /// One control tick of sensor data.
 template <class T>
 struct DoseSample {
-  T t_s{};         ///< time (s), strictly increasing
+  T t_s{};         ///< time (s), increasing by at most Config::max_time_step_s per sample
   T accel_m_s2{};  ///< acceleration along the hopper axis, towards the orifice (m/s^2)
   T mass_kg{};     ///< load cell: mass delivered so far (kg)
   bool gate_open = false;
@@ -104,6 +120,8 @@ struct DoseConfig {
   T slow_g_m_s2 = static_cast<T>(0.2 * kG0);     ///< below it, "slow" (m/s^2)
   T accel_max_m_s2 = static_cast<T>(50);         ///< |a| above it is implausible
   T vibration_noise_factor = static_cast<T>(3);  ///< load-cell sigma x this when vibrating
+  T max_time_step_s = static_cast<T>(1);         ///< a larger step between samples is a clock
+                                                 ///< fault (s), > tick_s (see "Time base")
 };
 
 /// What the estimator believes after a tick. Never NaN or inf: a time to dose that cannot be
@@ -123,6 +141,11 @@ struct DoseEstimate {
   bool jam_detected_now = false;  ///< true on the tick a jam was flagged
   std::uint32_t jam_count = 0;
   T last_jam_t_s{};  ///< time of the latest jam detection
+  // Time faults since configure() (see "Time base"); each rejected sample counts once.
+  std::uint32_t time_invalid = 0;    ///< rejected: time not finite
+  std::uint32_t time_backwards = 0;  ///< rejected: time not after the last accepted one
+  std::uint32_t time_jumps = 0;      ///< rejected: more than max_time_step_s ahead
+  std::uint32_t time_rebases = 0;    ///< time base re-initialised after a confirmed clock step
 };
 
 template <class T, std::size_t WindowCapacity = 128>
@@ -135,14 +158,16 @@ class DoseEstimator {
   using Estimate = DoseEstimate<T>;
 
   /// Validates and stores the configuration and resets the state. Errors: invalid_parameter
-  /// (a value not finite/positive, no prior, resume_fraction <= jam_fraction or > 1),
+  /// (a value not finite/positive, no prior, resume_fraction <= jam_fraction or > 1,
+  /// max_time_step_s <= tick_s),
   /// capacity_exceeded (jam_window_s / tick_s + 2 samples exceed WindowCapacity).
   [[nodiscard]] Status configure(const Config& cfg) noexcept;
 
   /// One tick. Returns ok when the sample was used entirely; stale_input when the sample was
-  /// rejected (time not advancing, not finite) or an input was flagged invalid; implausible_input
-  /// when an input was NaN with a valid flag, out of range, or a spike; not_configured before
-  /// a successful configure(). In every case estimate() stays finite and consistent.
+  /// rejected (its time off the time base, see above) or an input was flagged invalid;
+  /// implausible_input when an input was NaN with a valid flag, out of range, or a spike;
+  /// not_configured before a successful configure(). In every case estimate() stays finite and
+  /// consistent.
   [[nodiscard]] Status update(const Sample& s) noexcept;
 
   [[nodiscard]] const Estimate& estimate() const noexcept { return m_est; }
@@ -161,6 +186,8 @@ class DoseEstimator {
   };
 
   void reset_state() noexcept;
+  [[nodiscard]] bool to_time_base(T t_s, T& t_internal_s) noexcept;  // false: sample rejected
+  [[nodiscard]] Status update_on_time_base(const Sample& s) noexcept;
   void predict(T dt, T p, bool flowing) noexcept;
   bool measure(T mass_kg, T sigma_kg) noexcept;  // false: gated out as a spike
   void push_window(T t_s, T mass_kg, T prior_kg_s) noexcept;
@@ -174,7 +201,10 @@ class DoseEstimator {
   bool m_started = false;
   Vec3 m_x = Vec3::Zero();
   Mat3 m_P = Mat3::Zero();
-  T m_t_last{};
+  T m_t_last{};                        // internal time of the last sample (see "Time base")
+  T m_t_last_in{}, m_t_rejected_in{};  // caller's time of the last accepted / rejected sample
+  T m_t_offset{};                      // caller's time - internal time
+  bool m_have_time = false, m_have_rejected = false;
   T m_t_mass{};   // last accepted load-cell time
   T m_t_accel{};  // last accepted accelerometer time
   T m_g_last{};   // last accepted gravity

@@ -5,9 +5,17 @@
 // validated (CRC, header, APID, sequence count, payload ranges) and garbage is counted, never
 // trusted.
 //
+// Every status a flightlib call returns is acted on: the estimator's is counted by reason (its
+// health carries the consequence), a controller error closes the gate, a frame that cannot be
+// encoded or sent is counted; the counts are printed at exit. A load-cell reading repeated bit
+// for bit --load-frozen-ticks times is frozen and handed to the estimator as invalid (stale).
+//
 // usage: dosekit-flight --bench-port P --table FILE.csv --dose-mass KG [--rate-hz 50]
 //        [--close-lead-s 0.02] [--mass-sigma KG] [--jam-window-s 1] [--mode lockstep|realtime]
-//        [--idle-exit-s 10] [--vibrator on|off]
+//        [--idle-exit-s 10] [--vibrator on|off] [--dose-timeout-s 600]
+//        [--invalid-close-ticks 5] [--load-frozen-ticks 12] [--max-time-step-s 1]
+// The controller runs on the control-step count (tick / rate), the estimator on the sensor
+// frames' time stamps, so a stepped time stamp never reaches the dose timeout.
 // Exit codes: 0 orderly shutdown, 2 bad arguments or table, 3 bench silent for idle-exit-s,
 // 4 socket failure.
 #include <arpa/inet.h>
@@ -29,6 +37,7 @@
 #include "dosekit/flight/dose_estimator.hpp"
 #include "dosekit/flight/flow_prior.hpp"
 #include "dosekit/flight/flow_table.hpp"
+#include "dosekit/flight/frozen_reading.hpp"
 #include "dosekit/flight/link_frames.hpp"
 #include "dosekit/flight/space_packet.hpp"
 
@@ -49,6 +58,10 @@ struct Options {
   Real idle_exit_s = 10;
   bool lockstep = true;
   bool vibrator = true;
+  Real dose_timeout_s = 600;
+  Real invalid_close_ticks = 5;
+  Real load_frozen_ticks = 12;  // 0: no frozen-reading check
+  Real max_time_step_s = 1;
 };
 
 int usage(const char* msg, const char* arg) {
@@ -105,6 +118,14 @@ int parse_options(int argc, char** argv, Options& o) {
         dst = &o.jam_window_s;
       else if (std::strcmp(k, "--idle-exit-s") == 0)
         dst = &o.idle_exit_s;
+      else if (std::strcmp(k, "--dose-timeout-s") == 0)
+        dst = &o.dose_timeout_s;
+      else if (std::strcmp(k, "--invalid-close-ticks") == 0)
+        dst = &o.invalid_close_ticks;
+      else if (std::strcmp(k, "--load-frozen-ticks") == 0)
+        dst = &o.load_frozen_ticks;
+      else if (std::strcmp(k, "--max-time-step-s") == 0)
+        dst = &o.max_time_step_s;
       else
         return usage("unknown option", k);
       if (!parse_real(v, *dst) || *dst < 0) return usage("bad value for", k);
@@ -114,6 +135,14 @@ int parse_options(int argc, char** argv, Options& o) {
   if (o.table == nullptr) return usage("missing --table", nullptr);
   if (!(o.dose_mass_kg > 0)) return usage("--dose-mass must be > 0", nullptr);
   if (!(o.rate_hz > 0)) return usage("--rate-hz must be > 0", nullptr);
+  if (!(o.dose_timeout_s > 0)) return usage("--dose-timeout-s must be > 0", nullptr);
+  const auto whole = [](Real v, Real lo) { return v >= lo && v <= 65535 && v == std::floor(v); };
+  if (!whole(o.invalid_close_ticks, 1))
+    return usage("--invalid-close-ticks must be a whole number in 1..65535", nullptr);
+  if (!whole(o.load_frozen_ticks, 0) || o.load_frozen_ticks == 1)
+    return usage("--load-frozen-ticks must be 0 (off) or a whole number in 2..65535", nullptr);
+  if (!(o.max_time_step_s * o.rate_hz > 1))
+    return usage("--max-time-step-s must exceed one tick (1 / --rate-hz)", nullptr);
   return 0;
 }
 
@@ -185,6 +214,8 @@ lk::LinkHealth to_link(fl::DoseHealth h) {
       return lk::LinkHealth::implausible;
     case fl::DoseHealth::not_started:
       return lk::LinkHealth::unknown;
+    case fl::DoseHealth::time_fault:  // the link has no own code: the data was not usable
+      return lk::LinkHealth::stale;
   }
   return lk::LinkHealth::unknown;
 }
@@ -198,6 +229,9 @@ double now_s() {
 struct Counters {
   std::uint32_t accepted = 0, rejected = 0, stale_steps = 0;
   std::uint32_t bad_crc = 0, malformed = 0, unknown_apid = 0, old_seq = 0, bad_payload = 0;
+  // Statuses of the flightlib calls of a step (see the header comment).
+  std::uint32_t est_stale = 0, est_implausible = 0, est_other = 0, load_frozen = 0;
+  std::uint32_t ctl_rejected = 0, ctl_holding_steps = 0, send_failed = 0;
 };
 
 class FlightSide {
@@ -217,6 +251,7 @@ class FlightSide {
     c.jam_window_s = m_o.jam_window_s;
     // Five ticks without data = stale (a lost packet or two is not).
     c.stale_after_s = Real(5) * c.tick_s;
+    c.max_time_step_s = m_o.max_time_step_s;
     if (const auto s = m_est.configure(c); s != fl::Status::ok) {
       std::fprintf(stderr, "dosekit-flight: estimator configure: %s\n", fl::to_string(s));
       return 2;
@@ -225,6 +260,12 @@ class FlightSide {
     cc.dose_mass_kg = m_o.dose_mass_kg;
     cc.close_lead_s = m_o.close_lead_s;
     cc.use_vibrator = m_o.vibrator;
+    cc.invalid_close_ticks = static_cast<unsigned>(m_o.invalid_close_ticks);
+    cc.dose_timeout_s = m_o.dose_timeout_s;
+    if (m_o.load_frozen_ticks > 0 &&
+        m_frozen.configure(static_cast<std::uint16_t>(m_o.load_frozen_ticks)) != fl::Status::ok) {
+      return usage("bad --load-frozen-ticks", nullptr);
+    }
     if (const auto s = m_ctl.configure(cc); s != fl::Status::ok) {
       std::fprintf(stderr, "dosekit-flight: controller configure: %s\n", fl::to_string(s));
       return 2;
@@ -285,6 +326,7 @@ class FlightSide {
   }
 
   [[nodiscard]] const Counters& counters() const { return m_c; }
+  [[nodiscard]] const fl::DoseEstimate<Real>& estimate() const { return m_est.estimate(); }
 
  private:
   bool reject(std::uint32_t& reason) {
@@ -305,6 +347,10 @@ class FlightSide {
       s.accel_valid = (m_pending.flags & lk::kAccelValid) != 0;
       s.mass_valid = (m_pending.flags & lk::kLoadValid) != 0;
       m_have_pending = false;
+      if (s.mass_valid && m_frozen.frozen(s.mass_kg)) {
+        s.mass_valid = false;  // a held reading is no data: the estimator goes stale on it
+        ++m_c.load_frozen;
+      }
     } else {
       s.t_s = t_s;
       s.accel_valid = false;
@@ -312,21 +358,47 @@ class FlightSide {
       stale = true;
       ++m_c.stale_steps;
     }
-    (void)m_est.update(s);  // the status is reflected in the estimate's health
+    // stale_input / implausible_input: the sample (or part of it) was not used; the health
+    // says what that means for the estimate. Anything else cannot be trusted at all.
+    const fl::Status est_status = m_est.update(s);
+    bool est_ok = true;
+    switch (est_status) {
+      case fl::Status::ok:
+        break;
+      case fl::Status::stale_input:
+        ++m_c.est_stale;
+        break;
+      case fl::Status::implausible_input:
+        ++m_c.est_implausible;
+        break;
+      default:
+        ++m_c.est_other;
+        est_ok = false;
+        break;
+    }
     const auto& e = m_est.estimate();
-    const bool usable = e.health != fl::DoseHealth::stale &&
-                        e.health != fl::DoseHealth::implausible &&
-                        e.health != fl::DoseHealth::not_started;
+    const bool usable =
+        est_ok && e.health != fl::DoseHealth::stale && e.health != fl::DoseHealth::implausible &&
+        e.health != fl::DoseHealth::not_started && e.health != fl::DoseHealth::time_fault;
     fl::DoseController<Real>::Input in;
-    in.t_s = t_s > m_last_t || !m_stepped ? t_s : m_last_t;
+    // The controller's clock is the step count (monotonic whatever the time stamps do).
+    in.t_s = static_cast<Real>(tick) / m_o.rate_hz;
+    if (m_stepped && in.t_s < m_last_ctl_t) in.t_s = m_last_ctl_t;
     in.delivered_mass_kg = e.mass_kg;
     in.flow_kg_s = e.flow_kg_s;
     in.estimate_valid = usable;
     in.jammed = e.health == fl::DoseHealth::jammed;
     auto cmd = m_ctl.update(in);
-    const fl::DoseCommand c = cmd ? *cmd : m_ctl.last();
+    fl::DoseCommand c{};  // a rejected step closes the gate (DoseCommand{} is all closed)
+    if (cmd) {
+      c = *cmd;
+    } else {
+      ++m_c.ctl_rejected;
+    }
+    if (c.holding) ++m_c.ctl_holding_steps;
     m_stepped = true;
-    m_last_t = in.t_s;
+    m_last_t = t_s;
+    m_last_ctl_t = in.t_s;
     m_last_tick = tick;
 
     lk::Telemetry tm;
@@ -359,16 +431,24 @@ class FlightSide {
   void send(std::uint16_t apid, const Frame& f) {
     std::array<std::uint8_t, 64> payload{};
     auto n = lk::encode(f, payload);
-    if (!n) return;
+    if (!n) {
+      ++m_c.send_failed;
+      return;
+    }
     fl::SpacePacketHeader h;
     h.type = fl::PacketType::tm;
     h.apid = apid;
     h.seq_count = static_cast<std::uint16_t>(m_seq[seq_slot(apid)]++ & fl::kMaxSeqCount);
     std::array<std::uint8_t, 96> out{};
     auto m = fl::encode_space_packet(h, std::span<const std::uint8_t>(payload.data(), *n), out);
-    if (!m) return;
-    (void)::sendto(m_fd, out.data(), *m, 0, reinterpret_cast<const sockaddr*>(&m_bench),
-                   sizeof m_bench);
+    if (!m) {
+      ++m_c.send_failed;
+      return;
+    }
+    if (::sendto(m_fd, out.data(), *m, 0, reinterpret_cast<const sockaddr*>(&m_bench),
+                 sizeof m_bench) != static_cast<ssize_t>(*m)) {
+      ++m_c.send_failed;  // loopback UDP: only a full socket buffer or a closed bench
+    }
   }
 
   Options m_o;
@@ -376,12 +456,14 @@ class FlightSide {
   sockaddr_in m_bench;
   fl::DoseEstimator<Real> m_est;
   fl::DoseController<Real> m_ctl;
+  fl::FrozenReading<Real> m_frozen;
   lk::SensorFrame m_pending{};
   bool m_have_pending = false;
   bool m_have_seq = false;
   std::uint16_t m_last_seq = 0;
   bool m_stepped = false;
-  Real m_last_t = 0;
+  Real m_last_t = 0;      // time stamp of the last step (s)
+  Real m_last_ctl_t = 0;  // controller time of the last step (s)
   std::uint32_t m_last_tick = 0;
   static std::size_t seq_slot(std::uint16_t apid) {
     switch (apid) {
@@ -470,12 +552,20 @@ int main(int argc, char** argv) {
     if (!side.on_datagram(std::span<const std::uint8_t>(buf.data(), used), truncated)) break;
   }
   const Counters& c = side.counters();
+  const auto& e = side.estimate();
   std::fprintf(
       stderr,
       "dosekit-flight: accepted %u frames, rejected %u (crc %u, malformed %u, apid %u, old/dup %u, "
       "payload %u), stale steps %u\n",
       c.accepted, c.rejected, c.bad_crc, c.malformed, c.unknown_apid, c.old_seq, c.bad_payload,
       c.stale_steps);
+  std::fprintf(stderr,
+               "dosekit-flight: estimator stale_input %u, implausible_input %u, other %u; time "
+               "invalid %u, backwards %u, jumps %u, rebases %u; load frozen %u; controller "
+               "rejected %u, holding steps %u; send failed %u\n",
+               c.est_stale, c.est_implausible, c.est_other, e.time_invalid, e.time_backwards,
+               e.time_jumps, e.time_rebases, c.load_frozen, c.ctl_rejected, c.ctl_holding_steps,
+               c.send_failed);
   ::close(fd);
   return rc;
 }

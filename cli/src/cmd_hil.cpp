@@ -22,7 +22,7 @@ namespace hil = dosekit::hil;
 
 struct ReplayCmd {
   std::optional<std::string> profile, profile_csv, table, out, flight_exe;
-  std::optional<double> dose_mass, kill_flight_at;
+  std::optional<double> dose_mass, kill_flight_at, clock_jump, freeze_load_cell, dose_timeout;
   std::int64_t seed = 1;
   std::string mode = "lockstep";
   std::string plant_flow = "table";
@@ -51,6 +51,18 @@ int run_hil_replay(ReplayCmd& o) {
     cfg.table_path = *o.table;
   }
   if (o.dose_mass) cfg.dose_mass_kg = *o.dose_mass;
+  const auto in_profile = [&cfg](const char* name, const std::optional<double>& t) {
+    if (t && (*t < cfg.profile.start_s() || *t > cfg.profile.end_s())) {
+      throw UsageError(std::string(name) + ": " + std::to_string(*t) +
+                       " s is outside the profile (" + std::to_string(cfg.profile.start_s()) +
+                       " .. " + std::to_string(cfg.profile.end_s()) + " s)");
+    }
+  };
+  in_profile("--clock-jump", o.clock_jump);
+  in_profile("--freeze-load-cell", o.freeze_load_cell);
+  cfg.clock_jump_at_s = o.clock_jump;
+  cfg.freeze_load_cell_at_s = o.freeze_load_cell;
+  if (o.dose_timeout) cfg.dose_timeout_s = *o.dose_timeout;
   cfg.seed = static_cast<std::uint64_t>(o.seed);
   cfg.mode = o.mode == "lockstep" ? hil::Mode::lockstep : hil::Mode::realtime;
   if (o.plant_flow == "beverloo") cfg.plant.flow_law = hil::beverloo_station_rate_kg_s;
@@ -125,6 +137,15 @@ RunFn setup_hil_replay(CLI::App& app) {
   add_double(app, "--kill-flight-at", o->kill_flight_at,
              "test hook: kill dosekit-flight at this simulated time (s)");
   add_string(app, "--flight-exe", o->flight_exe, "dosekit-flight executable to run");
+  add_double(app, "--clock-jump", o->clock_jump,
+             "fault: the flight side's clock leaps ahead at this simulated time (s)");
+  add_double(app, "--clock-jump-by", cfg.clock_jump_by_s, "size of that leap (s)")
+      ->check(check::positive());
+  add_double(app, "--freeze-load-cell", o->freeze_load_cell,
+             "fault: the load cell holds its reading from this simulated time on (s)");
+  add_double(app, "--dose-timeout", o->dose_timeout,
+             "flight controller's dose timeout (s; default: the profile's duration)")
+      ->check(check::positive());
   app.add_option("--vibrator", o->vibrator, "vibrator (default: the profile's scenario)")
       ->check(CLI::IsMember({"on", "off"}));
   add_string(app, "--out", o->out, "directory for trace.csv, summary.json, flight.log, PNGs");

@@ -157,6 +157,12 @@ Json hil_replay_json(const hil::ReplayConfig& cfg, const hil::ReplayResult& r,
   j["t_dose_oracle_s"] = opt(r.t_dose_oracle_s);
   j["dose_error_vs_oracle_s"] = opt(r.dose_error_vs_oracle_s);
   j["t_gate_closed_s"] = opt(r.t_gate_closed_s);
+  j["clock_jump_at_s"] = opt(cfg.clock_jump_at_s);
+  j["freeze_load_cell_at_s"] = opt(cfg.freeze_load_cell_at_s);
+  j["gate_closed_s"] = opt(r.gate_closed_s);
+  j["overdose_kg"] = opt(r.overdose_kg);
+  j["overdose_limit_kg"] = opt(r.overdose_limit_kg);
+  j["detection_span_s"] = r.detection_span_s;
   j["jam_events_true"] = r.jam_events_true;
   j["jam_events_detectable"] = r.jam_events_detectable;
   j["jam_events_detected"] = r.jam_events_detected;

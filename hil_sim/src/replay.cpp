@@ -137,9 +137,23 @@ void score(const ReplayConfig& cfg, double t0, double rate_hz, ReplayResult& r) 
   const Tolerances& tol = cfg.tol;
   auto fail = [&r](std::string why) { r.failures.push_back(std::move(why)); };
   if (!r.error.empty()) fail(r.error);
+  if (r.overdose_limit_kg && r.error.empty()) {
+    // A fault run: the gate must end closed, the over-dose within what flows in the span.
+    if (!r.gate_closed_s) fail("fault run: the gate was still open at the end of the run");
+    if (r.overdose_kg && *r.overdose_kg > *r.overdose_limit_kg) {
+      fail("fault run: over-dose " + std::to_string(*r.overdose_kg) + " kg exceeds " +
+           std::to_string(*r.overdose_limit_kg) + " kg (largest flow x " +
+           std::to_string(r.detection_span_s) + " s)");
+    }
+  }
+  // A frozen load cell leaves the flight side blind: the dose cannot be delivered, only
+  // stopped, so the dose criteria below do not apply.
+  const bool blind = cfg.freeze_load_cell_at_s.has_value();
 
   // Estimate at the lead time: the latest intact telemetry at or before t_true - lead.
-  if (r.t_dose_true_s) {
+  if (blind) {
+    // (fault run: scored above)
+  } else if (r.t_dose_true_s) {
     const double t_at = *r.t_dose_true_s - tol.lead_time_s;
     long k = static_cast<long>(std::floor((t_at - t0) * rate_hz + 1e-9));
     k = std::min<long>(k, static_cast<long>(r.trace.size()) - 1);
@@ -180,7 +194,9 @@ void score(const ReplayConfig& cfg, double t0, double rate_hz, ReplayResult& r) 
   } else {
     fail("the dose was never delivered (gate not closed at dose, true mass short of it)");
   }
-  if (r.t_gate_closed_s) {
+  if (blind) {
+    // (fault run: scored above)
+  } else if (r.t_gate_closed_s) {
     const double rel = (r.delivered_kg - r.dose_mass_kg) / r.dose_mass_kg;
     if (std::fabs(rel) > tol.dose_mass_rel) {
       fail("delivered mass off the dose by " + std::to_string(100.0 * rel) + " %");
@@ -248,6 +264,11 @@ void score(const ReplayConfig& cfg, double t0, double rate_hz, ReplayResult& r) 
 
 }  // namespace
 
+double fail_safe_detection_span_s(const ReplayConfig& cfg) {
+  return static_cast<double>(cfg.load_frozen_ticks + 6 + cfg.invalid_close_ticks) /
+         cfg.sensors.rate_hz;
+}
+
 double default_dose_mass_kg(const GravityProfile& profile, const GroundTable& table,
                             const PlantConfig& plant) {
   const double t_target = scenario_defaults(profile).dose_target_time_s;
@@ -294,12 +315,31 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
   std::snprintf(rate_buf, sizeof rate_buf, "%.9g", rate);
   char lead_buf[32];
   std::snprintf(lead_buf, sizeof lead_buf, "%.9g", cfg.close_lead_s);
+  char timeout_buf[32];
+  std::snprintf(timeout_buf, sizeof timeout_buf, "%.9g",
+                cfg.dose_timeout_s.value_or(cfg.profile.duration_s()));
   FlightProcess child(
       exe,
-      {"--bench-port", std::to_string(sock.port()), "--table", cfg.table_path, "--dose-mass",
-       dose_buf, "--rate-hz", rate_buf, "--close-lead-s", lead_buf, "--mode",
-       cfg.mode == Mode::lockstep ? "lockstep" : "realtime", "--vibrator",
-       cfg.vibrator.value_or(scenario_defaults(cfg.profile).vibrator) ? "on" : "off"},
+      {"--bench-port",
+       std::to_string(sock.port()),
+       "--table",
+       cfg.table_path,
+       "--dose-mass",
+       dose_buf,
+       "--rate-hz",
+       rate_buf,
+       "--close-lead-s",
+       lead_buf,
+       "--mode",
+       cfg.mode == Mode::lockstep ? "lockstep" : "realtime",
+       "--vibrator",
+       cfg.vibrator.value_or(scenario_defaults(cfg.profile).vibrator) ? "on" : "off",
+       "--dose-timeout-s",
+       timeout_buf,
+       "--invalid-close-ticks",
+       std::to_string(cfg.invalid_close_ticks),
+       "--load-frozen-ticks",
+       std::to_string(cfg.load_frozen_ticks)},
       cfg.flight_log);
   const int timeout_ms = static_cast<int>(std::lround(cfg.flight_timeout_s * 1000.0));
 
@@ -352,6 +392,10 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
   };
   bool gate = false, vib = false;
   bool killed = false;
+  bool gate_was_open = false;
+  bool closed = false;  // closed since the latest open -> closed transition, at closed_at_s
+  double closed_at_s = 0.0;
+  std::optional<double> held_load;  // --freeze-load-cell: the reading held from then on
   std::optional<double> settle_until;
   lk::Telemetry last_tm{};
   bool any_tm = false;
@@ -391,7 +435,15 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
       killed = true;
     }
     const GravityPoint gp = cfg.profile.at(t);
-    const SensorSample s = sensors.sample(gp.g_m_s2, plant.delivered_kg(), vib);
+    SensorSample s = sensors.sample(gp.g_m_s2, plant.delivered_kg(), vib);
+    if (cfg.freeze_load_cell_at_s && t >= *cfg.freeze_load_cell_at_s) {
+      if (!held_load && s.load_valid) held_load = s.load_kg;  // the first reading from then on
+      if (held_load) {
+        s.load_kg = *held_load;
+        s.load_valid = true;  // a frozen cell does not know it is frozen
+      }
+    }
+    const bool jumped = cfg.clock_jump_at_s && t >= *cfg.clock_jump_at_s;
     TraceRow row;
     row.t_s = t;
     row.g_m_s2 = gp.g_m_s2;
@@ -406,7 +458,7 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
 
     lk::SensorFrame f;
     f.tick = static_cast<std::uint32_t>(k);
-    f.t_ms = to_ms(t - t0);
+    f.t_ms = to_ms(t - t0 + (jumped ? cfg.clock_jump_by_s : 0.0));  // the flight side's clock
     f.accel_m_s2 = static_cast<float>(s.accel_m_s2);
     f.load_kg = static_cast<float>(s.load_kg);
     f.flags = static_cast<std::uint8_t>((s.accel_valid ? lk::kAccelValid : 0) |
@@ -476,6 +528,13 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
         if (!r.t_dose_true_s) r.t_dose_true_s = t;
       }
     }
+    if (gate) {
+      gate_was_open = true;
+      closed = false;
+    } else if (gate_was_open && !closed) {
+      closed = true;
+      closed_at_s = t;
+    }
     TraceRow& cur = r.trace.back();
     cur.gate_open = gate;
     cur.vibrator_on = vib;
@@ -522,6 +581,18 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
     finish_child(false);
   }
   r.delivered_kg = plant.delivered_kg();
+  if (r.error.empty() && closed) {
+    r.gate_closed_s = closed_at_s;
+    r.overdose_kg = std::max(0.0, r.delivered_kg - r.dose_mass_kg);
+  }
+  r.detection_span_s = fail_safe_detection_span_s(cfg);
+  if (cfg.clock_jump_at_s || cfg.freeze_load_cell_at_s) {
+    double peak = 0.0;
+    for (const TraceRow& row : r.trace) {
+      peak = std::max(peak, plant_rate_kg_s(cfg.plant, cfg.table, row.g_m_s2));
+    }
+    r.overdose_limit_kg = peak * r.detection_span_s;
+  }
   r.jams = plant.jams();
   r.faults_up = up.counts();
   r.faults_down = in.faults.counts();

@@ -1,7 +1,9 @@
 // End-to-end replays through `dosekit hil replay` (the bench, dosekit-flight and the link):
 // every built-in profile passes in lockstep, Fig. 11's lunar jam clears at 2 g and is detected,
 // packet loss and corruption are tolerated, a killed or silent flight side ends the run with a
-// clear error, bad input is refused with exit code 2.
+// clear error, bad input is refused with exit code 2, and with a flight-side clock that leaps
+// ahead or a load cell that freezes the run ends with the gate closed and the over-dose within
+// what flows in the fail-safe detection span.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -41,9 +43,13 @@ TEST(Replay, EveryBuiltinProfilePassesInLockstep) {
     EXPECT_TRUE(j["pass"].get<bool>()) << j["failures"].dump();
     for (const char* key :
          {"t_dose_true_s", "t_dose_est_s", "dose_error_s", "jam_events_true", "jam_events_detected",
-          "jam_detect_latency_s", "packets_sent", "packets_rejected", "flight_exit_code"}) {
+          "jam_detect_latency_s", "packets_sent", "packets_rejected", "flight_exit_code",
+          "gate_closed_s", "overdose_kg", "overdose_limit_kg", "detection_span_s"}) {
       EXPECT_TRUE(j.contains(key)) << key;
     }
+    EXPECT_TRUE(j["overdose_limit_kg"].is_null());        // not a fault run
+    EXPECT_EQ(j["gate_closed_s"], j["t_gate_closed_s"]);  // closed once, at dose
+    EXPECT_LE(j["overdose_kg"].get<double>(), 0.03 * j["dose_mass_kg"].get<double>());
     EXPECT_EQ(j["flight_exit_code"], 0);
     EXPECT_EQ(j["packets_rejected"], 0);  // a clean link rejects nothing
     EXPECT_LE(std::fabs(j["dose_error_vs_oracle_s"].get<double>()),
@@ -101,6 +107,48 @@ TEST(Replay, EstimatorLearnsAPlantSlowerOrFasterThanItsTable) {
     const json j = replay(std::string("--profile parabolic-mars ") + extra);
     EXPECT_TRUE(j["pass"].get<bool>()) << j["failures"].dump();
   }
+}
+
+TEST(Replay, AFlightClockLeapingAheadIsSurvivedAndTheDoseEndsAtDose) {
+  // The flight side's clock leaps 100 s ahead at t = 20 s: the estimator drops one sample,
+  // re-initialises its time base on the next, and the dose ends normally, gate closed.
+  const json j = replay("--profile parabolic-mars --clock-jump 20");
+  EXPECT_TRUE(j["pass"].get<bool>()) << j["failures"].dump();
+  EXPECT_EQ(j["clock_jump_at_s"], 20.0);
+  ASSERT_TRUE(j["gate_closed_s"].is_number());
+  EXPECT_NEAR(j["gate_closed_s"].get<double>(), j["t_dose_true_s"].get<double>(), 0.1);
+  EXPECT_LE(j["overdose_kg"].get<double>(), j["overdose_limit_kg"].get<double>());
+}
+
+TEST(Replay, AFrozenLoadCellClosesTheGateWithinTheDetectionSpan) {
+  // Frozen at 20 s (dose far off) and at 64.8 s (0.2 s before the dose is complete, so the
+  // gate would over-dose if it stayed open): the gate is closed within the detection span
+  // (frozen-reading run + estimator stale time + invalid_close_ticks), for good, and the
+  // over-dose stays within the largest flow times that span.
+  for (const double t_freeze : {20.0, 64.8}) {
+    SCOPED_TRACE(t_freeze);
+    const json j =
+        replay("--profile parabolic-mars --freeze-load-cell " + std::to_string(t_freeze));
+    EXPECT_TRUE(j["pass"].get<bool>()) << j["failures"].dump();
+    ASSERT_TRUE(j["gate_closed_s"].is_number());
+    const double span = j["detection_span_s"].get<double>();
+    EXPECT_GT(span, 0.0);
+    EXPECT_GE(j["gate_closed_s"].get<double>(), t_freeze);
+    EXPECT_LE(j["gate_closed_s"].get<double>(), t_freeze + span);
+    EXPECT_LE(j["overdose_kg"].get<double>(), j["overdose_limit_kg"].get<double>());
+    EXPECT_LT(j["delivered_kg"].get<double>(),
+              j["dose_mass_kg"].get<double>() + j["overdose_limit_kg"].get<double>());
+  }
+}
+
+TEST(Replay, ADoseTimeoutClosesTheGateForGood) {
+  // Timeout 30 s, the dose needs 65 s: the gate closes at 30 s and stays closed; the replay
+  // fails its dose criteria (exit 1) but reports where the gate closed.
+  const json j = replay("--profile parabolic-mars --dose-timeout 30", 1);
+  ASSERT_TRUE(j["gate_closed_s"].is_number());
+  EXPECT_NEAR(j["gate_closed_s"].get<double>(), 30.0, 0.05);
+  EXPECT_EQ(j["overdose_kg"], 0.0);
+  EXPECT_LT(j["delivered_kg"].get<double>(), 0.7 * j["dose_mass_kg"].get<double>());
 }
 
 TEST(Replay, SameSeedGivesTheSameReplay) {
@@ -199,6 +247,9 @@ TEST(Replay, BadInputIsRefusedWithExitTwoNamingTheOption) {
   bad("--profile fig11 --plant-flow kirya", "--plant-flow");
   bad("--profile fig11 --flow-scale 0", "--flow-scale");
   bad("--profile fig11 --sensor-spike -0.1", "--sensor-spike");
+  bad("--profile fig11 --clock-jump 500", "--clock-jump");
+  bad("--profile fig11 --freeze-load-cell -1", "--freeze-load-cell");
+  bad("--profile fig11 --dose-timeout 0", "--dose-timeout");
   const std::string dir = tmp_dir("bad");
   std::filesystem::create_directories(dir);
   {

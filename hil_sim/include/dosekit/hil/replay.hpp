@@ -49,7 +49,20 @@ struct ReplayConfig {
   double flight_timeout_s = 2.0;           ///< no answer for this long = dead flight side
   std::optional<double> kill_flight_at_s;  ///< test hook: SIGKILL the flight side at this time
   std::optional<bool> vibrator;            ///< default: the scenario's (fig11: off, others: on)
+  // Fail-safe faults (docs/hil.md, "Fail safe"): either one makes the run a fault run, scored
+  // on the gate being closed at the end with overdose_kg <= overdose_limit_kg.
+  std::optional<double> clock_jump_at_s;        ///< the flight side's clock leaps ahead here
+  double clock_jump_by_s = 100.0;               ///< by this much (s)
+  std::optional<double> freeze_load_cell_at_s;  ///< the load cell holds its reading from here on
+  std::optional<double> dose_timeout_s;  ///< flight controller's dose timeout (default: duration)
+  unsigned invalid_close_ticks = 5;      ///< flight controller: invalid steps that close the gate
+  unsigned load_frozen_ticks = 12;       ///< flight side: identical readings that mean frozen
 };
+
+/// The fail-safe detection span (s): from a frozen load cell to the closed gate, the frozen-
+/// reading run (load_frozen_ticks), the estimator's stale time (5 ticks + 1 for its strict >),
+/// and invalid_close_ticks, in control ticks at the sensor rate.
+double fail_safe_detection_span_s(const ReplayConfig& config);
 
 /// One control tick of the trace.
 struct TraceRow {
@@ -87,6 +100,12 @@ struct ReplayResult {
   std::optional<double> t_dose_oracle_s;
   std::optional<double> dose_error_vs_oracle_s;  ///< t_dose_est_s - t_dose_oracle_s (scored)
   std::optional<double> t_gate_closed_s;
+  /// When the gate was last closed, if it had been open and was closed at the end of the run.
+  std::optional<double> gate_closed_s;
+  /// max(0, delivered - dose) when the gate was closed at the end (null while it is open).
+  std::optional<double> overdose_kg;
+  double detection_span_s = 0.0;            ///< fail_safe_detection_span_s(config)
+  std::optional<double> overdose_limit_kg;  ///< fault runs: the largest plant flow x the span
   int jam_events_true = 0;
   int jam_events_detectable = 0;  ///< lasted >= jam_min_duration_s
   int jam_events_detected = 0;

@@ -1,5 +1,6 @@
 // libFuzzer target for the Space Packet decoder: any byte string must be rejected with a named
-// error or decode into a packet that re-encodes to exactly the same bytes. Build: docs/estimator.md.
+// error or decode into a packet that re-encodes to exactly the same bytes. Build:
+// docs/estimator.md.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -13,8 +14,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::span<const std::uint8_t> in(data, size);
   const std::uint16_t apids[2] = {0x123, 0x7FF};
   const auto d = decode_space_packet(in, apids);
-  const auto any = decode_space_packet(in);
-  if (d.has_value() != (any.has_value() && (any->header.apid == 0x123 || any->header.apid == 0x7FF))) {
+  const auto any = decode_space_packet(in, {}, kAnyHeader);
+  const auto link = decode_space_packet(in);  // the HIL link's rules
+  if (link.has_value() != (any.has_value() && header_allowed(any->header, kHilLinkRules))) {
+    std::abort();  // the link rules disagree with the permissive verdict plus the flag check
+  }
+  if (d.has_value() !=
+      (link.has_value() && (link->header.apid == 0x123 || link->header.apid == 0x7FF))) {
     std::abort();  // the APID filter disagrees with the unfiltered verdict
   }
   if (any.has_value()) {

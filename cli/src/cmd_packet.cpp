@@ -1,7 +1,10 @@
 // `dosekit packet decode HEX` / `dosekit packet encode --apid N --type tm|tc [--seq N]
 // [--seq-flags N] [--sec-hdr] --data HEX`: an operator tool over flightlib's CCSDS Space Packet
-// codec (space_packet.hpp). Exit codes for decode: 0 with crc_ok=false for a CRC mismatch (the
-// header is still worth reading), 2 naming the fault for a structurally malformed packet.
+// codec (space_packet.hpp). Exit codes for decode: 0 for a packet the HIL link accepts; 2 for
+// a CRC mismatch or header flags the link does not allow (the fields are still printed, as
+// they are worth reading, and one line on stderr names the fault), and 2 with only that line
+// for a structurally malformed packet. encode builds any CCSDS header (--seq-flags, --sec-hdr)
+// so that packets the link refuses can be made on purpose.
 #include <cctype>
 #include <cstdio>
 #include <memory>
@@ -90,7 +93,7 @@ int run_packet_decode(const DecodeCmd& o) {
   const bool json = o.json;
   if (o.hex.empty()) throw UsageError("expected one packet as hex (dosekit packet decode HEX)");
   const auto bytes = parse_hex(o.hex, "HEX");
-  const auto d = fl::decode_space_packet(bytes);
+  const auto d = fl::decode_space_packet(bytes, {}, fl::kAnyHeader);
   if (!d && d.error() != fl::Status::bad_crc) {
     // Name the structural fault precisely.
     if (bytes.size() < fl::kPrimaryHeaderSize + fl::kCrcSize) {
@@ -128,7 +131,18 @@ int run_packet_decode(const DecodeCmd& o) {
   r["crc_computed"] = buf;
   r["payload_hex"] = to_hex(in.subspan(fl::kPrimaryHeaderSize, body - fl::kPrimaryHeaderSize));
   emit(r, json);
-  return 0;
+  std::string fault;
+  if (crc_rx != crc_calc) {
+    fault = "CRC mismatch: received " + r["crc"].get<std::string>() + ", computed " +
+            r["crc_computed"].get<std::string>();
+  } else if (!fl::header_allowed(h, fl::kHilLinkRules)) {
+    fault = h.seq_flags != 3 ? "sequence flags " + std::to_string(h.seq_flags) +
+                                   " (the HIL link allows 3 only: unsegmented)"
+                             : std::string("secondary header flag set (the HIL link has none)");
+  }
+  if (fault.empty()) return 0;
+  std::fprintf(stderr, "dosekit packet decode: malformed packet: %s\n", fault.c_str());
+  return 2;
 }
 
 struct EncodeCmd {
@@ -180,7 +194,8 @@ RunFn setup_packet_decode(CLI::App& app) {
   add_json_flag(app, o->json);
   app.footer(
       "CCSDS Space Packet header fields and CRC check of a packet given as hex; a CRC\n"
-      "mismatch exits 0 with crc_ok false, a malformed packet exits 2.  docs/estimator.md");
+      "mismatch or flags the HIL link refuses print the fields and exit 2, a malformed\n"
+      "packet exits 2.  docs/estimator.md");
   return [o] { return run_packet_decode(*o); };
 }
 

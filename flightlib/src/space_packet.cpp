@@ -45,7 +45,8 @@ Result<std::size_t> encode_space_packet(const SpacePacketHeader& h,
 }
 
 Result<DecodedPacket> decode_space_packet(std::span<const std::uint8_t> in,
-                                          std::span<const std::uint16_t> accepted_apids) noexcept {
+                                          std::span<const std::uint16_t> accepted_apids,
+                                          LinkRules rules) noexcept {
   if (in.size() < kPrimaryHeaderSize + kCrcSize) return fail(Status::malformed);
   const SpacePacketHeader h = parse_primary_header(in.first<kPrimaryHeaderSize>());
   if (h.version != 0) return fail(Status::malformed);
@@ -58,6 +59,7 @@ Result<DecodedPacket> decode_space_packet(std::span<const std::uint8_t> in,
   const std::size_t body = in.size() - kCrcSize;
   const std::uint16_t crc_rx = get_u16_be(in.subspan(body).first<2>());
   if (crc16_ccitt(in.first(body), 0xFFFF) != crc_rx) return fail(Status::bad_crc);
+  if (!header_allowed(h, rules)) return fail(Status::malformed);
   if (!accepted_apids.empty()) {
     bool known = false;
     for (const std::uint16_t a : accepted_apids) known = known || a == h.apid;

@@ -181,12 +181,25 @@ TEST(PacketCli, DecodeReportsEveryHeaderFieldAndTheCrcVerdict) {
   EXPECT_EQ(j["data_length"], 4);
   EXPECT_EQ(j["crc_ok"], true);
   EXPECT_EQ(j["payload_hex"], "010203");
-  // A CRC mismatch still prints the header (exit 0) with crc_ok = false.
+  // A CRC mismatch still prints the header, with crc_ok = false, but exits 2 with one line.
   r = run_dosekit("packet decode 0123c0050004010203de99 --json");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(r.exit_code, 2) << r.err;
   j = json::parse(r.out);
   EXPECT_EQ(j["crc_ok"], false);
   EXPECT_EQ(j["crc_computed"], "de98");
+  EXPECT_NE(r.err.find("CRC mismatch: received de99, computed de98"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  // Header flags the HIL link does not allow: fields printed, exit 2 naming the flag.
+  for (const auto& [opts, needle] :
+       {std::pair<std::string, std::string>{"--seq-flags 1", "sequence flags 1"},
+        {"--sec-hdr", "secondary header"}}) {
+    r = run_dosekit("packet encode --apid 42 --type tm --data cafe " + opts);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto d = run_dosekit("packet decode " + r.out.substr(0, r.out.size() - 1) + " --json");
+    EXPECT_EQ(d.exit_code, 2) << opts;
+    EXPECT_EQ(json::parse(d.out)["crc_ok"], true) << opts;
+    EXPECT_NE(d.err.find(needle), std::string::npos) << d.err;
+  }
   // encode -> decode round trip through the executable.
   r = run_dosekit("packet encode --apid 42 --type tc --seq 9 --data cafe");
   ASSERT_EQ(r.exit_code, 0);

@@ -75,7 +75,8 @@ TEST(SpacePacket, HeaderBitFieldsLandInTheirCcsdsPositions) {
   EXPECT_EQ(out[3], 0xFF);
   EXPECT_EQ(out[4], 0x00);
   EXPECT_EQ(out[5], 0x01);
-  auto d = decode_space_packet(out);
+  EXPECT_EQ(decode_space_packet(out).error(), Status::malformed);  // not on the HIL link
+  auto d = decode_space_packet(out, {}, kAnyHeader);
   ASSERT_TRUE(d.has_value());
   EXPECT_EQ(d->header.type, PacketType::tc);
   EXPECT_TRUE(d->header.sec_hdr);
@@ -101,14 +102,44 @@ TEST(SpacePacket, RandomHeadersAndPayloadsRoundTrip) {
     auto n = encode_space_packet(h, payload, out);
     ASSERT_TRUE(n.has_value());
     ASSERT_EQ(*n, out.size());
-    auto d = decode_space_packet(out);
+    auto d = decode_space_packet(out, {}, kAnyHeader);
     ASSERT_TRUE(d.has_value()) << to_string(d.error());
+    EXPECT_EQ(decode_space_packet(out).has_value(), h.seq_flags == 3 && !h.sec_hdr);
     EXPECT_EQ(d->header.type, h.type);
     EXPECT_EQ(d->header.sec_hdr, h.sec_hdr);
     EXPECT_EQ(d->header.apid, h.apid);
     EXPECT_EQ(d->header.seq_flags, h.seq_flags);
     EXPECT_EQ(d->header.seq_count, h.seq_count);
     EXPECT_EQ(std::vector<std::uint8_t>(d->payload.begin(), d->payload.end()), payload);
+  }
+}
+
+TEST(SpacePacket, TheHilLinkRefusesSegmentsAndSecondaryHeadersEvenWithAGoodCrc) {
+  // Each sequence-flag value and the secondary-header flag, CRC correct: only flags 3 with no
+  // secondary header pass kHilLinkRules; a corrupted CRC is still reported as bad_crc first.
+  std::array<std::uint8_t, 16> out{};
+  const std::array<std::uint8_t, 2> p{7, 7};
+  for (std::uint8_t flags = 0; flags < 4; ++flags) {
+    for (const bool sec : {false, true}) {
+      SpacePacketHeader h;
+      h.apid = 0x100;
+      h.seq_flags = flags;
+      h.sec_hdr = sec;
+      const auto n = encode_space_packet(h, p, out);
+      ASSERT_TRUE(n.has_value());
+      const std::span<const std::uint8_t> pkt(out.data(), *n);
+      const bool allowed = flags == 3 && !sec;
+      const auto d = decode_space_packet(pkt);
+      EXPECT_EQ(d.has_value(), allowed) << int(flags) << sec;
+      if (!allowed) {
+        EXPECT_EQ(d.error(), Status::malformed);
+      }
+      EXPECT_TRUE(decode_space_packet(pkt, {}, kAnyHeader).has_value());
+      EXPECT_EQ(decode_space_packet(pkt, {}, LinkRules{true, false}).has_value(), !sec);
+      EXPECT_EQ(decode_space_packet(pkt, {}, LinkRules{false, true}).has_value(), flags == 3);
+      out[*n - 1] ^= 1U;
+      EXPECT_EQ(decode_space_packet(pkt).error(), Status::bad_crc);
+    }
   }
 }
 
@@ -241,6 +272,8 @@ TEST(SpacePacket, WriterAndReaderStopAtTheBufferEndWithAStickyStatus) {
 // so an out-of-bounds read is an ASan error under the asan preset. Seeds named valid_* must
 // decode, bad_crc* must be a CRC fault, the other seeds must be rejected; any packet that
 // decodes must re-encode to the same bytes (so the decoder cannot accept garbage silently).
+// The seeds are judged as any CCSDS packet (kAnyHeader); the HIL link's verdict must be that
+// one plus its flag rules.
 TEST(SpacePacket, CorpusReplayNeverCrashesAndGivesTheExpectedVerdicts) {
   const std::filesystem::path dir =
       std::filesystem::path(DOSEKIT_SOURCE_DIR) / "tests/data/packet_corpus";
@@ -258,8 +291,11 @@ TEST(SpacePacket, CorpusReplayNeverCrashesAndGivesTheExpectedVerdicts) {
     std::copy(bytes.begin(), bytes.end(), heap.get());
     const std::span<const std::uint8_t> in(heap.get(), bytes.size());
     const std::array<std::uint16_t, 1> only{0x123};
-    const auto any = decode_space_packet(in);
-    const auto filtered = decode_space_packet(in, only);
+    const auto any = decode_space_packet(in, {}, kAnyHeader);  // the seeds are any CCSDS
+    const auto filtered = decode_space_packet(in, only, kAnyHeader);
+    const auto link = decode_space_packet(in);
+    EXPECT_EQ(link.has_value(), any.has_value() && header_allowed(any->header, kHilLinkRules))
+        << name;
     if (any.has_value()) {
       std::vector<std::uint8_t> again(in.size() + 4, 0);
       auto n = encode_space_packet(any->header, any->payload, again);

@@ -8,6 +8,12 @@
 //   octet 2-3: seq_flags(2) | seq_count(14)
 //   octet 4-5: data_length = (octets in the data field) - 1, data field = payload + 2 CRC octets
 //   payload, then CRC-16-CCITT over header and payload.
+//
+// What the HIL link allows (kHilLinkRules, the decoder's default): one whole packet per UDP
+// datagram, so the sequence flags are always 3 ("unsegmented"; 0, 1, 2 mark continuation,
+// first and last segments, which this link never sends), and no secondary header (flag 0:
+// tick and time travel in the payload, link_frames.hpp). A packet breaking either rule is
+// malformed for the link, even with a good CRC. kAnyHeader accepts every CCSDS value (tools).
 #pragma once
 
 #include <bit>
@@ -39,6 +45,14 @@ inline constexpr std::uint16_t kMaxSeqCount = 0x3FFF;
 /// Largest payload: the 16-bit length field covers payload + CRC - 1 <= 65535.
 inline constexpr std::size_t kMaxPayloadSize = 65536 - kCrcSize;
 
+/// What a link allows in the two primary-header fields the codec does not interpret.
+struct LinkRules {
+  bool segments_allowed = false;  ///< sequence flags 0, 1, 2 (segments) besides 3
+  bool sec_hdr_allowed = false;   ///< the secondary-header flag set
+};
+inline constexpr LinkRules kHilLinkRules{};  ///< the HIL link: unsegmented, no secondary header
+inline constexpr LinkRules kAnyHeader{true, true};
+
 struct DecodedPacket {
   SpacePacketHeader header;
   std::span<const std::uint8_t> payload;  ///< without CRC; points into the decoded buffer
@@ -63,9 +77,16 @@ struct DecodedPacket {
 
 /// accepted_apids empty = accept any APID. Errors, checked in this order: malformed (shorter
 /// than header + CRC, version != 0, length field disagrees with the buffer size), bad_crc,
-/// unknown_apid. Never reads out of bounds; the payload span points into `in`.
+/// malformed (sequence flags or secondary-header flag that `rules` do not allow), unknown_apid.
+/// Never reads out of bounds; the payload span points into `in`.
 [[nodiscard]] Result<DecodedPacket> decode_space_packet(
-    std::span<const std::uint8_t> in, std::span<const std::uint16_t> accepted_apids = {}) noexcept;
+    std::span<const std::uint8_t> in, std::span<const std::uint16_t> accepted_apids = {},
+    LinkRules rules = kHilLinkRules) noexcept;
+
+/// True when the header's sequence flags and secondary-header flag are what `rules` allow.
+[[nodiscard]] constexpr bool header_allowed(const SpacePacketHeader& h, LinkRules rules) noexcept {
+  return (rules.segments_allowed || h.seq_flags == 3) && (rules.sec_hdr_allowed || !h.sec_hdr);
+}
 
 // ---- Big-endian payload fields ------------------------------------------------------------
 // Fixed-extent forms cannot go out of bounds (the extent is checked at compile time).

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -203,6 +204,32 @@ TEST(FlowPrior, SquareRootLawAndTablePriorsAgreeAtTheNodes) {
   auto fx = FlowPrior<Fix64>::sqrt_law(Fix64::from_double(0.039), Fix64::from_double(kG0)).value();
   EXPECT_NEAR(fx.rate_kg_s(Fix64::from_double(3.71)).value.to_double(),
               0.039 * std::sqrt(3.71 / kG0), 1e-8);
+}
+
+TEST(FlowTableView, ARepeatedOrDecreasingGIsRefused) {
+  // A view built by hand (not through FlowTable::configure) over three nodes: strictly
+  // increasing g is accepted; a repeated or a decreasing g, or a NaN, is invalid_parameter,
+  // and FlowPrior::table refuses such a view with that status.
+  const std::array<double, 3> y{0.01, 0.02, 0.03}, d{0.001, 0.001, 0.001};
+  auto view = [&](const std::array<double, 3>& x) {
+    return FlowTableView<double>{std::span<const double>(x), std::span<const double>(y),
+                                 std::span<const double>(d)};
+  };
+  const std::array<double, 3> good{1.0, 2.0, 3.0}, repeated{1.0, 2.0, 2.0},
+      decreasing{1.0, 3.0, 2.0}, nan{1.0, std::nan(""), 3.0};
+  EXPECT_EQ(view(good).check(), Status::ok);
+  EXPECT_TRUE(FlowPrior<double>::table(view(good)).has_value());
+  for (const auto* x : {&repeated, &decreasing, &nan}) {
+    EXPECT_EQ(view(*x).check(), Status::invalid_parameter);
+    const auto p = FlowPrior<double>::table(view(*x));
+    ASSERT_FALSE(p.has_value());
+    EXPECT_EQ(p.error(), Status::invalid_parameter);
+  }
+  const std::array<double, 2> short_y{0.01, 0.02};
+  EXPECT_EQ((FlowTableView<double>{std::span<const double>(good), std::span<const double>(short_y),
+                                   std::span<const double>(d)})
+                .check(),
+            Status::invalid_parameter);
 }
 
 }  // namespace

@@ -33,9 +33,10 @@ class FlowPrior {
     return p;
   }
 
-  /// A configured table (its storage must outlive the prior). Errors: invalid_parameter.
+  /// A configured table (its storage must outlive the prior). Errors: those of
+  /// FlowTableView::check() (sizes, non-finite values, g not strictly increasing).
   [[nodiscard]] static Result<FlowPrior> table(FlowTableView<T> view) noexcept {
-    if (!view.valid()) return fail(Status::invalid_parameter);
+    if (const Status s = view.check(); s != Status::ok) return fail(s);
     FlowPrior p;
     p.m_kind = Kind::table;
     p.m_table = view;

@@ -37,6 +37,21 @@ struct FlowTableView {
     return x.size() >= 2 && y.size() == x.size() && d.size() == x.size();
   }
 
+  /// The full check, O(n) (n <= 64; FlowPrior::table runs it once): invalid_parameter when
+  /// the spans disagree in size or hold fewer than 2 nodes, a value is not finite, or g is not
+  /// strictly increasing (a repeated g would divide by zero in eval, a decreasing one would
+  /// break its binary search); capacity_exceeded beyond kMaxTablePoints.
+  [[nodiscard]] Status check() const noexcept {
+    if (!valid()) return Status::invalid_parameter;
+    if (x.size() > kMaxTablePoints) return Status::capacity_exceeded;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      if (!is_finite(x[i]) || !is_finite(y[i]) || !is_finite(d[i]))
+        return Status::invalid_parameter;
+      if (i > 0 && !(x[i] > x[i - 1])) return Status::invalid_parameter;
+    }
+    return Status::ok;
+  }
+
   /// PCHIP value at `x_query`; clamps to the first/last value outside [x0, xn] (out_of_domain).
   [[nodiscard]] Sampled<T> eval(T x_query) const noexcept {
     if (!valid() || !is_finite(x_query)) return {T{}, Status::invalid_parameter};  // NaN / NaR

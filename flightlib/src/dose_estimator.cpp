@@ -336,14 +336,14 @@ template <class T, std::size_t W>
 Status DoseEstimator<T, W>::update(const Sample& in) noexcept {
   if (!m_configured) return Status::not_configured;
   const std::uint32_t rebases = m_est.time_rebases;
-  Sample s = in;
-  if (!to_time_base(in.t_s, s.t_s)) {
+  T t_internal{};
+  if (!to_time_base(in.t_s, t_internal)) {
     // Rejected whole: the state (and the estimate's values) stay as they were.
     m_est.health = DoseHealth::time_fault;
     m_est.jam_detected_now = false;
     return Status::stale_input;
   }
-  const Status ret = update_on_time_base(s);
+  const Status ret = update_on_time_base(in, t_internal);
   // Report on the caller's clock (t_done_s and last_jam_t_s are rewritten on the tick they
   // change, so the offset is added once).
   m_est.t_s = in.t_s;
@@ -354,7 +354,8 @@ Status DoseEstimator<T, W>::update(const Sample& in) noexcept {
 }
 
 template <class T, std::size_t W>
-Status DoseEstimator<T, W>::update_on_time_base(const Sample& s) noexcept {
+Status DoseEstimator<T, W>::update_on_time_base(const Sample& s, T t_s) noexcept {
+  // t_s: the sample's time on the internal time base (s.t_s is on the caller's clock)
   Status ret = Status::ok;
   bool implausible = false;
   if (!s.accel_valid) {
@@ -364,7 +365,7 @@ Status DoseEstimator<T, W>::update_on_time_base(const Sample& s) noexcept {
     implausible = true;
   } else {
     m_g_last = s.accel_m_s2;
-    m_t_accel = s.t_s;
+    m_t_accel = t_s;
     m_have_g = true;
   }
   bool mass_ok = false;
@@ -383,7 +384,7 @@ Status DoseEstimator<T, W>::update_on_time_base(const Sample& s) noexcept {
       m_cfg.mass_sigma_kg * (s.vibrator_on ? m_cfg.vibration_noise_factor : static_cast<T>(1));
 
   if (s.gate_open && !m_gate_was_open) {
-    m_t_gate_open = s.t_s;
+    m_t_gate_open = t_s;
     m_win_head = m_win_size = 0;  // the detection window only ever spans an open gate
   }
   if (!s.gate_open) {
@@ -393,9 +394,9 @@ Status DoseEstimator<T, W>::update_on_time_base(const Sample& s) noexcept {
   m_gate_was_open = s.gate_open;
 
   if (!m_started) {
-    m_t_last = s.t_s;
+    m_t_last = t_s;
     if (!mass_ok) {
-      m_est.t_s = s.t_s;
+      m_est.t_s = t_s;
       m_est.health = DoseHealth::not_started;
       return ret;
     }
@@ -406,29 +407,29 @@ Status DoseEstimator<T, W>::update_on_time_base(const Sample& s) noexcept {
     const T r0 = m_cfg.correction_sigma0 * p;
     m_P(1, 1) = r0 * r0 + static_cast<T>(1e-4) * m_cfg.mass_sigma_kg * m_cfg.mass_sigma_kg;
     m_P(2, 2) = m_cfg.correction_sigma0 * m_cfg.correction_sigma0;
-    m_t_mass = s.t_s;
-    if (!m_have_g) m_t_accel = s.t_s;
+    m_t_mass = t_s;
+    if (!m_have_g) m_t_accel = t_s;
     m_flowing_prev = false;
     m_p_prev = p;
     m_g_prev = g;
     apply_input_changes(p, g, s.gate_open);
-    push_window(s.t_s, s.mass_kg, p);
-    publish(s.t_s, p, g, s.gate_open, implausible, !m_have_g);
+    push_window(t_s, s.mass_kg, p);
+    publish(t_s, p, g, s.gate_open, implausible, !m_have_g);
     return ret;
   }
 
   // Zero-order hold: the interval (t_prev, t] ran under the previous tick's gate state and
   // gravity, exactly as the sensors reported them then.
-  const T dt = s.t_s - m_t_last;
-  m_t_last = s.t_s;
+  const T dt = t_s - m_t_last;
+  m_t_last = t_s;
   predict(dt, m_p_prev, m_flowing_prev);
   if (mass_ok) {
     const T innovation = s.mass_kg - m_x(0);
     if (measure(s.mass_kg, m_sigma_now)) {
       m_rejects = 0;
       m_pending = false;
-      m_t_mass = s.t_s;
-      push_window(s.t_s, s.mass_kg, p);
+      m_t_mass = t_s;
+      push_window(t_s, s.mass_kg, p);
     } else {
       ret = Status::implausible_input;
       implausible = true;
@@ -438,13 +439,13 @@ Status DoseEstimator<T, W>::update_on_time_base(const Sample& s) noexcept {
       const bool up = innovation > T{};
       if (m_pending && m_pending_up == up) {
         if (!m_pending_in_window) push_window(m_pending_t, m_pending_mass, p);
-        push_window(s.t_s, s.mass_kg, p);
+        push_window(t_s, s.mass_kg, p);
         m_pending_in_window = true;  // later repeats push only themselves
       } else {
         m_pending = true;
         m_pending_up = up;
         m_pending_in_window = false;
-        m_pending_t = s.t_s;
+        m_pending_t = t_s;
         m_pending_mass = s.mass_kg;
       }
       if (++m_rejects >= m_cfg.spike_reseat_ticks) {
@@ -455,15 +456,15 @@ Status DoseEstimator<T, W>::update_on_time_base(const Sample& s) noexcept {
         m_P(0, 0) = m_sigma_now * m_sigma_now;
         m_rejects = 0;
         m_pending = false;
-        m_t_mass = s.t_s;
+        m_t_mass = t_s;
       }
     }
   }
-  detect_flow_events(s.t_s, p, s.gate_open);
+  detect_flow_events(t_s, p, s.gate_open);
   apply_input_changes(p, g, s.gate_open && !m_jammed);
-  const bool stale = s.t_s - m_t_mass > m_cfg.stale_after_s || !m_have_g ||
-                     s.t_s - m_t_accel > m_cfg.stale_after_s;
-  publish(s.t_s, p, g, s.gate_open && !m_jammed, implausible, stale);
+  const bool stale =
+      t_s - m_t_mass > m_cfg.stale_after_s || !m_have_g || t_s - m_t_accel > m_cfg.stale_after_s;
+  publish(t_s, p, g, s.gate_open && !m_jammed, implausible, stale);
   return ret;
 }
 

@@ -187,7 +187,7 @@ class DoseEstimator {
 
   void reset_state() noexcept;
   [[nodiscard]] bool to_time_base(T t_s, T& t_internal_s) noexcept;  // false: sample rejected
-  [[nodiscard]] Status update_on_time_base(const Sample& s) noexcept;
+  [[nodiscard]] Status update_on_time_base(const Sample& s, T t_s) noexcept;
   void predict(T dt, T p, bool flowing) noexcept;
   bool measure(T mass_kg, T sigma_kg) noexcept;  // false: gated out as a spike
   void push_window(T t_s, T mass_kg, T prior_kg_s) noexcept;

@@ -33,7 +33,8 @@ void read_profile_csv(const std::string& path, Profile& profile) {
   text << in.rdbuf();
   double negative_g = 0.0;
   profile.clear();
-  const fl::ProfileCsvResult r = fl::read_profile_csv(text.str(), [&](const fl::GravityPoint& p) {
+  const std::string csv = text.str();  // r's text views point into it: it must outlive r
+  const fl::ProfileCsvResult r = fl::read_profile_csv(csv, [&](const fl::GravityPoint& p) {
     if (p.g_m_s2 < 0.0) {
       negative_g = p.g_m_s2;
       return fl::Status::invalid_parameter;

@@ -41,7 +41,8 @@ Status DoseEstimator<T>::configure(const Config& cfg) noexcept {
       positive(cfg.jam_flow_tolerance) && positive(cfg.jam_false_alarms_per_h) &&
       positive(cfg.spike_sigma) && cfg.spike_reseat_ticks > 0 && positive(cfg.stale_after_s) &&
       finite(cfg.slow_g_m_s2) && !(cfg.slow_g_m_s2 < T{}) && positive(cfg.accel_max_m_s2) &&
-      finite(cfg.vibration_noise_factor) && !(cfg.vibration_noise_factor < one);
+      finite(cfg.vibration_noise_factor) && !(cfg.vibration_noise_factor < one) &&
+      positive(cfg.max_time_step_s) && cfg.max_time_step_s > cfg.tick_s;
   if (!ok) return Status::invalid_parameter;
   // Threshold from the false-alarm target: mean run length in ticks = ticks per hour / rate,
   // for the smaller of the two references (the test that alarms more easily).
@@ -83,6 +84,8 @@ void DoseEstimator<T>::reset_state() noexcept {
   m_P = Mat3::Zero();
   m_t_mass = m_t_accel = m_g_last = T{};
   m_t_last = -std::numeric_limits<T>::max();  // any finite first time is "after" it
+  m_t_last_in = m_t_rejected_in = m_t_offset = T{};
+  m_have_time = m_have_rejected = false;
   m_have_g = false;
   m_gate_was_open = false;
   m_t_gate_open = T{};
@@ -360,11 +363,66 @@ void DoseEstimator<T>::apply_input_changes(T p, T g, bool flowing) noexcept {
 }
 
 template <class T>
-Status DoseEstimator<T>::update(const Sample& s) noexcept {
-  if (!m_configured) return Status::not_configured;
-  if (!finite(s.t_s) || !(s.t_s > m_t_last)) {
-    return Status::stale_input;  // out of order, duplicated or no time: the state is untouched
+bool DoseEstimator<T>::to_time_base(T t, T& t_internal) noexcept {
+  // See "Time base" in the header. A step is on a base when 0 < t - t_base <= max_time_step_s.
+  const auto on = [this, t](T t_base) {
+    const T step = t - t_base;
+    return step > T{} && !(step > m_cfg.max_time_step_s);
+  };
+  bool ok = finite(t);
+  if (ok && m_have_time && !on(m_t_last_in)) {
+    ok = m_have_rejected && on(m_t_rejected_in);
+    if (ok) {
+      // The clock stepped at the rejected sample: place that instant one nominal tick after
+      // the last accepted one, internal = t - offset.
+      m_t_offset += m_t_rejected_in - m_t_last_in - m_cfg.tick_s;
+      ++m_est.time_rebases;
+    }
   }
+  t_internal = t - m_t_offset;
+  if (ok && !(t_internal > m_t_last)) ok = false;  // a step below the internal time's resolution
+  if (!ok) {
+    if (!finite(t)) {
+      ++m_est.time_invalid;
+    } else if (m_have_time && !(t > m_t_last_in)) {
+      ++m_est.time_backwards;
+    } else {
+      ++m_est.time_jumps;
+    }
+    m_have_rejected = finite(t);
+    m_t_rejected_in = t;
+    return false;
+  }
+  m_have_time = true;
+  m_have_rejected = false;
+  m_t_last_in = t;
+  return true;
+}
+
+template <class T>
+Status DoseEstimator<T>::update(const Sample& in) noexcept {
+  if (!m_configured) return Status::not_configured;
+  const std::uint32_t rebases = m_est.time_rebases;
+  T t_internal{};
+  if (!to_time_base(in.t_s, t_internal)) {
+    // Rejected whole: the state (and the estimate's values) stay as they were.
+    m_est.health = DoseHealth::time_fault;
+    m_est.jam_detected_now = false;
+    return Status::stale_input;
+  }
+  const Status ret = update_on_time_base(in, t_internal);
+  // Report on the caller's clock (t_done_s and last_jam_t_s are rewritten on the tick they
+  // change, so the offset is added once).
+  m_est.t_s = in.t_s;
+  if (m_est.t_done_valid) m_est.t_done_s += m_t_offset;
+  if (m_est.jam_detected_now) m_est.last_jam_t_s += m_t_offset;
+  if (m_est.time_rebases != rebases) m_est.health = DoseHealth::time_fault;
+  return ret;
+}
+
+template <class T>
+Status DoseEstimator<T>::update_on_time_base(const Sample& s, T t_s) noexcept {
+  // t_s: the sample's time on the internal time base (s.t_s is on the caller's clock)
   Status ret = Status::ok;
   bool implausible = false;
   if (!s.accel_valid) {
@@ -374,7 +432,7 @@ Status DoseEstimator<T>::update(const Sample& s) noexcept {
     implausible = true;
   } else {
     m_g_last = s.accel_m_s2;
-    m_t_accel = s.t_s;
+    m_t_accel = t_s;
     m_have_g = true;
   }
   bool mass_ok = false;
@@ -392,11 +450,11 @@ Status DoseEstimator<T>::update(const Sample& s) noexcept {
   m_sigma_now = noise_at(m_have_g ? g : static_cast<T>(kG0), s.vibrator_on);
 
   if (s.gate_open && !m_gate_was_open) {
-    m_t_gate_open = s.t_s;
+    m_t_gate_open = t_s;
     slope_reset();  // the decreasing-mass slope only ever spans one gate state
     m_c_old = m_c_new = m_x(2);
     m_c_var_old = m_c_var_new = m_P(2, 2);
-    m_t_c_new = s.t_s;
+    m_t_c_new = t_s;
   }
   if (!s.gate_open && m_gate_was_open) slope_reset();
   if (!s.gate_open) {
@@ -407,9 +465,9 @@ Status DoseEstimator<T>::update(const Sample& s) noexcept {
   m_gate_was_open = s.gate_open;
 
   if (!m_started) {
-    m_t_last = s.t_s;
+    m_t_last = t_s;
     if (!mass_ok) {
-      m_est.t_s = s.t_s;
+      m_est.t_s = t_s;
       m_est.health = DoseHealth::not_started;
       return ret;
     }
@@ -420,22 +478,22 @@ Status DoseEstimator<T>::update(const Sample& s) noexcept {
     const T r0 = m_cfg.correction_sigma0 * p;
     m_P(1, 1) = r0 * r0 + static_cast<T>(1e-4) * m_cfg.mass_sigma_kg * m_cfg.mass_sigma_kg;
     m_P(2, 2) = m_cfg.correction_sigma0 * m_cfg.correction_sigma0;
-    m_t_mass = s.t_s;
-    if (!m_have_g) m_t_accel = s.t_s;
+    m_t_mass = t_s;
+    if (!m_have_g) m_t_accel = t_s;
     m_flowing_prev = false;
     m_p_prev = p;
     m_g_prev = g;
     apply_input_changes(p, g, s.gate_open);
-    slope_add(s.t_s, s.mass_kg);
-    feed_test(s.t_s, s.mass_kg, p, s.gate_open);
-    publish(s.t_s, p, g, s.gate_open, implausible, !m_have_g);
+    slope_add(t_s, s.mass_kg);
+    feed_test(t_s, s.mass_kg, p, s.gate_open);
+    publish(t_s, p, g, s.gate_open, implausible, !m_have_g);
     return ret;
   }
 
   // Zero-order hold: the interval (t_prev, t] ran under the previous tick's gate state and
   // gravity, exactly as the sensors reported them then.
-  const T dt = s.t_s - m_t_last;
-  m_t_last = s.t_s;
+  const T dt = t_s - m_t_last;
+  m_t_last = t_s;
   predict(dt, m_p_prev, m_flowing_prev);
   m_est.jam_detected_now = false;
   if (mass_ok) {
@@ -443,9 +501,9 @@ Status DoseEstimator<T>::update(const Sample& s) noexcept {
     if (measure(s.mass_kg, m_sigma_now)) {
       m_rejects = 0;
       m_pending = false;
-      m_t_mass = s.t_s;
-      slope_add(s.t_s, s.mass_kg);
-      feed_test(s.t_s, s.mass_kg, p, s.gate_open);
+      m_t_mass = t_s;
+      slope_add(t_s, s.mass_kg);
+      feed_test(t_s, s.mass_kg, p, s.gate_open);
     } else {
       ret = Status::implausible_input;
       const bool up = innovation > T{};
@@ -456,19 +514,19 @@ Status DoseEstimator<T>::update(const Sample& s) noexcept {
       // like a stop.
       const bool resumption = m_jammed && up;
       implausible = !resumption;
-      if (resumption) feed_test(s.t_s, s.mass_kg, p, s.gate_open);
+      if (resumption) feed_test(t_s, s.mass_kg, p, s.gate_open);
       // A one-tick outlier never reaches the decreasing-mass slope; a deviation that repeats
       // with the same sign on the next tick is a signal (drift, step) and goes in, with its
       // predecessor.
       if (m_pending && m_pending_up == up) {
         if (!m_pending_in_slope) slope_add(m_pending_t, m_pending_mass);
-        slope_add(s.t_s, s.mass_kg);
+        slope_add(t_s, s.mass_kg);
         m_pending_in_slope = true;  // later repeats add only themselves
       } else {
         m_pending = true;
         m_pending_up = up;
         m_pending_in_slope = false;
-        m_pending_t = s.t_s;
+        m_pending_t = t_s;
         m_pending_mass = s.mass_kg;
       }
       if (++m_rejects >= m_cfg.spike_reseat_ticks) {
@@ -479,17 +537,17 @@ Status DoseEstimator<T>::update(const Sample& s) noexcept {
         m_P(0, 0) = m_sigma_now * m_sigma_now;
         m_rejects = 0;
         m_pending = false;
-        m_t_mass = s.t_s;
-        if (!resumption) feed_test(s.t_s, s.mass_kg, p, s.gate_open);
+        m_t_mass = t_s;
+        if (!resumption) feed_test(t_s, s.mass_kg, p, s.gate_open);
       }
     }
   }
-  m_decreasing = slope_decreasing(s.t_s);
-  if (m_resumed_recent && s.t_s - m_t_resumed > m_cfg.jam_window_s) m_resumed_recent = false;
+  m_decreasing = slope_decreasing(t_s);
+  if (m_resumed_recent && t_s - m_t_resumed > m_cfg.jam_window_s) m_resumed_recent = false;
   apply_input_changes(p, g, s.gate_open && !m_jammed);
-  const bool stale = s.t_s - m_t_mass > m_cfg.stale_after_s || !m_have_g ||
-                     s.t_s - m_t_accel > m_cfg.stale_after_s;
-  publish(s.t_s, p, g, s.gate_open && !m_jammed, implausible, stale);
+  const bool stale =
+      t_s - m_t_mass > m_cfg.stale_after_s || !m_have_g || t_s - m_t_accel > m_cfg.stale_after_s;
+  publish(t_s, p, g, s.gate_open && !m_jammed, implausible, stale);
   return ret;
 }
 

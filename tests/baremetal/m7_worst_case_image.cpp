@@ -200,7 +200,7 @@ void run_estimator(const char* type) {
   if (!prior) return;
   cfg.prior = *prior;
   cfg.target_mass_kg = static_cast<T>(1.0);  // never reached: the run stays in its dose
-  cfg.jam_window_s = static_cast<T>(1.26);   // (1.26 / 0.01 + 2) = 128: the full window
+  cfg.jam_window_s = static_cast<T>(1.26);   // the longest settle the tests use; O(1) anyway
   if (estimator.configure(cfg) != fl::Status::ok) {
     sh::write("estimator configure failed\n");
     sh::exit(1);
@@ -224,7 +224,7 @@ void run_estimator(const char* type) {
     samples[k].vibrator_on = t >= 6.0 && t < 9.0;
   }
   const auto update = opaque(&fl::DoseEstimator<T>::update);
-  worst("DoseEstimator::update(128-window)", type, kTicks, [&](int k) {
+  worst("DoseEstimator::update(jam+spikes)", type, kTicks, [&](int k) {
     g_sink = g_sink + static_cast<std::int32_t>((estimator.*update)(samples[k]));
   });
   // The run must have taken the jam branch (else it is not the worst case it claims to be).
@@ -290,7 +290,8 @@ void run_codecs() {
   const auto decode = opaque(&fl::decode_space_packet);
   static const std::uint16_t apids[] = {0x100, 0x200, 0x300, 0x7FF};
   worst("decode_space_packet(42B)", "-", 8, [&](int) {
-    sink(decode(std::span<const std::uint8_t>(packet), std::span<const std::uint16_t>(apids)));
+    sink(decode(std::span<const std::uint8_t>(packet), std::span<const std::uint16_t>(apids),
+                fl::kHilLinkRules));
   });
   const auto crc = opaque(&fl::crc16_ccitt);
   worst("crc16_ccitt(50B)", "-", 8,

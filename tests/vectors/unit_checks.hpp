@@ -290,6 +290,8 @@ void controller(Check& check) {
   check(c.configure(cfg) == Status::invalid_parameter, "controller rejects a zero dose");
   cfg.dose_mass_kg = T(0.01);
   cfg.close_lead_s = T(0.5);
+  check(c.configure(cfg) == Status::invalid_parameter, "controller requires a dose timeout");
+  cfg.dose_timeout_s = T(60);
   check(c.configure(cfg) == Status::ok, "controller configures");
   in.estimate_valid = true;
   in.flow_kg_s = T(0.001);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "dosekit/cli/command.hpp"
+#include "dosekit/cli/dem_flags.hpp"
 #include "dosekit/dem/case/run.hpp"
 
 namespace {
@@ -20,69 +21,9 @@ using dosekit::cli::RunFn;
 using dosekit::cli::UsageError;
 namespace dem = dosekit::dem;
 
-// flag -> CaseConfig field (flags override the TOML file), and what --help says of it. The
-// values go to dem::set_field as written: ground_dem parses and validates them (dem::validate),
-// so the ranges live in one place.
-struct RunFlag {
-  const char* flag;
-  const char* field;
-  const char* help;
-};
-
-/// --help's type of a run flag's value (ground_dem parses it).
-const char* value_type(const std::string& field) {
-  for (const char* text :
-       {"g_profile_csv", "contact", "cohesion_model", "init_bed_csv", "out_dir"}) {
-    if (field == text) return "TEXT";
-  }
-  for (const char* count :
-       {"particles", "seed", "threads", "vtk_every", "checkpoint_every", "kill_after_steps"}) {
-    if (field == count) return "INT";
-  }
-  return "NUM";
-}
-
+using RunFlag = dosekit::cli::DemRunFlag;
 const std::vector<RunFlag>& run_flags() {
-  static const std::vector<RunFlag> m = {
-      {"g", "g_m_s2", "gravity along the hopper axis (m/s^2)"},
-      {"g-profile", "g_profile_csv", "gravity against time, CSV t_s,g (s, m/s^2)"},
-      {"diameter", "diameter_m", "mean grain diameter (m)"},
-      {"orifice", "orifice_m", "outlet width (m)"},
-      {"width", "width_m", "box width (m)"},
-      {"particles", "particles", "number of grains"},
-      {"friction", "friction", "grain-grain friction coefficient (-)"},
-      {"wall-friction", "wall_friction", "grain-wall friction coefficient (-)"},
-      {"restitution", "restitution", "normal restitution coefficient, 0..1 (-)"},
-      {"stiffness", "stiffness_n_m", "normal contact stiffness, linear law (N/m)"},
-      {"contact", "contact", "contact law: linear or hertz"},
-      {"young", "young_pa", "Young's modulus, hertz law (Pa)"},
-      {"cohesion-model", "cohesion_model", "cohesion law: none, sjkr (hertz only) or vdw"},
-      {"cohesion-energy-density", "cohesion_energy_density_j_m3",
-       "sjkr: cohesion energy density k_c (J/m^3)"},
-      {"hamaker", "hamaker_j", "vdw: Hamaker constant (J)"},
-      {"cutoff", "vdw_cutoff_m", "vdw: surface gap beyond which the force is zero (m)"},
-      {"min-separation", "vdw_min_separation_m",
-       "vdw: gap below which the force is held (m; default 4e-10)"},
-      {"bond", "bond_lunar",
-       "cohesion strength: pull-off of two mean grains = B x a mean grain's weight at 1.62 m/s^2"},
-      {"cohesion", "cohesion_n", "removed (use --cohesion-model and --bond); 0 is accepted"},
-      {"rolling-friction", "rolling_friction", "rolling friction coefficient (-)"},
-      {"dt", "dt_s", "time step (s; default from the contact time)"},
-      {"seed", "seed", "random seed of the fill"},
-      {"threads", "threads", "worker threads"},
-      {"t-max", "t_max_s", "longest discharge after the gate opens (s)"},
-      {"jam-window", "jam_window_s", "no outflow for this long is a jam (s)"},
-      {"throat-angle", "throat_angle_deg", "hopper throat half-angle (deg)"},
-      {"slot-thickness", "slot_thickness_m", "slot scenario: thickness of the slab (m)"},
-      {"init", "init_bed_csv", "start from this settled bed (bed.csv) instead of filling"},
-      {"out", "out_dir", "directory for discharge.csv, case.json, bed.csv, VTK"},
-      {"vtk-every", "vtk_every", "write a VTK frame every N steps (0: none)"},
-      {"checkpoint-every", "checkpoint_every", "write a checkpoint every N steps (0: none)"},
-      {"kill-after-steps", "kill_after_steps", "test hook: stop as if killed after N steps"},
-      {"density", "density_kg_m3", "grain density (kg/m^3)"},
-      {"settle-t-max", "settle_t_max_s", "longest settling before the gate opens (s)"},
-  };
-  return m;
+  return dosekit::cli::dem_run_flags();
 }
 
 std::string flag_of(const std::string& field) {
@@ -242,7 +183,7 @@ RunFn setup_dem_run(CLI::App& app) {
     o->options.push_back(
         app.add_option_function<std::string>(
                "--" + flag, [o, flag](const std::string& v) { o->values[flag] = v; }, f.help)
-            ->type_name(value_type(f.field)));
+            ->type_name(dosekit::cli::dem_value_type(f.field)));
   }
   add_string(app, "--resume", o->resume,
              "continue the checkpointed case in this directory; only --threads and "

@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dosekit/cli/command.hpp"
+#include "dosekit/cli/dem_flags.hpp"
 #include "dosekit/cli/figures.hpp"
 #include "dosekit/dem/case/run.hpp"
 #include "dosekit/dem/sweep/campaign.hpp"
@@ -46,58 +47,17 @@ const std::set<std::string>& excluded_fields() {
   return s;
 }
 
-/// Run flags as `dem run` names them: flag -> CaseConfig field, and what --help says.
-struct RunFlag {
-  const char* flag;
-  const char* field;
-  const char* help;
-};
+using RunFlag = dosekit::cli::DemRunFlag;
 
-/// --help's type of a run flag's value (ground_dem parses it).
-const char* value_type(const std::string& field) {
-  for (const char* text :
-       {"g_profile_csv", "contact", "cohesion_model", "init_bed_csv", "out_dir"}) {
-    if (field == text) return "TEXT";
-  }
-  for (const char* count :
-       {"particles", "seed", "threads", "vtk_every", "checkpoint_every", "kill_after_steps"}) {
-    if (field == count) return "INT";
-  }
-  return "NUM";
-}
-
+/// `dem run`'s flags (dem_flags.hpp) but for the fields a sweep sets itself.
 const std::vector<RunFlag>& flag_fields() {
-  static const std::vector<RunFlag> m = {
-      {"diameter", "diameter_m", "mean grain diameter (m)"},
-      {"orifice", "orifice_m", "outlet width (m)"},
-      {"width", "width_m", "box width (m)"},
-      {"particles", "particles", "number of grains"},
-      {"friction", "friction", "grain-grain friction coefficient (-)"},
-      {"wall-friction", "wall_friction", "grain-wall friction coefficient (-)"},
-      {"restitution", "restitution", "normal restitution coefficient, 0..1 (-)"},
-      {"stiffness", "stiffness_n_m", "normal contact stiffness, linear law (N/m)"},
-      {"contact", "contact", "contact law: linear or hertz"},
-      {"young", "young_pa", "Young's modulus, hertz law (Pa)"},
-      {"cohesion-model", "cohesion_model", "cohesion law: none, sjkr (hertz only) or vdw"},
-      {"cohesion-energy-density", "cohesion_energy_density_j_m3",
-       "sjkr: cohesion energy density k_c (J/m^3)"},
-      {"hamaker", "hamaker_j", "vdw: Hamaker constant (J)"},
-      {"cutoff", "vdw_cutoff_m", "vdw: surface gap beyond which the force is zero (m)"},
-      {"min-separation", "vdw_min_separation_m",
-       "vdw: gap below which the force is held (m; default 4e-10)"},
-      {"bond", "bond_lunar",
-       "cohesion strength: pull-off of two mean grains = B x a mean grain's weight at 1.62 m/s^2"},
-      {"cohesion", "cohesion_n", "removed (use --cohesion-model and --bond); 0 is accepted"},
-      {"rolling-friction", "rolling_friction", "rolling friction coefficient (-)"},
-      {"dt", "dt_s", "time step (s; default from the contact time)"},
-      {"t-max", "t_max_s", "longest discharge after the gate opens (s)"},
-      {"jam-window", "jam_window_s", "no outflow for this long is a jam (s)"},
-      {"throat-angle", "throat_angle_deg", "hopper throat half-angle (deg)"},
-      {"slot-thickness", "slot_thickness_m", "slot scenario: thickness of the slab (m)"},
-      {"init", "init_bed_csv", "start every case from this settled bed (bed.csv)"},
-      {"density", "density_kg_m3", "grain density (kg/m^3)"},
-      {"settle-t-max", "settle_t_max_s", "longest settling before the gate opens (s)"},
-  };
+  static const std::vector<RunFlag> m = [] {
+    std::vector<RunFlag> v;
+    for (const RunFlag& f : dosekit::cli::dem_run_flags()) {
+      if (!excluded_fields().count(f.field)) v.push_back(f);
+    }
+    return v;
+  }();
   return m;
 }
 
@@ -450,7 +410,7 @@ RunFn setup_dem_sweep(CLI::App& app) {
     const std::string flag = f.flag;
     app.add_option_function<std::string>(
            "--" + flag, [o, flag](const std::string& v) { o->values[flag] = v; }, f.help)
-        ->type_name(value_type(f.field));
+        ->type_name(dosekit::cli::dem_value_type(f.field));
   }
   app.add_option("--runner", o->runner, "test hook: fake replaces the DEM by a Beverloo law")
       ->check(CLI::IsMember({"dem", "fake"}))

@@ -38,6 +38,7 @@ Json to_json(const dem::CaseResult& r, const dem::CaseConfig& c) {
   j["scenario"] = c.scenario;
   j["particles"] = r.particles;
   j["porosity"] = r.porosity;
+  j["packing"] = dem::to_string(r.packing);
   j["mass_rate_kg_s"] = r.mass_rate_kg_s;
   j["mass_rate_ci95_kg_s"] = r.mass_rate_ci95_kg_s;
   j["mass_rate_steady"] = r.mass_rate_steady;
@@ -56,6 +57,9 @@ Json to_json(const dem::CaseResult& r, const dem::CaseConfig& c) {
     j["steady_reason"] = r.steady_reason;
   }
   j["beverloo_C"] = r.beverloo_C;
+  j["head_m"] =
+      dosekit::cli::opt_json(r.head_m > 0.0 ? std::optional<double>(r.head_m) : std::nullopt);
+  j["reinserted"] = r.reinserted;
   if (c.scenario == "slot") j["mass_rate_per_m_kg_s_m"] = r.mass_rate_kg_s / c.slot_thickness_m;
   j["t_empty_s"] = dosekit::cli::opt_json(r.t_empty_s);
   j["jammed"] = r.jammed;
@@ -136,6 +140,9 @@ int run_dem(const DemRunCmd& o) {
     } else {
       cfg = dem::default_case(scenario.empty() ? "fig8" : scenario);
     }
+    // --head without --particles (and without a case file) fills as many grains as it needs.
+    if (o.values.contains("head") && !o.values.contains("particles") && !o.config)
+      cfg.particles = 0;
     for (const RunFlag& f : run_flags()) {
       if (const auto it = o.values.find(f.flag); it != o.values.end()) {
         try {

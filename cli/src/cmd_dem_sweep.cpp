@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstdint>
 #include <exception>
+#include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -81,6 +83,8 @@ dem::CaseConfig base_config(const std::string& scenario,
   } catch (const std::exception& e) {
     throw UsageError("--scenario: " + std::string(e.what()));
   }
+  // A head without a grain count fills as many grains as the head needs (as `dem run`).
+  if (flags.contains("head_m") && !flags.contains("particles")) cfg.particles = 0;
   for (const auto& [name, value] : flags) {
     try {
       dem::set_field(cfg, name, value);
@@ -114,8 +118,11 @@ dem::CaseRunner make_dem_runner(const dem::CaseConfig& base, std::int64_t thread
     cfg.threads = threads;
     const dem::CaseResult r = dem::run_case(cfg);
     dem::CaseOutcome o;
-    o.mass_rate_kg_s = r.mass_rate_kg_s;
-    o.mass_rate_ci95_kg_s = r.mass_rate_ci95_kg_s;
+    // Only a steady window's rate is a reference; a transient fit (no window) stays in the
+    // stored result_json but gives the table no rate.
+    const double none = std::numeric_limits<double>::quiet_NaN();
+    o.mass_rate_kg_s = r.mass_rate_steady ? r.mass_rate_kg_s : none;
+    o.mass_rate_ci95_kg_s = r.mass_rate_steady ? r.mass_rate_ci95_kg_s : none;
     o.t_empty_s = r.t_empty_s;
     o.jammed = r.jammed;
     o.particles = static_cast<std::int64_t>(r.particles);
@@ -379,8 +386,13 @@ int run_dem_sweep(SweepCmd& o) {
   if (export_csv) {
     dem::write_table_csv(*export_csv, rows);
     const std::string sidecar = sidecar_path(*export_csv);
+    // The sidecar travels with the table (it is committed with it): paths relative to its own
+    // directory, so that it names no machine's directories.
     Json side = out;
-    side["csv"] = *export_csv;
+    const std::filesystem::path here =
+        std::filesystem::absolute(std::filesystem::path(sidecar).parent_path());
+    side["db"] = std::filesystem::absolute(db_path).lexically_proximate(here).generic_string();
+    side["csv"] = std::filesystem::path(*export_csv).filename().generic_string();
     side["columns"] = dem::kTableCsvHeader;
     write_text(sidecar, dosekit::cli::dump_json(side, 2));
     out["export"] = *export_csv;

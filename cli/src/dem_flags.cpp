@@ -10,7 +10,17 @@ const std::vector<DemRunFlag>& dem_run_flags() {
       {"diameter", "diameter_m", "mean grain diameter (m)"},
       {"orifice", "orifice_m", "outlet width (m)"},
       {"width", "width_m", "box width (m)"},
-      {"particles", "particles", "number of grains"},
+      {"particles", "particles", "number of grains (0: as many as --head needs)"},
+      {"head", "head_m",
+       "constant head: every grain that leaves is put back above the bed, so the fill stays at "
+       "least this high above the outlet (m; default: none, the bed drains)"},
+      {"packing", "packing", "fill protocol: poured (default) or dense (porosity 0.36)"},
+      {"fill-friction", "fill_friction",
+       "dense packing: friction coefficient while the bed settles (-; default 0.05)"},
+      {"steady-ci", "steady_ci_rel",
+       "with --head: stop once the steady rate's 95 % interval is this fraction of it (0: at "
+       "--t-max; default 0.02)"},
+      {"box-height", "box_height_m", "height of the straight box above the converging part (m)"},
       {"friction", "friction", "grain-grain friction coefficient (-)"},
       {"wall-friction", "wall_friction", "grain-wall friction coefficient (-)"},
       {"restitution", "restitution", "normal restitution coefficient, 0..1 (-)"},
@@ -48,7 +58,7 @@ const std::vector<DemRunFlag>& dem_run_flags() {
 
 const char* dem_value_type(const std::string& field) {
   for (const char* text :
-       {"g_profile_csv", "contact", "cohesion_model", "init_bed_csv", "out_dir"}) {
+       {"g_profile_csv", "contact", "cohesion_model", "init_bed_csv", "out_dir", "packing"}) {
     if (field == text) return "TEXT";
   }
   for (const char* count :

@@ -81,6 +81,12 @@ TEST(CliDemRun, BadInputExitsTwoNamingTheOption) {
                      "--bond");
   expect_usage_error("dem run --cohesion-model sjkr --bond 2 --json", "hertz");
   expect_usage_error("dem run --cohesion-energy-density 1e4 --json", "sjkr");
+  // The constant head: inside the container (fig8: 26 mm), with enough grains to reach it.
+  expect_usage_error("dem run --head 0.03 --json", "--head");
+  expect_usage_error("dem run --head 0.03 --json", "container");
+  expect_usage_error("dem run --head 0.02 --particles 5000 --json", "needs at least");
+  expect_usage_error("dem run --packing tamped --json", "--packing");
+  expect_usage_error("dem run --packing dense --fill-friction -1 --json", "--fill-friction");
 }
 
 TEST(CliDemRun, JsonReportsTheBondNumberAtTheCasesGravityAndNullWithoutCohesion) {

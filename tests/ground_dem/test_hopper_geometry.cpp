@@ -95,3 +95,22 @@ TEST(HopperGeometry, HeapedBedIsMeasuredBelowItsSlopingSurface) {
   const std::vector<dem::Grain> layer = {{0, 0, 0.5e-3, 1e-3}, {1e-3, 0, 0.5e-3, 1e-3}};
   EXPECT_EQ(dem::bed_porosity(sc, layer, 1e-3), 1.0);
 }
+
+TEST(HopperGeometry, StraightSectionIsMeasuredInItsCoreAwayFromTheLooseWallLayer) {
+  // A silo bed: a cubic lattice (porosity 1 - pi/6) in its core, and a looser ring of grains
+  // within 2 d of the side walls. The core measurement reads the lattice's porosity only.
+  const dem::CaseConfig c = dem::default_case("silo");  // 20 mm box
+  const dem::Scenario sc = dem::build_scenario(c, 1.3e-3);
+  const double s = 1e-3, hw = 0.5 * c.width_m;
+  std::vector<dem::Grain> bed;
+  for (double z = 0.5 * s; z < 12e-3; z += s) {
+    for (double x = -hw + 0.5 * s; x < hw; x += s) {
+      for (double y = -hw + 0.5 * s; y < hw; y += s) {
+        const bool ring = std::max(std::abs(x), std::abs(y)) > hw - 2.0 * s;
+        const long k = std::lround((x + y + z) / s);
+        if (!ring || k % 2 == 0) bed.push_back({x, y, z, s});  // half the ring's sites empty
+      }
+    }
+  }
+  EXPECT_NEAR(dem::bed_porosity(sc, bed, s), 1.0 - std::numbers::pi / 6.0, 1e-9);
+}

@@ -3,9 +3,11 @@
 // Most use the documented test hook `--runner fake` (a deterministic Beverloo law) so that
 // they take milliseconds; one small real-DEM sweep checks the wiring to run_case.
 #include <gtest/gtest.h>
+
 #include <sqlite3.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -82,6 +84,9 @@ TEST(DemSweepCli, JsonReportsCountsTableFitAndWritesCsvWithSidecar) {
   const json side = json::parse(read_file((dir / "table.json").string()));
   EXPECT_EQ(side["table"], j["table"]);
   EXPECT_EQ(side["code_version"], j["code_version"]);
+  // The sidecar is committed beside its table: it names no machine's directory.
+  EXPECT_EQ(side["db"], "r.sqlite");
+  EXPECT_EQ(side["csv"], "table.csv");
 
   // The same command again runs nothing and gives the same table.
   const json again = run_json(kFake + "--db " + db);
@@ -181,6 +186,10 @@ TEST(DemSweepCli, BadOptionsAreNamed) {
   expect_usage_error(run_dosekit("dem sweep --g 1 --seeds 2 --fake-kill-at 1" + db),
                      "--fake-kill-at");
   expect_usage_error(run_dosekit("dem sweep --g 1 --seeds 1 --friction -1" + db), "--friction");
+  // The constant head reaches every case and is checked there, before the store is opened.
+  expect_usage_error(run_dosekit("dem sweep --g 1 --seeds 1 --head 0.05" + db), "--head");
+  expect_usage_error(run_dosekit("dem sweep --g 1 --seeds 1 --head 0.02 --particles 100" + db),
+                     "needs at least");
   EXPECT_FALSE(fs::exists(dir / "r.sqlite"));
 }
 
@@ -264,11 +273,13 @@ TEST(DemSweepCli, SmallRealDemSweepStoresRunCaseResults) {
     EXPECT_EQ(inputs["particles"], 40);
     EXPECT_EQ(inputs["g_m_s2"], g);
     const json result = json::parse(o->result_json);
-    EXPECT_EQ(result["mass_rate_kg_s"].get<double>(), o->mass_rate_kg_s);
     EXPECT_EQ(j["table"][i]["runs"], 1);
-    if (!o->jammed) {
-      EXPECT_EQ(j["table"][i]["mass_rate_kg_s"].get<double>(), o->mass_rate_kg_s);
-    }
+    // 40 grains never give a steady window: the transient fit stays in the stored result but
+    // the store and the table carry no rate (only a steady window's rate is a reference).
+    ASSERT_FALSE(result["mass_rate_steady"].get<bool>());
+    EXPECT_GT(result["mass_rate_kg_s"].get<double>(), 0.0);
+    EXPECT_TRUE(std::isnan(o->mass_rate_kg_s));
+    if (!o->jammed) EXPECT_TRUE(j["table"][i]["mass_rate_kg_s"].is_null()) << j["table"][i];
   }
   const json again = run_json(args + " --threads 2");  // threads are not part of a case
   EXPECT_EQ(again["cases_skipped"], 2);

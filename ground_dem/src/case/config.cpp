@@ -8,6 +8,7 @@
 
 #include "dosekit/dem/case/config_fields.hpp"
 #include "dosekit/dem/case/run.hpp"
+#include "dosekit/dem/case/scenario/hopper.hpp"
 
 namespace dosekit::dem {
 
@@ -65,6 +66,28 @@ std::optional<CohesionModel> cohesion_model_from_string(std::string_view name) {
   return std::nullopt;
 }
 
+const char* to_string(Packing packing) {
+  switch (packing) {
+    case Packing::poured:
+      return "poured";
+    case Packing::dense:
+      return "dense";
+  }
+  return "unknown";
+}
+
+std::optional<Packing> packing_from_string(std::string_view name) {
+  if (name == "poured") return Packing::poured;
+  if (name == "dense") return Packing::dense;
+  return std::nullopt;
+}
+
+std::string format_brief(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
 std::string format_double(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.17g", v);
@@ -111,6 +134,13 @@ struct TextSetter {
       throw ConfigError(key, key + " must be none, sjkr or vdw, got '" + value + "'");
     }
     f = *model;
+    found = true;
+  }
+  void operator()(const char* name, Packing& f) {
+    if (key != name) return;
+    const std::optional<Packing> packing = packing_from_string(value);
+    if (!packing) throw ConfigError(key, key + " must be poured or dense, got '" + value + "'");
+    f = *packing;
     found = true;
   }
   void operator()(const char* name, double& f) {
@@ -178,6 +208,7 @@ std::string config_to_json(const CaseConfig& cfg) {
     void operator()(const char* n, const std::string& f) { k(n), o += json_string(f); }
     void operator()(const char* n, const ContactLaw& f) { k(n), o += json_string(to_string(f)); }
     void operator()(const char* n, const CohesionModel& f) { k(n), o += json_string(to_string(f)); }
+    void operator()(const char* n, const Packing& f) { k(n), o += json_string(to_string(f)); }
     void operator()(const char* n, const double& f) {
       k(n);
       o += std::isfinite(f) ? format_double(f) : "null";
@@ -198,6 +229,9 @@ std::string config_to_text(const CaseConfig& cfg) {
       o += std::string(n) + "=" + to_string(f) + "\n";
     }
     void operator()(const char* n, const CohesionModel& f) {
+      o += std::string(n) + "=" + to_string(f) + "\n";
+    }
+    void operator()(const char* n, const Packing& f) {
       o += std::string(n) + "=" + to_string(f) + "\n";
     }
     void operator()(const char* n, const double& f) {
@@ -267,6 +301,7 @@ namespace {
 void require(bool ok, const char* field, const std::string& msg) {
   if (!ok) throw ConfigError(field, std::string(field) + " " + msg);
 }
+
 }  // namespace
 
 namespace {
@@ -312,6 +347,39 @@ void validate_cohesion(const CaseConfig& c) {
 }
 }  // namespace
 
+namespace {
+// The constant head: inside the container, and a fill that reaches it.
+void validate_head(const CaseConfig& c) {
+  require(c.head_m >= 0.0, "head_m", "must be >= 0 (m, 0 = no constant head)");
+  require(c.steady_ci_rel >= 0.0 && c.steady_ci_rel < 1.0, "steady_ci_rel", "must be in [0, 1)");
+  require(c.fill_friction >= 0.0, "fill_friction", "must be >= 0");
+  if (c.head_m == 0.0) {
+    require(c.particles > 0 || !c.init_bed_csv.empty(), "particles",
+            "0 (as many as the head needs) needs head_m > 0");
+    return;
+  }
+  const double top = container_top_m(c);
+  require(c.head_m <= top, "head_m",
+          "is above the container: a head of " + format_brief(c.head_m) + " m asked, the " +
+              c.scenario + " container's top is " + format_brief(top) +
+              " m above the outlet (raise box_height_m)");
+  if (!c.init_bed_csv.empty()) return;  // the bed's own height is checked once it is read
+  const std::int64_t need = head_fill_grains(c);
+  require(c.particles == 0 || c.particles >= need, "particles",
+          "too few for the head: " + format_brief(c.head_m) + " m needs at least " +
+              std::to_string(need) + " grains, " + std::to_string(c.particles) +
+              " asked (give 0 for as many as the head needs)");
+  if (c.scenario == "fig8") {
+    const std::int64_t fit = fig8_capacity_grains(c);
+    require(std::max(need, c.particles) <= fit, "head_m",
+            "does not fit in the fig8 box: a head of " + format_brief(c.head_m) + " m needs " +
+                std::to_string(need) + " grains, " + std::to_string(fit) +
+                " fit below the top of the box at porosity " + format_brief(kLoosePorosity) +
+                " (raise box_height_m)");
+  }
+}
+}  // namespace
+
 StepLimits step_limits(const CaseConfig& c) {
   const double d_min = 2.0 * c.diameter_m / (1.0 + c.size_ratio);
   const double m_min = c.density_kg_m3 * std::numbers::pi / 6.0 * d_min * d_min * d_min;
@@ -343,6 +411,25 @@ std::int64_t fig8_capacity_grains(const CaseConfig& c) {
   return static_cast<std::int64_t>(std::floor(volume * (1.0 - kLoosePorosity) / grain));
 }
 
+double container_top_m(const CaseConfig& c) {
+  if (c.scenario == "fig8") return 2.0 * c.stage_height_m + c.box_height_m;
+  if (c.scenario == "slot") {
+    const double half = 0.5 * c.throat_angle_deg * std::numbers::pi / 180.0;
+    return 0.5 * (c.width_m - c.orifice_m) / std::tan(half) + c.box_height_m;
+  }
+  return c.box_height_m;  // silo: a flat floor under a straight box
+}
+
+std::int64_t head_fill_grains(const CaseConfig& c) {
+  if (c.head_m <= 0.0) return 0;
+  const double d_max = c.size_ratio * 2.0 * c.diameter_m / (1.0 + c.size_ratio);
+  const Scenario sc = build_scenario(c, d_max);
+  const double volume = hopper_volume(sc, 0.0, c.head_m + 2.0 * d_max);
+  const double d = c.diameter_m, sd = c.diameter_sd_rel;
+  const double grain = std::numbers::pi / 6.0 * d * d * d * (1.0 + 3.0 * sd * sd);
+  return static_cast<std::int64_t>(std::ceil(volume * (1.0 - kDensePorosity) / grain));
+}
+
 void validate(const CaseConfig& c) {
   require(c.scenario == "fig8" || c.scenario == "slot" || c.scenario == "silo", "scenario",
           "must be fig8, slot or silo, got '" + c.scenario + "'");
@@ -363,7 +450,7 @@ void validate(const CaseConfig& c) {
             "must lie between the orifice and the width");
     require(c.stage_height_m > 0.0, "stage_height_m", "must be > 0");
     require(c.box_height_m > 0.0, "box_height_m", "must be > 0");
-    if (c.init_bed_csv.empty()) {
+    if (c.init_bed_csv.empty() && c.particles > 0) {
       const std::int64_t fit = fig8_capacity_grains(c);
       require(c.particles <= fit, "particles",
               "does not fit in the fig8 box: " + std::to_string(c.particles) + " grains asked, " +
@@ -375,8 +462,9 @@ void validate(const CaseConfig& c) {
   require(c.throat_angle_deg > 0.0 && c.throat_angle_deg < 180.0, "throat_angle_deg",
           "must be in (0, 180)");
   require(c.slot_thickness_m > 0.0, "slot_thickness_m", "must be > 0");
-  require(c.particles >= 1 && c.particles <= 20000000, "particles",
-          "must be in [1, 2e7], got " + std::to_string(c.particles));
+  require(c.particles >= 0 && c.particles <= 20000000, "particles",
+          "must be in [0, 2e7] (0: as many as head_m needs), got " + std::to_string(c.particles));
+  validate_head(c);
   require(c.density_kg_m3 > 0.0, "density_kg_m3", "must be > 0");
   require(c.friction >= 0.0, "friction", "must be >= 0, got " + format_double(c.friction));
   require(c.wall_friction >= 0.0, "wall_friction", "must be >= 0");

@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -43,6 +44,8 @@ const char* to_string(StopReason reason) {
       return "t_max";
     case StopReason::killed:
       return "killed";
+    case StopReason::steady:
+      return "steady";
   }
   return "unknown";
 }
@@ -50,7 +53,9 @@ const char* to_string(StopReason reason) {
 namespace {
 
 constexpr std::uint64_t kSettleCheckEvery = 200;  // steps between kinetic-energy checks
-constexpr char kMagic[16] = "DOSEKIT-DEM-CK1";
+constexpr char kMagic[16] = "DOSEKIT-DEM-CK2";
+constexpr char kMagicOld[16] = "DOSEKIT-DEM-CK1";  // before the constant head and the packing
+constexpr double kSteadyCheckEvery_s = 0.05;       // head runs: steady-stop test period
 
 // The phase of a run; stored in checkpoints as its 4-byte value.
 enum class RunPhase : std::int32_t {
@@ -74,6 +79,19 @@ struct RunState {
   std::uint64_t escaped = 0;
   std::uint64_t n_active = 0;
   std::vector<std::pair<double, double>> discharge;
+  // Packing::dense: 0 while the bed settles frictionless, 1 once the friction is back.
+  std::int32_t settle_stage = 0;
+  // Constant head (CaseConfig::head_m): the re-insertion layer and what waits for it.
+  double z_insert = 0.0;        ///< centre height of the re-insertion layer (m)
+  double insert_every_s = 0.0;  ///< time for a grain released at rest to fall d_max (s)
+  double next_insert_t = 0.0;
+  double next_steady_t = 0.0;    ///< next steady-stop test (s after opening)
+  double mass_in = 0.0;          ///< mass put back (kg)
+  std::uint64_t grains_out = 0;  ///< grains that left through the outlet
+  std::uint64_t reinserted = 0;
+  std::uint64_t insert_batches = 0;
+  std::uint64_t pending_max = 0;  ///< most grains ever waiting for a free spot
+  std::vector<double> pending_r;  ///< radii of the grains that left and wait to be put back
 };
 
 struct Engine {
@@ -142,6 +160,15 @@ void set_gate(Engine& e, bool open) {
     g.enabled = !open;
 }
 
+// The contact laws of the settling or the discharge: Packing::dense settles with
+// mu = fill_friction and mu_r = 0.
+void set_laws(Engine& e, bool filling) {
+  const CaseConfig& c = e.cfg;
+  e.sys.prm.pair = case_contact_law(c, filling ? c.fill_friction : c.friction);
+  e.sys.prm.wall = case_contact_law(c, filling ? c.fill_friction : c.wall_friction);
+  if (filling) e.sys.prm.pair.rolling.mu_r = e.sys.prm.wall.rolling.mu_r = 0.0;
+}
+
 // Everything but the grains: scenario, laws, step, gravity.
 void prepare(Engine& e) {
   const CaseConfig& c = e.cfg;
@@ -152,8 +179,7 @@ void prepare(Engine& e) {
   e.d_max = c.size_ratio * d_min;
   e.sc = build_scenario(c, e.d_max);
   e.sys.walls = e.sc.walls;
-  e.sys.prm.pair = case_contact_law(c, c.friction);
-  e.sys.prm.wall = case_contact_law(c, c.wall_friction);
+  set_laws(e, c.packing == Packing::dense);
   e.sys.prm.dt_s = c.dt_s > 0.0 ? c.dt_s : e.lim.dt_auto_s;
   e.sys.prm.skin_m = c.skin_rel * c.diameter_m;
   e.sys.prm.periodic = e.sc.periodic;
@@ -174,12 +200,18 @@ void fill(Engine& e) {
     bed = read_bed_csv(c.init_bed_csv);
   } else {
     SizeSampler sizes(c.diameter_m, c.diameter_sd_rel, c.size_ratio, c.seed);
-    bed = insert_grains(e.sc, static_cast<std::size_t>(c.particles), sizes);
+    const std::int64_t count = c.particles > 0 ? c.particles : head_fill_grains(c);
+    bed = insert_grains(e.sc, static_cast<std::size_t>(count), sizes);
   }
   double z_top = 0.0;
   for (const auto& g : bed) {
     e.sys.p.add(g.x, g.y, g.z, 0.5 * g.d, c.density_kg_m3);
     z_top = std::max(z_top, g.z);
+  }
+  if (c.head_m > 0.0 && !c.init_bed_csv.empty() && z_top + 0.5 * e.d_mean < c.head_m) {
+    throw ConfigError("head_m", "the bed in '" + c.init_bed_csv + "' reaches " +
+                                    format_brief(z_top + 0.5 * e.d_mean) +
+                                    " m, below the head of " + format_brief(c.head_m) + " m");
   }
   e.sc.bounds.hi.z = z_top + 4.0 * e.d_max;
   e.sys.prm.bounds = e.sc.bounds;
@@ -325,6 +357,17 @@ void scalars_io(IO& io, Engine& e) {
   io.pod(st.escaped);
   io.pod(st.n_active);
   io.vec(st.discharge);
+  io.pod(st.settle_stage);
+  io.pod(st.z_insert);
+  io.pod(st.insert_every_s);
+  io.pod(st.next_insert_t);
+  io.pod(st.next_steady_t);
+  io.pod(st.mass_in);
+  io.pod(st.grains_out);
+  io.pod(st.reinserted);
+  io.pod(st.insert_batches);
+  io.pod(st.pending_max);
+  io.vec(st.pending_r);
   std::vector<std::uint8_t> flags;
   for (const auto& w : s.walls)
     flags.push_back(static_cast<std::uint8_t>((w.enabled ? 1 : 0) | (w.hole_open ? 2 : 0)));
@@ -363,6 +406,8 @@ void read_checkpoint(const std::string& dir, Engine& e, bool config_only) {
   if (!r.f) throw std::runtime_error("no checkpoint in '" + dir + "' (checkpoint.bin)");
   char magic[16];
   r.f.read(magic, sizeof magic);
+  if (r.f && std::memcmp(magic, kMagicOld, sizeof magic) == 0)
+    throw std::runtime_error(r.path + ": a checkpoint of an older dosekit (format CK1); rerun it");
   if (!r.f || std::memcmp(magic, kMagic, sizeof magic) != 0)
     throw std::runtime_error(r.path + ": not a dosekit DEM checkpoint");
   e.cfg = config_from_text(r.str());
@@ -378,6 +423,9 @@ void read_checkpoint(const std::string& dir, Engine& e, bool config_only) {
   e.sys.gravity = GravityProfile::from_table(gt, gv);
   scalars_io(r, e);
   read_grains_state(in, r.path, e.sys);
+  // prepare() set the laws of a settling bed; a dense bed past its frictionless stage has its
+  // friction back.
+  if (e.st.phase == RunPhase::discharging || e.st.settle_stage == 1) set_laws(e, false);
 }
 
 std::string coarse_note(const CaseConfig& c) {
@@ -407,6 +455,99 @@ double time_bed_below_two_orifices(const Engine& e, double bulk_density_kg_m3) {
   return e.st.mass_initial < mass_2d ? 0.0 : std::numeric_limits<double>::infinity();
 }
 
+// ---- constant head (CaseConfig::head_m) ----
+// A 64-bit mix of (seed, batch, k): the re-insertion's site order, the same on any thread
+// count and after a resume (no generator state to carry).
+std::uint64_t mix(std::uint64_t a, std::uint64_t b, std::uint64_t c) {
+  std::uint64_t z = a * 0x9E3779B97F4A7C15ULL ^ (b + 0xBF58476D1CE4E5B9ULL) * 0x94D049BB133111EBULL;
+  z ^= c + 0x2545F4914F6CDD1DULL + (z << 6) + (z >> 2);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+// At the gate's opening: the layer the grains that leave are put back into, one d_max above
+// the settled bed's highest grain and at least head_m, and the domain's top above it.
+void start_head(Engine& e) {
+  const Particles& p = e.sys.p;
+  double z_top = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.active[i]) z_top = std::max(z_top, p.z[i] + p.r[i]);
+  }
+  RunState& st = e.st;
+  st.z_insert = std::max(z_top, e.cfg.head_m) + e.d_max;
+  e.sc.bounds.hi.z = std::max(e.sc.bounds.hi.z, st.z_insert + 4.0 * e.d_max);
+  e.sys.prm.bounds = e.sc.bounds;
+  const double g = norm(e.sys.gravity.at(0.0));
+  st.insert_every_s = std::sqrt(2.0 * e.d_max / g);
+  st.next_insert_t = e.sys.t_s;
+}
+
+// Puts waiting grains back, at rest, at free sites of the re-insertion layer: a lattice of
+// 1.1 d_max over the fill footprint (insert_grains' spacing, clear of the walls), visited in a
+// seeded order; a site is free when no grain near the layer overlaps a sphere of d_max there.
+// Grains that find no site wait for the next batch. Adds grains, so the lists are rebuilt.
+void put_back(Engine& e) {
+  RunState& st = e.st;
+  Particles& p = e.sys.p;
+  const Scenario& sc = e.sc;
+  const double s = 1.1 * e.d_max;
+  const auto nx = static_cast<std::size_t>(std::floor((sc.fill_x1 - sc.fill_x0) / s));
+  const auto ny = static_cast<std::size_t>(std::floor((sc.fill_y1 - sc.fill_y0) / s));
+  const double sx = (sc.fill_x1 - sc.fill_x0) / static_cast<double>(nx);
+  const double sy = (sc.fill_y1 - sc.fill_y0) / static_cast<double>(ny);
+  // Grains that could touch a new one: centres within r_max + d_max/2 of the layer.
+  const double reach = e.d_max;
+  std::vector<std::array<double, 4>> near;  // x, y, z, r
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.active[i] && std::abs(p.z[i] - st.z_insert) < reach)
+      near.push_back({p.x[i], p.y[i], p.z[i], p.r[i]});
+  }
+  std::vector<std::pair<std::uint64_t, std::size_t>> order(nx * ny);
+  for (std::size_t k = 0; k < order.size(); ++k)
+    order[k] = {mix(e.cfg.seed, st.insert_batches, k), k};
+  std::sort(order.begin(), order.end());
+  ++st.insert_batches;
+  std::size_t placed = 0;
+  const double r_new = 0.5 * e.d_max;  // a site is sized for the largest grain
+  for (const auto& [key, k] : order) {
+    if (placed == st.pending_r.size()) break;
+    const double x = sc.fill_x0 + (static_cast<double>(k % nx) + 0.5) * sx;
+    const double y = sc.fill_y0 + (static_cast<double>(k / nx) + 0.5) * sy;
+    bool free = true;
+    for (const auto& q : near) {
+      const double dx = q[0] - x, dy = q[1] - y, dz = q[2] - st.z_insert, rr = q[3] + r_new;
+      if (dx * dx + dy * dy + dz * dz < rr * rr) {
+        free = false;
+        break;
+      }
+    }
+    if (!free) continue;
+    const double r = st.pending_r[placed++];
+    p.add(x, y, st.z_insert, r, e.cfg.density_kg_m3);
+    near.push_back({x, y, st.z_insert, r_new});
+    st.mass_in += p.m.back();
+  }
+  if (placed == 0) return;
+  st.pending_r.erase(st.pending_r.begin(), st.pending_r.begin() + static_cast<long>(placed));
+  st.reinserted += placed;
+  st.n_active += placed;
+  e.sys.rebuild();
+}
+
+SteadyOptions steady_options(const Engine& e, double bulk_density_kg_m3) {
+  const CaseConfig& c = e.cfg;
+  const RunState& st = e.st;
+  const double g = norm(e.sys.gravity.at(0.0));  // at the opening (the profile's t = 0)
+  SteadyOptions o;
+  o.t_from_s = 5.0 * std::sqrt(c.orifice_m / g);
+  // Under a constant head the bed holds its depth: 2 D deep throughout when the head is.
+  o.t_to_s = c.head_m > 0.0 ? (c.head_m >= 2.0 * c.orifice_m ? o.t_to_s : 0.0)
+                            : time_bed_below_two_orifices(e, bulk_density_kg_m3);
+  o.grain_mass_kg = st.mass_initial / static_cast<double>(st.particles_settled);
+  return o;
+}
+
 // The steady window of the discharge, its rate as the run's rate, and Beverloo's C of it.
 void steady_result(const Engine& e, CaseResult& r) {
   const CaseConfig& c = e.cfg;
@@ -415,12 +556,10 @@ void steady_result(const Engine& e, CaseResult& r) {
     r.steady_reason = "the gate never opened";
     return;
   }
-  const double g = norm(e.sys.gravity.at(0.0));  // at the opening (the profile's t = 0)
-  SteadyOptions o;
-  o.t_from_s = 5.0 * std::sqrt(c.orifice_m / g);
-  o.t_to_s = time_bed_below_two_orifices(e, r.bulk_density_kg_m3);
-  o.grain_mass_kg = st.mass_initial / static_cast<double>(st.particles_settled);
-  SteadySearch found = find_steady_window(st.discharge, o);
+  const double g = norm(e.sys.gravity.at(0.0));
+  SteadySearch found = find_steady_window(st.discharge, steady_options(e, r.bulk_density_kg_m3));
+  if (c.head_m > 0.0 && c.head_m < 2.0 * c.orifice_m && !found.window)
+    found.reason = "the head is less than 2 D above the outlet";
   r.steady_reason = found.reason;
   r.steady = found.window;
   if (!r.steady) return;
@@ -471,7 +610,15 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
         for (std::size_t i = 0; i < s.p.size(); ++i) mass += s.p.m[i];
         const double scale = mass * g0 * e.d_mean;
         const bool calm = s.kinetic_energy() < c.settle_ke_rel * scale && s.t_s >= st.settle_min_t;
-        if (calm || s.t_s >= c.settle_t_max_s) {
+        if ((calm || s.t_s >= c.settle_t_max_s) && c.packing == Packing::dense &&
+            st.settle_stage == 0) {
+          // The dense bed is down: friction back, and one more check of calm (the bed stays
+          // put: more friction adds no force to a static packing).
+          set_laws(e, false);
+          st.settle_stage = 1;
+          st.settle_min_t = s.t_s + static_cast<double>(kSettleCheckEvery) * s.prm.dt_s;
+        } else if (calm || (s.t_s >= c.settle_t_max_s &&
+                            (st.settle_stage == 0 || s.t_s >= st.settle_min_t))) {
           const std::vector<Grain> bed = snapshot(s.p);
           st.porosity = bed_porosity(e.sc, bed, e.d_mean);
           st.mass_initial = mass;
@@ -482,6 +629,7 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
             write_bed_csv(c.out_dir + "/bed.csv", bed);
           }
           set_gate(e, true);
+          if (c.head_m > 0.0) start_head(e);
           s.rebuild();
           st.t_open = s.t_s;
           st.last_discharge_t = s.t_s;
@@ -497,7 +645,9 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
         --st.n_active;
         if (left) {
           st.mass_out += s.p.m[i];
+          ++st.grains_out;
           any = true;
+          if (c.head_m > 0.0) st.pending_r.push_back(s.p.r[i]);
         } else {
           ++st.escaped;
         }
@@ -506,7 +656,24 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
         st.discharge.emplace_back(s.t_s - st.t_open, st.mass_out);
         st.last_discharge_t = s.t_s;
       }
-      if (st.n_active == 0) {
+      st.pending_max = std::max<std::uint64_t>(st.pending_max, st.pending_r.size());
+      if (!st.pending_r.empty() && s.t_s >= st.next_insert_t) {
+        put_back(e);
+        st.next_insert_t = s.t_s + st.insert_every_s;
+      }
+      if (c.head_m > 0.0 && c.steady_ci_rel > 0.0 && s.t_s - st.t_open >= st.next_steady_t) {
+        st.next_steady_t = s.t_s - st.t_open + kSteadyCheckEvery_s;
+        const double bulk = c.density_kg_m3 * (1.0 - st.porosity);
+        const SteadySearch found = find_steady_window(st.discharge, steady_options(e, bulk));
+        if (found.window &&
+            found.window->mass_rate_ci95_kg_s <= c.steady_ci_rel * found.window->mass_rate_kg_s) {
+          stop = StopReason::steady;
+          done = true;
+        }
+      }
+      if (done) {
+        // the steady window is reached
+      } else if (st.n_active == 0) {
         stop = StopReason::empty;
         done = true;
       } else if (s.t_s - st.last_discharge_t > c.jam_window_s) {
@@ -573,6 +740,11 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
   r.pull_off_n = pull_off_mean_n(c);
   r.bond_number = bond_number(c, norm(s.gravity.at(0.0)));
   r.discharge = st.discharge;
+  r.head_m = c.head_m;
+  r.grains_discharged = st.grains_out;
+  r.reinserted = st.reinserted;
+  r.reinsert_pending_max = st.pending_max;
+  r.packing = c.packing;
   r.coarse_graining_note = coarse_note(c);
   return r;
 }
@@ -649,6 +821,11 @@ std::string result_to_json(const CaseResult& r) {
   o += ",\"contact_kernel\":\"" + r.contact_kernel + "\"";
   o += ",\"pull_off_n\":" + num(r.pull_off_n);
   o += ",\"bond_number\":" + num(r.bond_number);
+  o += std::string(",\"packing\":\"") + to_string(r.packing) + "\"";
+  o += ",\"head_m\":" + (r.head_m > 0.0 ? num(r.head_m) : std::string("null"));
+  o += ",\"grains_discharged\":" + std::to_string(r.grains_discharged);
+  o += ",\"reinserted\":" + std::to_string(r.reinserted);
+  o += ",\"reinsert_pending_max\":" + std::to_string(r.reinsert_pending_max);
   o += "}";
   return o;
 }

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 namespace dosekit::dem {
@@ -89,6 +90,8 @@ std::vector<TableRow> aggregate_table(const std::vector<FinishedCase>& cases) {
     r.runs = a.runs;
     r.jam_fraction = static_cast<double>(a.jammed) / static_cast<double>(a.runs);
     const auto n = static_cast<std::int64_t>(a.rates.size());
+    // Flowing runs without a steady rate (no window): the level has no reference rate.
+    if (n == 0 && a.jammed < a.runs) r.mass_rate_kg_s = std::numeric_limits<double>::quiet_NaN();
     if (n > 0) {
       double sum = 0.0;
       for (double v : a.rates) sum += v;

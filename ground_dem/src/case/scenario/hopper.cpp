@@ -254,9 +254,24 @@ double bed_porosity(const Scenario& sc, const std::vector<Grain>& bed, double d_
     hi = z_top;
   }
   if (hi <= lo) return 1.0;
+  // The core: 2 d from the side walls (not along a periodic axis), where the packing is the
+  // bulk's; the layer at a flat wall is looser (porosity ~0.5 within d/2 of it). Spheres count
+  // by their centre, their z-slab exactly: those that straddle the core's sides cancel on
+  // average. A box too narrow for a core of 2 d is measured over its whole section.
+  const double inset = 2.0 * d_mean;
+  const double x0 = sc.fill_x0 + inset, x1 = sc.fill_x1 - inset;
+  const double y0 = sc.periodic.y.on ? sc.fill_y0 : sc.fill_y0 + inset;
+  const double y1 = sc.periodic.y.on ? sc.fill_y1 : sc.fill_y1 - inset;
   double v = 0.0;
-  for (const auto& g : bed) v += sphere_slab_volume(g.z, 0.5 * g.d, lo, hi);
-  return 1.0 - v / hopper_volume(sc, lo, hi);
+  if (x1 - x0 < 2.0 * d_mean || y1 - y0 < 2.0 * d_mean) {
+    for (const auto& g : bed) v += sphere_slab_volume(g.z, 0.5 * g.d, lo, hi);
+    return 1.0 - v / hopper_volume(sc, lo, hi);
+  }
+  for (const auto& g : bed) {
+    if (g.x >= x0 && g.x < x1 && g.y >= y0 && g.y < y1)
+      v += sphere_slab_volume(g.z, 0.5 * g.d, lo, hi);
+  }
+  return 1.0 - v / ((x1 - x0) * (y1 - y0) * (hi - lo));
 }
 
 }  // namespace dosekit::dem

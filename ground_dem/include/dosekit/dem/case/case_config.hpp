@@ -36,6 +36,17 @@ enum class CohesionModel : std::uint8_t {
 /// The model named `name`; nullopt for any other text.
 [[nodiscard]] std::optional<CohesionModel> cohesion_model_from_string(std::string_view name);
 
+/// How the bed is packed before the gate opens (docs/ground_dem.md, Packing).
+enum class Packing : std::uint8_t {
+  poured,  ///< settles under the case's own friction (porosity 0.43-0.44 for Table 1 grains)
+  dense,   ///< settles with fill_friction (mu_r = 0), then the friction is restored and the
+           ///< bed settles again: the paper's porosity 0.36
+};
+/// "poured" | "dense": the name in TOML, on the command line and in JSON.
+[[nodiscard]] const char* to_string(Packing packing);
+/// The protocol named `name`; nullopt for any other text.
+[[nodiscard]] std::optional<Packing> packing_from_string(std::string_view name);
+
 /// Lunar surface gravity (m/s^2), the reference of bond_lunar.
 inline constexpr double kLunarG_m_s2 = 1.62;
 
@@ -70,8 +81,20 @@ struct CaseConfig {
   double stage_height_m = 4.0e-3;    ///< fig8: height of each converging stage (m)
   double throat_angle_deg = 60.0;    ///< slot: full angle between the two wedge walls (deg)
   double slot_thickness_m = 6.0e-3;  ///< slot: periodic length along the slit (m)
-  std::int64_t particles = 12000;    ///< number of grains to insert
-  std::string init_bed_csv;          ///< optional bed `x_m,y_m,z_m,d_m` instead of insertion
+  /// Number of grains to insert; 0 = as many as head_m needs (head_fill_grains).
+  std::int64_t particles = 12000;
+  std::string init_bed_csv;           ///< optional bed `x_m,y_m,z_m,d_m` instead of insertion
+  Packing packing = Packing::poured;  ///< how the bed settles before the gate opens
+  /// Packing::dense: grain-grain and grain-wall mu while it settles (0.05 packs 1 mm grains of
+  /// sd 0.1 to porosity 0.360; 0 packs partly ordered, 0.337; docs/ground_dem.md, Packing)
+  double fill_friction = 0.05;
+  /// Constant head (m above the outlet, 0 = off): every grain that leaves is put back, at rest,
+  /// at a free spot of a layer above the bed and at least this high, so the fill never sinks
+  /// below it (docs/ground_dem.md, Constant head). At most the container's top (container_top_m).
+  double head_m = 0.0;
+  /// With head_m: stop once the steady window's 95 % interval is within this fraction of its
+  /// rate (StopReason::steady; 0 = run to t_max_s).
+  double steady_ci_rel = 0.02;
   // --- material (Table 1) ---
   double density_kg_m3 = 2900.0;
   double friction = 0.6;                    ///< grain-grain Coulomb friction
@@ -131,6 +154,16 @@ inline constexpr double kLoosePorosity = 0.45;
 /// box (the two stages and box_height_m of box) at porosity kLoosePorosity: the container's
 /// volume x (1 - porosity) / the mean grain volume (pi/6) d^3 (1 + 3 sd_rel^2).
 [[nodiscard]] std::int64_t fig8_capacity_grains(const CaseConfig& cfg);
+
+/// Top of the container above the outlet (m): the converging part (fig8: two stages; slot: the
+/// wedge; silo: none) plus box_height_m of straight box.
+[[nodiscard]] double container_top_m(const CaseConfig& cfg);
+/// The densest packing a fill is sized for (random close packing of the case's spheres).
+inline constexpr double kDensePorosity = 0.36;
+/// The grains a constant head needs: the hopper's volume up to head_m + 2 d_max at porosity
+/// kDensePorosity over the mean grain volume, so that a settled bed of any protocol reaches
+/// head_m (0 without a head).
+[[nodiscard]] std::int64_t head_fill_grains(const CaseConfig& cfg);
 
 /// Time-step limits of a case (s): the contact time of the stiffest, lightest contact
 /// (grain-wall, smallest grain), the largest accepted step (t_c/10), the auto step (t_c/25).

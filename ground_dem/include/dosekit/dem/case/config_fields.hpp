@@ -25,6 +25,10 @@ void visit_fields(C& c, F& f) {
   f("slot_thickness_m", c.slot_thickness_m);
   f("particles", c.particles);
   f("init_bed_csv", c.init_bed_csv);
+  f("packing", c.packing);
+  f("fill_friction", c.fill_friction);
+  f("head_m", c.head_m);
+  f("steady_ci_rel", c.steady_ci_rel);
   f("density_kg_m3", c.density_kg_m3);
   f("friction", c.friction);
   f("wall_friction", c.wall_friction);
@@ -59,6 +63,8 @@ void visit_fields(C& c, F& f) {
 
 /// %.17g (round-trip exact).
 std::string format_double(double v);
+/// %.6g: a number in a message.
+std::string format_brief(double v);
 /// `key=value` lines of every field (checkpoints), and back.
 std::string config_to_text(const CaseConfig& cfg);
 CaseConfig config_from_text(const std::string& text);

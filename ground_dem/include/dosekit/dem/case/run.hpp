@@ -23,8 +23,9 @@ enum class StopReason : std::uint8_t {
   jammed,  ///< no discharge for jam_window_s with grains above the outlet
   t_max,   ///< the discharge time limit t_max_s
   killed,  ///< kill_after_steps (test aid): the run stops as if killed
+  steady,  ///< under a constant head, the steady window's interval reached steady_ci_rel
 };
-/// "empty" | "jammed" | "t_max" | "killed": the name in JSON and messages.
+/// "empty" | "jammed" | "t_max" | "killed" | "steady": the name in JSON and messages.
 [[nodiscard]] const char* to_string(StopReason reason);
 
 struct CaseResult {
@@ -68,7 +69,12 @@ struct CaseResult {
   /// profile is given); NaN (null in JSON) without cohesion.
   double bond_number = 0.0;
   std::vector<std::pair<double, double>> discharge;  ///< (t_s after opening, discharged mass kg)
-  std::string coarse_graining_note;  ///< the stiffness / upscaling statement for every output
+  Packing packing = Packing::poured;                 ///< the fill protocol of the settled bed
+  double head_m = 0.0;                               ///< the constant head (m; 0 = a draining run)
+  std::uint64_t grains_discharged = 0;               ///< grains that left through the outlet
+  std::uint64_t reinserted = 0;                      ///< grains put back to hold the head
+  std::uint64_t reinsert_pending_max = 0;  ///< most grains that ever waited for a free spot
+  std::string coarse_graining_note;        ///< the stiffness / upscaling statement for every output
 };
 
 /// The contact law of a case with Coulomb friction mu (the grain-grain and the grain-wall laws

@@ -55,7 +55,8 @@ using CaseRunner = std::function<CaseOutcome(const CaseSpec&)>;
 /// One row of the reference table (one g level, aggregated over seeds).
 struct TableRow {
   double g_m_s2 = 0.0;
-  /// Mean steady mass rate over the runs that did not jam (kg/s); 0 when every run jammed.
+  /// Mean steady mass rate over the runs that did not jam and had a steady window (kg/s); 0
+  /// when every run jammed, NaN when runs flowed but none had a steady rate.
   double mass_rate_kg_s = 0.0;
   /// Half-width of the 95 % Student-t interval of that mean (kg/s); NaN with < 2 flowing runs.
   double mass_rate_ci95_kg_s = std::numeric_limits<double>::quiet_NaN();

@@ -68,8 +68,9 @@ struct Grain {
 std::vector<Grain> insert_grains(const Scenario& sc, std::size_t count, SizeSampler& sizes);
 
 /// Solid fraction complement of the settled bed, exact sphere-slab volumes. Measured in the
-/// straight section (slab from its bottom, +2 d if a floor, to 2 d below the highest grain
-/// centre) when the bed reaches at least one diameter into it; a bed that stays in the
+/// straight section's core (slab from its bottom, +2 d if a floor, to 2 d below the highest
+/// grain centre, and 2 d in from the side walls: the bulk, not the looser layer at a wall)
+/// when the bed reaches at least one diameter into it; a bed that stays in the
 /// converging part (small fills of fig8 and slot) is measured over its filled core below the
 /// sloping surface instead (slices d/2 thick at >= 90 % of the densest slice's solid
 /// fraction, see hopper.cpp). Returns porosity; 1 when the bed is too thin to measure.

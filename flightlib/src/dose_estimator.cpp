@@ -78,11 +78,28 @@ T DoseEstimator<T>::noise_at(T g, bool vibrating) const noexcept {
 }
 
 template <class T>
+T DoseEstimator<T>::accel_median(T a) noexcept {
+  // Median of the last three valid readings: one spike (the bench's are 5 m/s^2, 3 g at 0.16
+  // g0, which the step rule would otherwise take for a gravity step and multiply into r) never
+  // reaches the prior; a real step is followed one reading late. Fewer than three: the newest.
+  m_g_hist[0] = m_g_hist[1];
+  m_g_hist[1] = m_g_hist[2];
+  m_g_hist[2] = a;
+  if (m_g_count < 3) ++m_g_count;
+  if (m_g_count < 3) return a;
+  const T x = m_g_hist[0], y = m_g_hist[1], z = m_g_hist[2];
+  const T lo = x < y ? x : y, hi = x < y ? y : x;
+  return z < lo ? lo : (z > hi ? hi : z);
+}
+
+template <class T>
 void DoseEstimator<T>::reset_state() noexcept {
   m_started = false;
   m_x = Vec3(T{}, T{}, static_cast<T>(1));
   m_P = Mat3::Zero();
   m_t_mass = m_t_accel = m_g_last = T{};
+  m_g_hist = {};
+  m_g_count = 0;
   m_t_last = -std::numeric_limits<T>::max();  // any finite first time is "after" it
   m_t_last_in = m_t_rejected_in = m_t_offset = T{};
   m_have_time = m_have_rejected = false;
@@ -431,7 +448,7 @@ Status DoseEstimator<T>::update_on_time_base(const Sample& s, T t_s) noexcept {
     ret = Status::implausible_input;
     implausible = true;
   } else {
-    m_g_last = s.accel_m_s2;
+    m_g_last = accel_median(s.accel_m_s2);
     m_t_accel = t_s;
     m_have_g = true;
   }
@@ -513,8 +530,13 @@ Status DoseEstimator<T>::update_on_time_base(const Sample& s, T t_s) noexcept {
       // two spikes of the same sign in a row are not rare (p^2 / 2 per tick) and must not look
       // like a stop.
       const bool resumption = m_jammed && up;
+      // Likewise a mass below the prediction on the second tick in a row, while flowing, is
+      // what a stop looks like at a flow the filter knows well (the deficit outgrows the gate
+      // within a tick or two): it goes to the jam test. A single spike never does, so an alarm
+      // from spikes alone takes more than h / (clip - k) = 3 low ones in a row after the first.
+      const bool stop_evidence = !m_jammed && !up && m_pending && !m_pending_up;
       implausible = !resumption;
-      if (resumption) feed_test(t_s, s.mass_kg, p, s.gate_open);
+      if (resumption || stop_evidence) feed_test(t_s, s.mass_kg, p, s.gate_open);
       // A one-tick outlier never reaches the decreasing-mass slope; a deviation that repeats
       // with the same sign on the next tick is a signal (drift, step) and goes in, with its
       // predecessor.
@@ -538,7 +560,7 @@ Status DoseEstimator<T>::update_on_time_base(const Sample& s, T t_s) noexcept {
         m_rejects = 0;
         m_pending = false;
         m_t_mass = t_s;
-        if (!resumption) feed_test(t_s, s.mass_kg, p, s.gate_open);
+        if (!resumption && !stop_evidence) feed_test(t_s, s.mass_kg, p, s.gate_open);
       }
     }
   }

@@ -613,6 +613,68 @@ TYPED_TEST(DoseEstimatorT, JamLatencyInNoiseUnitsDoesNotDependOnTheFlowScale) {
   EXPECT_NEAR(latency[1], latency[0], 0.011);
 }
 
+TYPED_TEST(DoseEstimatorT, OneAccelerometerSpikeNeverReachesThePriorNorTheFlow) {
+  // The HIL bench's accelerometer spikes are 5 m/s^2, three times lunar g: taken as they come,
+  // +5 passes the gravity-step rule and doubles r for a tick, -5 makes g negative and the prior
+  // 0. The estimator uses the median of the last three readings, so neither moves g_used nor
+  // the flow; without the median both assertions fail on the spike ticks.
+  using T = TypeParam;
+  Scenario sc;
+  sc.t_end_s = 5.0;
+  sc.sigma_a = 0.02;
+  sc.g = [](double) { return 0.16 * kG0; };
+  const auto clean = make_log(sc);
+  auto spiky = clean;
+  for (auto& k : spiky) {
+    if (std::fabs(k.t - 3.0) < 1e-6) k.accel_meas += 5.0;
+    if (std::fabs(k.t - 3.5) < 1e-6) k.accel_meas -= 5.0;
+  }
+  auto cfg = make_config<T>(1.0, sc);
+  dosekit::flight::DoseEstimator<T> a, b;
+  ASSERT_EQ(a.configure(cfg), Status::ok);
+  ASSERT_EQ(b.configure(cfg), Status::ok);
+  for (std::size_t i = 0; i < clean.size(); ++i) {
+    (void)a.update(sample_of<T>(clean[i]));
+    (void)b.update(sample_of<T>(spiky[i]));
+    const auto& e = b.estimate();
+    ASSERT_NEAR(static_cast<double>(e.g_used_m_s2), clean[i].g, 0.1) << clean[i].t;
+    if (clean[i].t > 2.0) {
+      const double fa = static_cast<double>(a.estimate().flow_kg_s);
+      ASSERT_NEAR(static_cast<double>(e.flow_kg_s), fa, 0.01 * fa) << clean[i].t;
+    }
+  }
+}
+
+TYPED_TEST(DoseEstimatorT, AStopTheSpikeGateRejectsStillReachesTheJamTestEveryTick) {
+  // A well-known flow (20 g/s at 100 Hz, 0.02 g noise, low process noise): after a stop the
+  // deficit outgrows the 6-sigma gate within a tick, so the samples are rejected. From the
+  // second low one in a row they go to the jam test, which flags the stop 0.05 s after it
+  // (asserted < 0.15 s); fed only at the re-seats (every spike_reseat_ticks = 10) it took
+  // 0.31-0.40 s on these seeds (measured by removing the feed).
+  using T = TypeParam;
+  for (std::uint32_t seed : {1U, 2U, 3U}) {
+    Scenario sc;
+    sc.seed = seed;
+    sc.sigma_m = 2e-5;
+    sc.t_end_s = 4.0;
+    sc.blocked = [](double t) { return t >= 3.0; };
+    const auto log = make_log(sc);
+    auto cfg = make_config<T>(1.0, sc);
+    cfg.flow_noise_rel = static_cast<T>(0.001);
+    cfg.correction_noise = static_cast<T>(3e-4);
+    dosekit::flight::DoseEstimator<T> est;
+    ASSERT_EQ(est.configure(cfg), Status::ok);
+    double latency = -1;
+    for (const auto& k : log) {
+      (void)est.update(sample_of<T>(k));
+      if (est.estimate().jam_detected_now && latency < 0) latency = k.t - 3.0;
+    }
+    ASSERT_GT(latency, 0.0) << seed;
+    EXPECT_LT(latency, 0.15) << seed;
+    EXPECT_EQ(est.estimate().jam_count, 1U) << seed;
+  }
+}
+
 TYPED_TEST(DoseEstimatorT, LoadCellNoiseGrowsAsForceNoiseOverGravity) {
   // sigma_m^2 = sigma_e^2 + (sigma_F / g)^2, x 3 with the vibrator: at Mars with sigma_e = 0.1 g
   // and sigma_F = 1 mN: sqrt(1e-8 + (1e-3 / 3.71)^2) = 2.874e-4 kg.

@@ -36,8 +36,10 @@
 // Rules: no heap, no exceptions; fixed memory (Eigen fixed-size 3x3 and a few scalars), and
 // every update() is O(1) with no data-dependent loop: the detection and slope work is running
 // sums and one CUSUM step per sample, whatever the tick rate or jam_window_s. Stale or invalid
-// inputs are never fed into the state: flagged-invalid or NaN values are skipped, spikes are
-// gated by the innovation, and a sample whose time is off the time base is rejected whole.
+// inputs are never fed into the state: flagged-invalid or NaN values are skipped, load-cell
+// spikes are gated by the innovation, the gravity in use is the median of the last three
+// valid accelerometer readings (one spike never reaches the prior), and a sample whose time
+// is off the time base is rejected whole.
 //
 // Time base. A sample is on the time base when 0 < t - t_last <= max_time_step_s (t_last: the
 // last accepted sample). Any other time (not finite, not after t_last, or more than
@@ -207,6 +209,7 @@ class DoseEstimator {
   void slope_add(T t_s, T mass_kg) noexcept;
   [[nodiscard]] bool slope_decreasing(T t_now) const noexcept;
   [[nodiscard]] T noise_at(T g, bool vibrating) const noexcept;
+  [[nodiscard]] T accel_median(T a) noexcept;  // median of the last three valid readings
   void feed_test(T t_s, T mass_kg, T p, bool gate_open) noexcept;
 
   void reset_state() noexcept;
@@ -226,9 +229,11 @@ class DoseEstimator {
   T m_t_last_in{}, m_t_rejected_in{};  // caller's time of the last accepted / rejected sample
   T m_t_offset{};                      // caller's time - internal time
   bool m_have_time = false, m_have_rejected = false;
-  T m_t_mass{};   // last accepted load-cell time
-  T m_t_accel{};  // last accepted accelerometer time
-  T m_g_last{};   // last accepted gravity
+  T m_t_mass{};                 // last accepted load-cell time
+  T m_t_accel{};                // last accepted accelerometer time
+  T m_g_last{};                 // gravity in use: median of the last three valid readings
+  std::array<T, 3> m_g_hist{};  // the last three valid accelerometer readings, oldest first
+  std::uint8_t m_g_count = 0;
   bool m_have_g = false;
   bool m_gate_was_open = false;
   T m_t_gate_open{};

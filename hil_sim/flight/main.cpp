@@ -246,7 +246,20 @@ class FlightSide {
     c.prior = *prior;
     c.target_mass_kg = m_o.dose_mass_kg;
     c.mass_sigma_kg = m_o.mass_sigma_kg > 0 ? m_o.mass_sigma_kg : Real(2e-4);
-    c.accel_sigma_m_s2 = Real(0.05);
+    // Process noise derived from the bench (docs/estimator.md, "Noise model of the bench"):
+    // the plant's flow at a given g is constant (hil_sim/src/plant.cpp: flow_scale x table(g),
+    // no fluctuation term), so the flow and the correction get only floors, and the one
+    // process noise left is the accelerometer's through the prior (hil_sim/src/sensors.cpp:
+    // 0.02 m/s^2 white; its 0.005 m/s^2 LSB adds 0.3 %, the 0.01 m/s^2 bias goes into c).
+    c.accel_sigma_m_s2 = Real(0.02);
+    c.flow_noise_rel = Real(0.001);
+    c.correction_noise = Real(3e-4);
+    // The jam test tuned to the bench's signal to noise (docs/estimator.md, Monte Carlo): a
+    // tolerance of 0.35 reaches a stop's signature sooner than 0.2 at 1-2 g/s, and a deviation
+    // kept 3 ticks (not 10) re-seats the mass, so that a stop at 10-50 g/s, which the spike gate
+    // rejects, reaches the test every 3 ticks.
+    c.jam_flow_tolerance = Real(0.35);
+    c.spike_reseat_ticks = 3;
     c.tick_s = Real(1) / m_o.rate_hz;
     c.jam_window_s = m_o.jam_window_s;
     // Five ticks without data = stale (a lost packet or two is not).

@@ -16,37 +16,22 @@
 #include "dosekit/flight/material.hpp"
 #include "dosekit/flight/units.hpp"
 #include "semihosting.hpp"
+#include "systick_bracket.hpp"
 
 namespace fl = dosekit::flight;
 namespace sh = dosekit::baremetal;
 
 namespace {
 
-volatile std::uint32_t* const kSystCsr = reinterpret_cast<volatile std::uint32_t*>(0xE000E010U);
-volatile std::uint32_t* const kSystRvr = reinterpret_cast<volatile std::uint32_t*>(0xE000E014U);
-volatile std::uint32_t* const kSystCvr = reinterpret_cast<volatile std::uint32_t*>(0xE000E018U);
+using sh::g_sink;
+using sh::opaque;
+using sh::sink;
 
 constexpr int kPoints = 64;
 using dosekit::flight::kG0;
-volatile std::int32_t g_sink;
 
 double lerp(double lo, double hi, int i) {
   return lo + (hi - lo) * static_cast<double>(i) / (kPoints - 1);
-}
-
-template <class F>
-F opaque(F f) {
-  F volatile p = f;
-  return p;
-}
-
-// SysTick counts down, 24 bits.
-std::uint32_t elapsed(std::uint32_t before, std::uint32_t after) {
-  return (before - after) & 0xFFFFFFU;
-}
-
-[[gnu::noinline]] int empty_call(int x) {
-  return x;
 }
 
 std::uint64_t g_overhead_ticks = 0;  // of one bracketed empty call
@@ -55,10 +40,10 @@ template <class Call>
 void measure(const char* name, const char* type, Call&& call) {
   std::uint64_t ticks = 0;
   for (int i = 0; i < kPoints; ++i) {
-    const std::uint32_t before = *kSystCvr;
+    const std::uint32_t before = sh::systick_now();
     call(i);
-    const std::uint32_t after = *kSystCvr;
-    ticks += elapsed(before, after);
+    const std::uint32_t after = sh::systick_now();
+    ticks += sh::systick_elapsed(before, after);
   }
   const std::uint64_t net =
       ticks > g_overhead_ticks * kPoints ? ticks - g_overhead_ticks * kPoints : 0;
@@ -71,11 +56,6 @@ void measure(const char* name, const char* type, Call&& call) {
   sh::write(" | ");
   sh::write_unsigned(per_call);
   sh::write(" |\n");
-}
-
-template <class R>
-void sink(const R& r) {
-  g_sink = g_sink + (r.has_value() ? 1 : 2);
 }
 
 template <class T>
@@ -188,18 +168,8 @@ void run_estimator(const char* type) {
 }  // namespace
 
 int main() {
-  *kSystRvr = 0xFFFFFFU;
-  *kSystCvr = 0U;
-  *kSystCsr = 5U;  // processor clock, counter enabled, no interrupt
-  const auto empty = opaque(&empty_call);
-  std::uint64_t ticks = 0;
-  for (int i = 0; i < kPoints; ++i) {
-    const std::uint32_t before = *kSystCvr;
-    g_sink = g_sink + empty(i);
-    const std::uint32_t after = *kSystCvr;
-    ticks += elapsed(before, after);
-  }
-  g_overhead_ticks = ticks / kPoints;
+  sh::systick_start();
+  g_overhead_ticks = sh::empty_call_ticks(kPoints).mean;
   sh::write("| entry point | type | Cortex-M7 instructions/call |\n|---|---|---:|\n");
   run_models<float>("float");
   run_models<double>("double");

@@ -32,32 +32,18 @@
 #include "dosekit/flight/space_packet.hpp"
 #include "dosekit/flight/units.hpp"
 #include "semihosting.hpp"
+#include "systick_bracket.hpp"
 
 namespace fl = dosekit::flight;
 namespace sh = dosekit::baremetal;
 
 namespace {
 
-volatile std::uint32_t* const kSystCsr = reinterpret_cast<volatile std::uint32_t*>(0xE000E010U);
-volatile std::uint32_t* const kSystRvr = reinterpret_cast<volatile std::uint32_t*>(0xE000E014U);
-volatile std::uint32_t* const kSystCvr = reinterpret_cast<volatile std::uint32_t*>(0xE000E018U);
+using sh::g_sink;
+using sh::opaque;
+using sh::sink;
 
 using fl::kG0;
-volatile std::int32_t g_sink;
-
-template <class F>
-F opaque(F f) {
-  F volatile p = f;
-  return p;
-}
-
-std::uint32_t elapsed(std::uint32_t before, std::uint32_t after) {  // SysTick counts down
-  return (before - after) & 0xFFFFFFU;
-}
-
-[[gnu::noinline]] int empty_call(int x) {
-  return x;
-}
 
 std::uint32_t g_overhead_ticks = 0;  // of one bracketed empty call (the minimum over 64)
 
@@ -66,10 +52,10 @@ template <class Call>
 void worst(const char* name, const char* type, int n, Call&& call) {
   std::uint32_t most = 0;
   for (int i = 0; i < n; ++i) {
-    const std::uint32_t before = *kSystCvr;
+    const std::uint32_t before = sh::systick_now();
     call(i);
-    const std::uint32_t after = *kSystCvr;
-    const std::uint32_t ticks = elapsed(before, after);
+    const std::uint32_t after = sh::systick_now();
+    const std::uint32_t ticks = sh::systick_elapsed(before, after);
     if (ticks > most) most = ticks;
   }
   const std::uint32_t net = most > g_overhead_ticks ? most - g_overhead_ticks : 0;
@@ -82,11 +68,6 @@ void worst(const char* name, const char* type, int n, Call&& call) {
   sh::write(" ");
   sh::write_unsigned(instructions);
   sh::write("\n");
-}
-
-template <class R>
-void sink(const R& r) {
-  g_sink = g_sink + (r.has_value() ? 1 : 2);
 }
 
 constexpr int kSweep = 64;
@@ -301,19 +282,8 @@ void run_codecs() {
 }  // namespace
 
 int main() {
-  *kSystRvr = 0xFFFFFFU;
-  *kSystCvr = 0U;
-  *kSystCsr = 5U;  // processor clock, counter enabled, no interrupt
-  const auto empty = opaque(&empty_call);
-  std::uint32_t least = 0xFFFFFFU;
-  for (int i = 0; i < 64; ++i) {
-    const std::uint32_t before = *kSystCvr;
-    g_sink = g_sink + empty(i);
-    const std::uint32_t after = *kSystCvr;
-    const std::uint32_t t = elapsed(before, after);
-    if (t < least) least = t;
-  }
-  g_overhead_ticks = least;
+  sh::systick_start();
+  g_overhead_ticks = sh::empty_call_ticks(64).least;
   run_models<fl::Fix64>("Fix64");
   run_models<float>("float");
   run_models<double>("double");

@@ -176,6 +176,10 @@ Json hil_replay_json(const hil::ReplayConfig& cfg, const hil::ReplayResult& r,
   j["packets_rejected_bench"] = r.packets_rejected_bench;
   j["flight_frames_accepted"] = r.flight_frames_accepted;
   j["flight_stale_steps"] = r.flight_stale_steps;
+  j["flight_time_invalid"] = r.flight_time_invalid;
+  j["flight_time_backwards"] = r.flight_time_backwards;
+  j["flight_time_jumps"] = r.flight_time_jumps;
+  j["flight_time_rebases"] = r.flight_time_rebases;
   j["faults"] = faults;
   j["flight_exit_code"] = r.flight_exit_code ? Json(*r.flight_exit_code) : Json();
   j["flight_exit"] = r.flight_exit;

@@ -115,6 +115,10 @@ Result<std::size_t> encode(const Telemetry& f, std::span<std::uint8_t> out) noex
   w.u32(f.frames_accepted);
   w.u32(f.packets_rejected);
   w.u32(f.stale_steps);
+  w.u32(f.time_invalid);
+  w.u32(f.time_backwards);
+  w.u32(f.time_jumps);
+  w.u32(f.time_rebases);
   DOSEKIT_ASSERT(w.size() == kTelemetrySize);  // the layout and its size constant agree
   return w.size();
 }
@@ -182,6 +186,10 @@ Result<Telemetry> decode_telemetry(std::span<const std::uint8_t> in) noexcept {
   f.frames_accepted = r.u32();
   f.packets_rejected = r.u32();
   f.stale_steps = r.u32();
+  f.time_invalid = r.u32();
+  f.time_backwards = r.u32();
+  f.time_jumps = r.u32();
+  f.time_rebases = r.u32();
   constexpr std::uint8_t known = kTtdValid | kDataStale | kDoseDone;
   if (health > static_cast<std::uint8_t>(LinkHealth::unknown) || (f.flags & ~known) != 0 ||
       !finite(f.flow_kg_s) || !finite(f.flow_sigma_kg_s) || !finite(f.mass_kg) ||

@@ -429,6 +429,10 @@ class FlightSide {
     tm.frames_accepted = m_c.accepted;
     tm.packets_rejected = m_c.rejected;
     tm.stale_steps = m_c.stale_steps;
+    tm.time_invalid = e.time_invalid;
+    tm.time_backwards = e.time_backwards;
+    tm.time_jumps = e.time_jumps;
+    tm.time_rebases = e.time_rebases;
     send(lk::kApidTelemetry, tm);
     lk::ActuatorCommand ac;
     ac.tick = tick;

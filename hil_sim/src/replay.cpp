@@ -602,6 +602,10 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
     r.packets_rejected = last_tm.packets_rejected;
     r.flight_frames_accepted = last_tm.frames_accepted;
     r.flight_stale_steps = last_tm.stale_steps;
+    r.flight_time_invalid = last_tm.time_invalid;
+    r.flight_time_backwards = last_tm.time_backwards;
+    r.flight_time_jumps = last_tm.time_jumps;
+    r.flight_time_rebases = last_tm.time_rebases;
   }
   r.wall_time_s = seconds_since(wall0);
   score(cfg, t0, rate, r);

@@ -14,7 +14,7 @@
 //  - DoseEstimator::update: a full 128-sample window (jam_window_s = 1.26 s at 100 Hz) over a
 //    run that flows, jams, resumes, vibrates and carries noise and spikes, so the slope fits,
 //    jam/resume tests and the spike gate all run;
-//  - codecs: the largest link payload (Telemetry, 42 B) in a space packet, and every link frame.
+//  - codecs: the largest link payload (Telemetry, 58 B) in a space packet, and every link frame.
 #include <cstdint>
 #include <span>
 
@@ -266,16 +266,16 @@ void run_codecs() {
   h.apid = 0x7FF;
   h.seq_count = 0x3FFF;
   const auto encode = opaque(&fl::encode_space_packet);
-  worst("encode_space_packet(42B)", "-", 8,
+  worst("encode_space_packet(58B)", "-", 8,
         [&](int) { sink(encode(h, std::span<const std::uint8_t>(payload), std::span(packet))); });
   const auto decode = opaque(&fl::decode_space_packet);
   static const std::uint16_t apids[] = {0x100, 0x200, 0x300, 0x7FF};
-  worst("decode_space_packet(42B)", "-", 8, [&](int) {
+  worst("decode_space_packet(58B)", "-", 8, [&](int) {
     sink(decode(std::span<const std::uint8_t>(packet), std::span<const std::uint16_t>(apids),
                 fl::kHilLinkRules));
   });
   const auto crc = opaque(&fl::crc16_ccitt);
-  worst("crc16_ccitt(50B)", "-", 8,
+  worst("crc16_ccitt(66B)", "-", 8,
         [&](int) { g_sink = g_sink + crc(std::span<const std::uint8_t>(packet), 0xFFFF); });
 }
 

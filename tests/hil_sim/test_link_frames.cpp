@@ -26,6 +26,43 @@ TEST(LinkFrames, SensorFrameHasTheDocumentedBigEndianLayout) {
   EXPECT_EQ(b, want);
 }
 
+TEST(LinkFrames, TelemetryEncodesToTheGoldenBytesWithTheTimeFaultCountersLast) {
+  // Written by hand from the layout (big-endian u32, IEEE binary32), not by the encoder: the
+  // first 42 octets are the layout before the time-fault counters, which follow at 42..57.
+  lk::Telemetry t;
+  t.tick = 0x01020304U;
+  t.t_ms = 0x0A0B0C0DU;
+  t.flow_kg_s = 1.0f;              // 0x3F800000
+  t.flow_sigma_kg_s = -2.0f;       // 0xC0000000
+  t.mass_kg = 0.5f;                // 0x3F000000
+  t.time_to_dose_s = 2.0f;         // 0x40000000
+  t.time_to_dose_sigma_s = 0.25f;  // 0x3E800000
+  t.health = lk::LinkHealth::jammed;
+  t.flags = lk::kTtdValid | lk::kDoseDone;
+  t.frames_accepted = 0x11121314U;
+  t.packets_rejected = 0x21222324U;
+  t.stale_steps = 0x31323334U;
+  t.time_invalid = 0x41424344U;
+  t.time_backwards = 0x51525354U;
+  t.time_jumps = 0x61626364U;
+  t.time_rebases = 0x71727374U;
+  std::array<std::uint8_t, lk::kTelemetrySize> b{};
+  ASSERT_EQ(lk::encode(t, b).value(), lk::kTelemetrySize);
+  const std::array<std::uint8_t, 58> want = {
+      0x01, 0x02, 0x03, 0x04, 0x0A, 0x0B, 0x0C, 0x0D, 0x3F, 0x80, 0x00, 0x00, 0xC0, 0x00, 0x00,
+      0x00, 0x3F, 0x00, 0x00, 0x00, 0x40, 0x00, 0x00, 0x00, 0x3E, 0x80, 0x00, 0x00, 0x02, 0x05,
+      0x11, 0x12, 0x13, 0x14, 0x21, 0x22, 0x23, 0x24, 0x31, 0x32, 0x33, 0x34, 0x41, 0x42, 0x43,
+      0x44, 0x51, 0x52, 0x53, 0x54, 0x61, 0x62, 0x63, 0x64, 0x71, 0x72, 0x73, 0x74};
+  EXPECT_EQ(b, want);
+  const auto t2 = lk::decode_telemetry(want);
+  ASSERT_TRUE(t2.has_value());
+  EXPECT_EQ(t2->stale_steps, 0x31323334U);
+  EXPECT_EQ(t2->time_invalid, 0x41424344U);
+  EXPECT_EQ(t2->time_backwards, 0x51525354U);
+  EXPECT_EQ(t2->time_jumps, 0x61626364U);
+  EXPECT_EQ(t2->time_rebases, 0x71727374U);
+}
+
 TEST(LinkFrames, EveryFrameRoundTrips) {
   std::array<std::uint8_t, 64> b{};
   lk::Telemetry t;
@@ -41,6 +78,10 @@ TEST(LinkFrames, EveryFrameRoundTrips) {
   t.frames_accepted = 70;
   t.packets_rejected = 7;
   t.stale_steps = 3;
+  t.time_invalid = 1;
+  t.time_backwards = 2;
+  t.time_jumps = 4;
+  t.time_rebases = 5;
   auto n = lk::encode(t, b);
   ASSERT_EQ(n.value(), lk::kTelemetrySize);
   auto t2 = lk::decode_telemetry(std::span<const std::uint8_t>(b.data(), *n));
@@ -50,6 +91,10 @@ TEST(LinkFrames, EveryFrameRoundTrips) {
   EXPECT_EQ(t2->health, lk::LinkHealth::jammed);
   EXPECT_EQ(t2->packets_rejected, 7u);
   EXPECT_EQ(t2->stale_steps, 3u);
+  EXPECT_EQ(t2->time_invalid, 1u);
+  EXPECT_EQ(t2->time_backwards, 2u);
+  EXPECT_EQ(t2->time_jumps, 4u);
+  EXPECT_EQ(t2->time_rebases, 5u);
 
   lk::ActuatorCommand c{9, true, false, true};
   n = lk::encode(c, b);

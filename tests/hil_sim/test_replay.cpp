@@ -128,6 +128,12 @@ TEST(Replay, AFlightClockLeapingAheadIsSurvivedAndTheDoseEndsAtDose) {
   const json j = replay("--profile parabolic-mars --clock-jump 20");
   EXPECT_TRUE(j["pass"].get<bool>()) << j["failures"].dump();
   EXPECT_EQ(j["clock_jump_at_s"], 20.0);
+  // The estimator's time-fault counters, carried in the telemetry: one sample rejected as a
+  // jump, one re-initialisation of the time base, nothing else.
+  EXPECT_EQ(j["flight_time_jumps"].get<int>(), 1);
+  EXPECT_EQ(j["flight_time_rebases"].get<int>(), 1);
+  EXPECT_EQ(j["flight_time_invalid"].get<int>(), 0);
+  EXPECT_EQ(j["flight_time_backwards"].get<int>(), 0);
   ASSERT_TRUE(j["gate_closed_s"].is_number());
   EXPECT_NEAR(j["gate_closed_s"].get<double>(), j["t_dose_true_s"].get<double>(), 0.1);
   EXPECT_LE(j["overdose_kg"].get<double>(), j["overdose_limit_kg"].get<double>());

@@ -159,6 +159,38 @@ void link_frames(Check& check) {
   check(tn.has_value() && t2.has_value() && t2->tick == 9 && t2->flow_kg_s == 1.25e-3f &&
             t2->health == lk::LinkHealth::jammed && t2->packets_rejected == 7,
         "link Telemetry round-trips");
+  {
+    // Golden bytes, written by hand from the layout; the time-fault counters are octets 42..57.
+    lk::Telemetry g;
+    g.tick = 0x01020304U;
+    g.t_ms = 0x0A0B0C0DU;
+    g.flow_kg_s = 1.0f;              // 0x3F800000
+    g.flow_sigma_kg_s = -2.0f;       // 0xC0000000
+    g.mass_kg = 0.5f;                // 0x3F000000
+    g.time_to_dose_s = 2.0f;         // 0x40000000
+    g.time_to_dose_sigma_s = 0.25f;  // 0x3E800000
+    g.health = lk::LinkHealth::jammed;
+    g.flags = lk::kTtdValid | lk::kDoseDone;
+    g.frames_accepted = 0x11121314U;
+    g.packets_rejected = 0x21222324U;
+    g.stale_steps = 0x31323334U;
+    g.time_invalid = 0x41424344U;
+    g.time_backwards = 0x51525354U;
+    g.time_jumps = 0x61626364U;
+    g.time_rebases = 0x71727374U;
+    constexpr std::array<std::uint8_t, 58> golden = {
+        0x01, 0x02, 0x03, 0x04, 0x0A, 0x0B, 0x0C, 0x0D, 0x3F, 0x80, 0x00, 0x00, 0xC0, 0x00, 0x00,
+        0x00, 0x3F, 0x00, 0x00, 0x00, 0x40, 0x00, 0x00, 0x00, 0x3E, 0x80, 0x00, 0x00, 0x02, 0x05,
+        0x11, 0x12, 0x13, 0x14, 0x21, 0x22, 0x23, 0x24, 0x31, 0x32, 0x33, 0x34, 0x41, 0x42, 0x43,
+        0x44, 0x51, 0x52, 0x53, 0x54, 0x61, 0x62, 0x63, 0x64, 0x71, 0x72, 0x73, 0x74};
+    std::array<std::uint8_t, lk::kTelemetrySize> gb{};
+    const Result<std::size_t> gn = lk::encode(g, gb);
+    const Result<lk::Telemetry> g2 = lk::decode_telemetry(golden);
+    check(gn.has_value() && *gn == golden.size() && gb == golden, "link Telemetry golden bytes");
+    check(g2.has_value() && g2->time_invalid == 0x41424344U && g2->time_backwards == 0x51525354U &&
+              g2->time_jumps == 0x61626364U && g2->time_rebases == 0x71727374U,
+          "link Telemetry time-fault counters decode");
+  }
   lk::ActuatorCommand c;
   c.tick = 5;
   c.gate_open = true;

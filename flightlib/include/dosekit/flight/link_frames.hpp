@@ -81,8 +81,15 @@ struct Telemetry {
   std::uint32_t frames_accepted = 0;   ///< sensor frames used so far
   std::uint32_t packets_rejected = 0;  ///< datagrams rejected so far (CRC, header, APID, old seq)
   std::uint32_t stale_steps = 0;       ///< control steps that had no fresh frame
+  // The estimator's time-fault counters since configure (DoseEstimate: each rejected sample
+  // counts once). Appended after the first 42 octets: a reader of the older 42-octet layout
+  // finds every earlier field where it was.
+  std::uint32_t time_invalid = 0;    ///< samples rejected: time not finite
+  std::uint32_t time_backwards = 0;  ///< samples rejected: time not after the last accepted
+  std::uint32_t time_jumps = 0;      ///< samples rejected: more than max_time_step_s ahead
+  std::uint32_t time_rebases = 0;    ///< time base re-initialised after a clock step
 };
-inline constexpr std::size_t kTelemetrySize = 42;
+inline constexpr std::size_t kTelemetrySize = 58;
 
 /// Actuator command of one control step (state, not edge: repeated every step).
 struct ActuatorCommand {

@@ -120,6 +120,10 @@ struct ReplayResult {
   std::uint64_t packets_rejected_bench = 0;  ///< rejected by the bench (CRC, header, old seq)
   std::uint64_t flight_frames_accepted = 0;
   std::uint64_t flight_stale_steps = 0;
+  // The flight estimator's time-fault counters (its last telemetry): samples rejected for a
+  // time not finite / not after the last accepted / too far ahead, and time-base re-inits.
+  std::uint64_t flight_time_invalid = 0, flight_time_backwards = 0, flight_time_jumps = 0,
+                flight_time_rebases = 0;
   FaultCounts faults_up, faults_down;
   std::optional<int> flight_exit_code;
   std::string flight_exit;  ///< "exit code 0", "killed by signal 9 (Killed)"

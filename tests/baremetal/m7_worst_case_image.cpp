@@ -14,7 +14,7 @@
 //  - DoseEstimator::update: a full 128-sample window (jam_window_s = 1.26 s at 100 Hz) over a
 //    run that flows, jams, resumes, vibrates and carries noise and spikes, so the slope fits,
 //    jam/resume tests and the spike gate all run;
-//  - codecs: the largest link payload (Telemetry, 42 B) in a space packet, and every link frame.
+//  - codecs: the largest link payload (Telemetry, 58 B) in a space packet, and every link frame.
 #include <cstdint>
 #include <span>
 
@@ -32,32 +32,18 @@
 #include "dosekit/flight/space_packet.hpp"
 #include "dosekit/flight/units.hpp"
 #include "semihosting.hpp"
+#include "systick_bracket.hpp"
 
 namespace fl = dosekit::flight;
 namespace sh = dosekit::baremetal;
 
 namespace {
 
-volatile std::uint32_t* const kSystCsr = reinterpret_cast<volatile std::uint32_t*>(0xE000E010U);
-volatile std::uint32_t* const kSystRvr = reinterpret_cast<volatile std::uint32_t*>(0xE000E014U);
-volatile std::uint32_t* const kSystCvr = reinterpret_cast<volatile std::uint32_t*>(0xE000E018U);
+using sh::g_sink;
+using sh::opaque;
+using sh::sink;
 
 using fl::kG0;
-volatile std::int32_t g_sink;
-
-template <class F>
-F opaque(F f) {
-  F volatile p = f;
-  return p;
-}
-
-std::uint32_t elapsed(std::uint32_t before, std::uint32_t after) {  // SysTick counts down
-  return (before - after) & 0xFFFFFFU;
-}
-
-[[gnu::noinline]] int empty_call(int x) {
-  return x;
-}
 
 std::uint32_t g_overhead_ticks = 0;  // of one bracketed empty call (the minimum over 64)
 
@@ -66,10 +52,10 @@ template <class Call>
 void worst(const char* name, const char* type, int n, Call&& call) {
   std::uint32_t most = 0;
   for (int i = 0; i < n; ++i) {
-    const std::uint32_t before = *kSystCvr;
+    const std::uint32_t before = sh::systick_now();
     call(i);
-    const std::uint32_t after = *kSystCvr;
-    const std::uint32_t ticks = elapsed(before, after);
+    const std::uint32_t after = sh::systick_now();
+    const std::uint32_t ticks = sh::systick_elapsed(before, after);
     if (ticks > most) most = ticks;
   }
   const std::uint32_t net = most > g_overhead_ticks ? most - g_overhead_ticks : 0;
@@ -82,11 +68,6 @@ void worst(const char* name, const char* type, int n, Call&& call) {
   sh::write(" ");
   sh::write_unsigned(instructions);
   sh::write("\n");
-}
-
-template <class R>
-void sink(const R& r) {
-  g_sink = g_sink + (r.has_value() ? 1 : 2);
 }
 
 constexpr int kSweep = 64;
@@ -285,35 +266,24 @@ void run_codecs() {
   h.apid = 0x7FF;
   h.seq_count = 0x3FFF;
   const auto encode = opaque(&fl::encode_space_packet);
-  worst("encode_space_packet(42B)", "-", 8,
+  worst("encode_space_packet(58B)", "-", 8,
         [&](int) { sink(encode(h, std::span<const std::uint8_t>(payload), std::span(packet))); });
   const auto decode = opaque(&fl::decode_space_packet);
   static const std::uint16_t apids[] = {0x100, 0x200, 0x300, 0x7FF};
-  worst("decode_space_packet(42B)", "-", 8, [&](int) {
+  worst("decode_space_packet(58B)", "-", 8, [&](int) {
     sink(decode(std::span<const std::uint8_t>(packet), std::span<const std::uint16_t>(apids),
                 fl::kHilLinkRules));
   });
   const auto crc = opaque(&fl::crc16_ccitt);
-  worst("crc16_ccitt(50B)", "-", 8,
+  worst("crc16_ccitt(66B)", "-", 8,
         [&](int) { g_sink = g_sink + crc(std::span<const std::uint8_t>(packet), 0xFFFF); });
 }
 
 }  // namespace
 
 int main() {
-  *kSystRvr = 0xFFFFFFU;
-  *kSystCvr = 0U;
-  *kSystCsr = 5U;  // processor clock, counter enabled, no interrupt
-  const auto empty = opaque(&empty_call);
-  std::uint32_t least = 0xFFFFFFU;
-  for (int i = 0; i < 64; ++i) {
-    const std::uint32_t before = *kSystCvr;
-    g_sink = g_sink + empty(i);
-    const std::uint32_t after = *kSystCvr;
-    const std::uint32_t t = elapsed(before, after);
-    if (t < least) least = t;
-  }
-  g_overhead_ticks = least;
+  sh::systick_start();
+  g_overhead_ticks = sh::empty_call_ticks(64).least;
   run_models<fl::Fix64>("Fix64");
   run_models<float>("float");
   run_models<double>("double");

@@ -1,14 +1,10 @@
-// dosekit-flight: the flight side of the HIL link. Links flightlib only (CMake and
-// tests/hil_sim/test_flight_link.cpp check it). Receives CCSDS sensor frames over UDP on
-// 127.0.0.1, runs the DoseEstimator and the DoseController, sends telemetry and actuator
-// commands back. Flight-style: no heap after start-up, no exceptions; every datagram is
-// validated (CRC, header, APID, sequence count, payload ranges) and garbage is counted, never
-// trusted.
-//
-// Every status a flightlib call returns is acted on: the estimator's is counted by reason (its
-// health carries the consequence), a controller error closes the gate, a frame that cannot be
-// encoded or sent is counted; the counts are printed at exit. A load-cell reading repeated bit
-// for bit --load-frozen-ticks times is frozen and handed to the estimator as invalid (stale).
+// dosekit-flight: the flight side of the HIL link as a host process. Links flightlib only (CMake
+// and tests/hil_sim/test_flight_link.cpp check it). Receives CCSDS sensor frames over UDP on
+// 127.0.0.1 and hands each datagram to flightlib's FlightLoop (flight_loop.hpp: validation,
+// DoseEstimator, DoseController, telemetry and commands), the per-tick code the Cortex-M7 image
+// (m7_main.cpp) runs too; this file is its UDP transport, command line and table file.
+// Flight-style: no heap after start-up, no exceptions; a datagram that cannot be sent is
+// counted; the counts are printed at exit.
 //
 // usage: dosekit-flight --bench-port P --table FILE.csv --dose-mass KG [--rate-hz 50]
 //        [--close-lead-s 0.02] [--mass-sigma KG] [--jam-window-s 1] [--mode lockstep|realtime]
@@ -33,18 +29,12 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "dosekit/flight/dose_controller.hpp"
-#include "dosekit/flight/dose_estimator.hpp"
-#include "dosekit/flight/flow_prior.hpp"
-#include "dosekit/flight/flow_table.hpp"
-#include "dosekit/flight/frozen_reading.hpp"
-#include "dosekit/flight/link_frames.hpp"
-#include "dosekit/flight/space_packet.hpp"
+#include "dosekit/flight/flight_loop.hpp"
+#include "table_csv.hpp"
 
 namespace {
 
 namespace fl = dosekit::flight;
-namespace lk = dosekit::flight::link;
 using Real = double;
 
 struct Options {
@@ -146,78 +136,42 @@ int parse_options(int argc, char** argv, Options& o) {
   return 0;
 }
 
-// Reads the ground table CSV (g_m_s2,mass_rate_kg_s,...) into fixed arrays: first two columns.
-int load_table(const char* path, fl::FlowTable<Real>& table) {
-  std::FILE* f = std::fopen(path, "r");
-  if (f == nullptr) return usage("cannot open table", path);
-  std::array<double, fl::kMaxTablePoints> g{}, rate{};
-  std::size_t n = 0;
-  char line[512];
-  int line_no = 0;
-  bool header = false;
-  int rc = 0;
-  while (std::fgets(line, sizeof line, f) != nullptr) {
-    ++line_no;
-    if (line[0] == '#' || line[0] == '\n' || line[0] == '\r') continue;
-    if (!header) {
-      header = true;
-      if (std::strncmp(line, "g_m_s2,mass_rate_kg_s", 21) != 0) {
-        rc = usage("table header must start with g_m_s2,mass_rate_kg_s:", path);
-        break;
-      }
-      continue;
-    }
-    char* end = nullptr;
-    const double gv = std::strtod(line, &end);
-    if (end == line || *end != ',') {
-      std::fprintf(stderr, "dosekit-flight: %s:%d: bad g_m_s2\n", path, line_no);
-      rc = 2;
-      break;
-    }
-    char* p = end + 1;
-    const double rv = std::strtod(p, &end);
-    if (end == p) {
-      std::fprintf(stderr, "dosekit-flight: %s:%d: bad mass_rate_kg_s\n", path, line_no);
-      rc = 2;
-      break;
-    }
-    if (n == g.size()) {
-      rc = usage("table has more than 64 rows:", path);
-      break;
-    }
-    g[n] = gv;
-    rate[n] = rv;
-    ++n;
-  }
-  std::fclose(f);
-  if (rc != 0) return rc;
-  if (table.configure(std::span<const double>(g.data(), n),
-                      std::span<const double>(rate.data(), n)) != fl::Status::ok) {
-    return usage("table rejected by FlowTable::configure:", path);
+// Reads the ground table CSV (g_m_s2,mass_rate_kg_s,...): first two columns.
+int load_table(const char* path, dosekit::flight_host::TableCsv& table) {
+  char why[600];
+  if (!dosekit::flight_host::read_table_csv(path, table, why, sizeof why)) {
+    std::fprintf(stderr, "dosekit-flight: %s\n", why);
+    return 2;
   }
   return 0;
 }
 
-lk::LinkHealth to_link(fl::DoseHealth h) {
-  switch (h) {
-    case fl::DoseHealth::nominal:
-      return lk::LinkHealth::nominal;
-    case fl::DoseHealth::slow:
-      return lk::LinkHealth::slow;
-    case fl::DoseHealth::jammed:
-      return lk::LinkHealth::jammed;
-    case fl::DoseHealth::resumed:
-      return lk::LinkHealth::resumed;
-    case fl::DoseHealth::stale:
-      return lk::LinkHealth::stale;
-    case fl::DoseHealth::implausible:
-      return lk::LinkHealth::implausible;
-    case fl::DoseHealth::not_started:
-      return lk::LinkHealth::unknown;
-    case fl::DoseHealth::time_fault:  // the link has no own code: the data was not usable
-      return lk::LinkHealth::stale;
+fl::FlightLoopConfig loop_config(const Options& o) {
+  fl::FlightLoopConfig c;
+  c.dose_mass_kg = o.dose_mass_kg;
+  c.rate_hz = o.rate_hz;
+  c.close_lead_s = o.close_lead_s;
+  c.mass_sigma_kg = o.mass_sigma_kg;
+  c.jam_window_s = o.jam_window_s;
+  c.dose_timeout_s = o.dose_timeout_s;
+  c.max_time_step_s = o.max_time_step_s;
+  c.invalid_close_ticks = static_cast<std::uint16_t>(o.invalid_close_ticks);
+  c.load_frozen_ticks = static_cast<std::uint16_t>(o.load_frozen_ticks);
+  c.vibrator = o.vibrator;
+  c.lockstep = o.lockstep;
+  return c;
+}
+
+// Puts every packet of the outbox on the wire, in order.
+void flush(int fd, const sockaddr_in& bench, fl::PacketOutbox& out, fl::FlightLoop<Real>& loop) {
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const auto p = out[i];
+    if (::sendto(fd, p.data(), p.size(), 0, reinterpret_cast<const sockaddr*>(&bench),
+                 sizeof bench) != static_cast<ssize_t>(p.size())) {
+      loop.on_send_failed();  // loopback UDP: only a full socket buffer or a closed bench
+    }
   }
-  return lk::LinkHealth::unknown;
+  out.clear();
 }
 
 double now_s() {
@@ -226,263 +180,10 @@ double now_s() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-struct Counters {
-  std::uint32_t accepted = 0, rejected = 0, stale_steps = 0;
-  std::uint32_t bad_crc = 0, malformed = 0, unknown_apid = 0, old_seq = 0, bad_payload = 0;
-  // Statuses of the flightlib calls of a step (see the header comment).
-  std::uint32_t est_stale = 0, est_implausible = 0, est_other = 0, load_frozen = 0;
-  std::uint32_t ctl_rejected = 0, ctl_holding_steps = 0, send_failed = 0;
-};
-
-class FlightSide {
- public:
-  FlightSide(const Options& o, int fd, const sockaddr_in& bench)
-      : m_o(o), m_fd(fd), m_bench(bench) {}
-
-  int configure(const fl::FlowTable<Real>& table) {
-    auto prior = fl::FlowPrior<Real>::table(table.view());
-    if (!prior) return usage("flow prior rejected the table", nullptr);
-    fl::DoseConfig<Real> c;
-    c.prior = *prior;
-    c.target_mass_kg = m_o.dose_mass_kg;
-    c.mass_sigma_kg = m_o.mass_sigma_kg > 0 ? m_o.mass_sigma_kg : Real(2e-4);
-    c.accel_sigma_m_s2 = Real(0.05);
-    c.tick_s = Real(1) / m_o.rate_hz;
-    c.jam_window_s = m_o.jam_window_s;
-    // Five ticks without data = stale (a lost packet or two is not).
-    c.stale_after_s = Real(5) * c.tick_s;
-    c.max_time_step_s = m_o.max_time_step_s;
-    if (const auto s = m_est.configure(c); s != fl::Status::ok) {
-      std::fprintf(stderr, "dosekit-flight: estimator configure: %s\n", fl::to_string(s));
-      return 2;
-    }
-    fl::DoseController<Real>::Config cc;
-    cc.dose_mass_kg = m_o.dose_mass_kg;
-    cc.close_lead_s = m_o.close_lead_s;
-    cc.use_vibrator = m_o.vibrator;
-    cc.invalid_close_ticks = static_cast<unsigned>(m_o.invalid_close_ticks);
-    cc.dose_timeout_s = m_o.dose_timeout_s;
-    if (m_o.load_frozen_ticks > 0 &&
-        m_frozen.configure(static_cast<std::uint16_t>(m_o.load_frozen_ticks)) != fl::Status::ok) {
-      return usage("bad --load-frozen-ticks", nullptr);
-    }
-    if (const auto s = m_ctl.configure(cc); s != fl::Status::ok) {
-      std::fprintf(stderr, "dosekit-flight: controller configure: %s\n", fl::to_string(s));
-      return 2;
-    }
-    return 0;
-  }
-
-  void send_hello() {
-    lk::Hello h;
-    send(lk::kApidHello, h);
-  }
-
-  /// Handles one datagram. Returns false on an orderly shutdown request.
-  bool on_datagram(std::span<const std::uint8_t> bytes, bool truncated) {
-    if (truncated) return reject(m_c.malformed);
-    static constexpr std::array<std::uint16_t, 2> accepted{lk::kApidSensor, lk::kApidClock};
-    auto d = fl::decode_space_packet(bytes, accepted);
-    if (!d) {
-      switch (d.error()) {
-        case fl::Status::bad_crc:
-          return reject(m_c.bad_crc);
-        case fl::Status::unknown_apid:
-          return reject(m_c.unknown_apid);
-        default:
-          return reject(m_c.malformed);
-      }
-    }
-    const std::uint16_t apid = d->header.apid;
-    if (apid == lk::kApidClock) {
-      auto c = lk::decode_clock_tick(d->payload);
-      if (!c) return reject(m_c.bad_payload);
-      if (c->action == lk::ClockAction::shutdown) return false;
-      step(c->tick, static_cast<Real>(c->t_ms) / Real(1000));
-      send_step_done(*c);
-      return true;
-    }
-    // Sensor frame: newer sequence count than the last accepted one, or it is a duplicate or
-    // was overtaken (reordered) and its data is older than what we already have.
-    if (m_have_seq && !lk::seq_newer(d->header.seq_count, m_last_seq)) return reject(m_c.old_seq);
-    auto f = lk::decode_sensor_frame(d->payload);
-    if (!f) return reject(m_c.bad_payload);
-    m_have_seq = true;
-    m_last_seq = d->header.seq_count;
-    ++m_c.accepted;
-    m_pending = *f;
-    m_have_pending = true;
-    if (!m_o.lockstep) step(f->tick, static_cast<Real>(f->t_ms) / Real(1000));
-    return true;
-  }
-
-  /// Realtime mode: nothing arrived for a while; report stale at the estimated time.
-  void on_silence(double silent_s) {
-    if (!m_stepped) return;
-    const Real t = m_last_t + static_cast<Real>(silent_s);
-    const auto ticks =
-        static_cast<std::uint32_t>(std::lround(silent_s * static_cast<double>(m_o.rate_hz)));
-    step(m_last_tick + ticks, t);
-  }
-
-  [[nodiscard]] const Counters& counters() const { return m_c; }
-  [[nodiscard]] const fl::DoseEstimate<Real>& estimate() const { return m_est.estimate(); }
-
- private:
-  bool reject(std::uint32_t& reason) {
-    ++reason;
-    ++m_c.rejected;
-    return true;
-  }
-
-  void step(std::uint32_t tick, Real t_s) {
-    fl::DoseSample<Real> s;
-    s.gate_open = m_ctl.last().gate_open;  // commanded during the interval that ends now
-    s.vibrator_on = m_ctl.last().vibrator_on;
-    bool stale = false;
-    if (m_have_pending) {
-      s.t_s = static_cast<Real>(m_pending.t_ms) / Real(1000);
-      s.accel_m_s2 = static_cast<Real>(m_pending.accel_m_s2);
-      s.mass_kg = static_cast<Real>(m_pending.load_kg);
-      s.accel_valid = (m_pending.flags & lk::kAccelValid) != 0;
-      s.mass_valid = (m_pending.flags & lk::kLoadValid) != 0;
-      m_have_pending = false;
-      if (s.mass_valid && m_frozen.frozen(s.mass_kg)) {
-        s.mass_valid = false;  // a held reading is no data: the estimator goes stale on it
-        ++m_c.load_frozen;
-      }
-    } else {
-      s.t_s = t_s;
-      s.accel_valid = false;
-      s.mass_valid = false;
-      stale = true;
-      ++m_c.stale_steps;
-    }
-    // stale_input / implausible_input: the sample (or part of it) was not used; the health
-    // says what that means for the estimate. Anything else cannot be trusted at all.
-    const fl::Status est_status = m_est.update(s);
-    bool est_ok = true;
-    switch (est_status) {
-      case fl::Status::ok:
-        break;
-      case fl::Status::stale_input:
-        ++m_c.est_stale;
-        break;
-      case fl::Status::implausible_input:
-        ++m_c.est_implausible;
-        break;
-      default:
-        ++m_c.est_other;
-        est_ok = false;
-        break;
-    }
-    const auto& e = m_est.estimate();
-    const bool usable =
-        est_ok && e.health != fl::DoseHealth::stale && e.health != fl::DoseHealth::implausible &&
-        e.health != fl::DoseHealth::not_started && e.health != fl::DoseHealth::time_fault;
-    fl::DoseController<Real>::Input in;
-    // The controller's clock is the step count (monotonic whatever the time stamps do).
-    in.t_s = static_cast<Real>(tick) / m_o.rate_hz;
-    if (m_stepped && in.t_s < m_last_ctl_t) in.t_s = m_last_ctl_t;
-    in.delivered_mass_kg = e.mass_kg;
-    in.flow_kg_s = e.flow_kg_s;
-    in.estimate_valid = usable;
-    in.jammed = e.health == fl::DoseHealth::jammed;
-    auto cmd = m_ctl.update(in);
-    fl::DoseCommand c{};  // a rejected step closes the gate (DoseCommand{} is all closed)
-    if (cmd) {
-      c = *cmd;
-    } else {
-      ++m_c.ctl_rejected;
-    }
-    if (c.holding) ++m_c.ctl_holding_steps;
-    m_stepped = true;
-    m_last_t = t_s;
-    m_last_ctl_t = in.t_s;
-    m_last_tick = tick;
-
-    lk::Telemetry tm;
-    tm.tick = tick;
-    tm.t_ms = static_cast<std::uint32_t>(std::lround(static_cast<double>(t_s) * 1000.0));
-    tm.flow_kg_s = static_cast<float>(e.flow_kg_s);
-    tm.flow_sigma_kg_s = static_cast<float>(e.flow_sd_kg_s);
-    tm.mass_kg = static_cast<float>(e.mass_kg);
-    tm.time_to_dose_s = e.t_done_valid ? static_cast<float>(e.t_done_s - t_s) : 0.0f;
-    tm.time_to_dose_sigma_s = e.t_done_valid ? static_cast<float>(e.t_done_sd_s) : 0.0f;
-    tm.health = to_link(e.health);
-    tm.flags =
-        static_cast<std::uint8_t>((e.t_done_valid ? lk::kTtdValid : 0) |
-                                  (stale ? lk::kDataStale : 0) | (c.done ? lk::kDoseDone : 0));
-    tm.frames_accepted = m_c.accepted;
-    tm.packets_rejected = m_c.rejected;
-    tm.stale_steps = m_c.stale_steps;
-    send(lk::kApidTelemetry, tm);
-    lk::ActuatorCommand ac;
-    ac.tick = tick;
-    ac.gate_open = c.gate_open;
-    ac.vibrator_on = c.vibrator_on;
-    ac.dose_done = c.done;
-    send(lk::kApidCommand, ac);
-  }
-
-  void send_step_done(const lk::ClockTick& c) { send(lk::kApidStepDone, c); }
-
-  template <class Frame>
-  void send(std::uint16_t apid, const Frame& f) {
-    std::array<std::uint8_t, 64> payload{};
-    auto n = lk::encode(f, payload);
-    if (!n) {
-      ++m_c.send_failed;
-      return;
-    }
-    fl::SpacePacketHeader h;
-    h.type = fl::PacketType::tm;
-    h.apid = apid;
-    h.seq_count = static_cast<std::uint16_t>(m_seq[seq_slot(apid)]++ & fl::kMaxSeqCount);
-    std::array<std::uint8_t, 96> out{};
-    auto m = fl::encode_space_packet(h, std::span<const std::uint8_t>(payload.data(), *n), out);
-    if (!m) {
-      ++m_c.send_failed;
-      return;
-    }
-    if (::sendto(m_fd, out.data(), *m, 0, reinterpret_cast<const sockaddr*>(&m_bench),
-                 sizeof m_bench) != static_cast<ssize_t>(*m)) {
-      ++m_c.send_failed;  // loopback UDP: only a full socket buffer or a closed bench
-    }
-  }
-
-  Options m_o;
-  int m_fd;
-  sockaddr_in m_bench;
-  fl::DoseEstimator<Real> m_est;
-  fl::DoseController<Real> m_ctl;
-  fl::FrozenReading<Real> m_frozen;
-  lk::SensorFrame m_pending{};
-  bool m_have_pending = false;
-  bool m_have_seq = false;
-  std::uint16_t m_last_seq = 0;
-  bool m_stepped = false;
-  Real m_last_t = 0;      // time stamp of the last step (s)
-  Real m_last_ctl_t = 0;  // controller time of the last step (s)
-  std::uint32_t m_last_tick = 0;
-  static std::size_t seq_slot(std::uint16_t apid) {
-    switch (apid) {
-      case lk::kApidTelemetry:
-        return 0;
-      case lk::kApidCommand:
-        return 1;
-      case lk::kApidHello:
-        return 2;
-      default:
-        return 3;
-    }
-  }
-  std::array<std::uint16_t, 4> m_seq{};  // one sequence count per APID we send
-  Counters m_c;
-};
-
-// Static storage: the estimator's window is a few kB; keep it off the stack and the heap.
-fl::FlowTable<Real> g_table;
+// Static storage: the table and the estimator are a few kB; keep them off the stack and the heap.
+dosekit::flight_host::TableCsv g_table;
+fl::FlightLoop<Real> g_loop;
+fl::PacketOutbox g_out;
 
 }  // namespace
 
@@ -509,9 +210,15 @@ int main(int argc, char** argv) {
   bench.sin_port = htons(static_cast<std::uint16_t>(o.bench_port));
   bench.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
 
-  static FlightSide side(o, fd, bench);
-  if (const int rc = side.configure(g_table); rc != 0) return rc;
-  side.send_hello();
+  if (const auto s = g_loop.configure(
+          loop_config(o), std::span<const double>(g_table.g_m_s2.data(), g_table.rows),
+          std::span<const double>(g_table.rate_kg_s.data(), g_table.rows));
+      s != fl::Status::ok) {
+    std::fprintf(stderr, "dosekit-flight: configuration or table rejected: %s\n", fl::to_string(s));
+    return 2;
+  }
+  g_loop.hello(g_out);
+  flush(fd, bench, g_out, g_loop);
 
   const double period_s = 1.0 / static_cast<double>(o.rate_hz);
   double last_rx = now_s();
@@ -536,7 +243,10 @@ int main(int argc, char** argv) {
         rc = 3;
         break;
       }
-      if (!o.lockstep) side.on_silence(now - last_rx);
+      if (!o.lockstep) {
+        g_loop.on_silence(now - last_rx, g_out);
+        flush(fd, bench, g_out, g_loop);
+      }
       continue;
     }
     sockaddr_in from{};
@@ -549,10 +259,13 @@ int main(int argc, char** argv) {
     last_rx = now;
     const bool truncated = static_cast<std::size_t>(n) > buf.size();
     const std::size_t used = truncated ? buf.size() : static_cast<std::size_t>(n);
-    if (!side.on_datagram(std::span<const std::uint8_t>(buf.data(), used), truncated)) break;
+    const bool more =
+        g_loop.on_packet(std::span<const std::uint8_t>(buf.data(), used), truncated, g_out);
+    flush(fd, bench, g_out, g_loop);
+    if (!more) break;
   }
-  const Counters& c = side.counters();
-  const auto& e = side.estimate();
+  const fl::FlightLoopCounters& c = g_loop.counters();
+  const auto& e = g_loop.estimate();
   std::fprintf(
       stderr,
       "dosekit-flight: accepted %u frames, rejected %u (crc %u, malformed %u, apid %u, old/dup %u, "

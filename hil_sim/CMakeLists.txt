@@ -17,7 +17,7 @@ if(DOSEKIT_HIL_SOURCES)
   target_include_directories(dosekit_hil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_compile_definitions(dosekit_hil PRIVATE DOSEKIT_VERSION_STRING="${DOSEKIT_VERSION_STRING}"
     DOSEKIT_HIL_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-    DOSEKIT_FLIGHT_EXE_PATH="$<TARGET_FILE:dosekit-flight>")
+    DOSEKIT_FLIGHT_EXE_PATH="$<TARGET_FILE:dosekit-flight>" DOSEKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(dosekit_hil PUBLIC dosekit::flight)
   # The bench runs the flight side: building the bench builds it too.
   add_dependencies(dosekit_hil dosekit-flight)

@@ -1,5 +1,6 @@
-// `dosekit hil replay`: replays a gravity profile through the HIL bench against the
-// dosekit-flight process and reports pass/fail against the tolerances of docs/hil.md.
+// `dosekit hil replay`: replays a gravity profile through the HIL bench against the flight
+// side (--flight-target host: the dosekit-flight process; cortex-m7: the dosekit-flight-m7
+// image under qemu-system-arm) and reports pass/fail against the tolerances of docs/hil.md.
 // Exit code 0 = pass, 1 = the replay failed its tolerances or could not finish (the JSON
 // says why), 2 = bad input.
 #include <cmath>
@@ -21,12 +22,13 @@ namespace {
 namespace hil = dosekit::hil;
 
 struct ReplayCmd {
-  std::optional<std::string> profile, profile_csv, table, out, flight_exe;
+  std::optional<std::string> profile, profile_csv, table, out, flight_exe, qemu, flight_image;
   std::optional<double> dose_mass, kill_flight_at, clock_jump, freeze_load_cell, dose_timeout;
   std::int64_t seed = 1;
   std::string mode = "lockstep";
   std::string plant_flow = "table";
   std::string vibrator;
+  std::string flight_target = "host";
   hil::ReplayConfig cfg;
   bool json = false;
 };
@@ -68,6 +70,41 @@ int run_hil_replay(ReplayCmd& o) {
   if (o.plant_flow == "beverloo") cfg.plant.flow_law = hil::beverloo_station_rate_kg_s;
   if (o.kill_flight_at) cfg.kill_flight_at_s = *o.kill_flight_at;
   cfg.flight_exe = o.flight_exe.value_or("");
+  if (o.flight_target == "host") {
+    if (o.qemu) throw UsageError("--qemu: only with --flight-target cortex-m7");
+    if (o.flight_image) throw UsageError("--flight-image: only with --flight-target cortex-m7");
+  } else {
+    cfg.flight_target = hil::FlightTarget::cortex_m7;
+    if (o.flight_exe) throw UsageError("--flight-exe: only with --flight-target host");
+    if (cfg.mode != hil::Mode::lockstep) {
+      throw UsageError("--mode: the cortex-m7 flight target runs lockstep only (no timer)");
+    }
+    if (cfg.faults.reorder_p > 0) {
+      throw UsageError("--reorder: a serial line does not reorder (cortex-m7 target)");
+    }
+    cfg.qemu = o.qemu ? *o.qemu : hil::find_qemu_system_arm();
+    if (cfg.qemu.empty()) {
+      throw UsageError(
+          "--flight-target cortex-m7: qemu-system-arm not found (install the Debian package "
+          "qemu-system-arm, or give --qemu PATH)");
+    }
+    if (std::error_code ec; !std::filesystem::exists(cfg.qemu, ec)) {
+      throw UsageError("--qemu: " + cfg.qemu + " does not exist (install qemu-system-arm)");
+    }
+    cfg.flight_image = o.flight_image ? *o.flight_image : hil::find_flight_image();
+    if (cfg.flight_image.empty()) {
+      throw UsageError("--flight-target cortex-m7: flight image " +
+                       hil::default_flight_image_path() +
+                       " not found (build it: cmake --preset cross-arm-none-eabi && cmake "
+                       "--build --preset cross-arm-none-eabi --target dosekit-flight-m7, or "
+                       "give --flight-image PATH)");
+    }
+    if (std::error_code ec; !std::filesystem::exists(cfg.flight_image, ec)) {
+      throw UsageError("--flight-image: " + cfg.flight_image +
+                       " does not exist (build target dosekit-flight-m7 in the "
+                       "cross-arm-none-eabi preset)");
+    }
+  }
   if (!o.vibrator.empty()) cfg.vibrator = o.vibrator == "on";
   if (o.out) {
     cfg.flight_log = *o.out + "/flight.log";
@@ -137,6 +174,15 @@ RunFn setup_hil_replay(CLI::App& app) {
   add_double(app, "--kill-flight-at", o->kill_flight_at,
              "test hook: kill dosekit-flight at this simulated time (s)");
   add_string(app, "--flight-exe", o->flight_exe, "dosekit-flight executable to run");
+  app.add_option("--flight-target", o->flight_target,
+                 "host: the dosekit-flight process over UDP; cortex-m7: the dosekit-flight-m7 "
+                 "image under qemu-system-arm over an emulated serial line")
+      ->check(CLI::IsMember({"host", "cortex-m7"}))
+      ->capture_default_str();
+  add_string(app, "--qemu", o->qemu, "qemu-system-arm to run (cortex-m7; default: from PATH)");
+  add_string(app, "--flight-image", o->flight_image,
+             "flight image ELF (cortex-m7; default: the cross-arm-none-eabi build tree's "
+             "dosekit-flight-m7.elf)");
   add_double(app, "--clock-jump", o->clock_jump,
              "fault: the flight side's clock leaps ahead at this simulated time (s)");
   add_double(app, "--clock-jump-by", cfg.clock_jump_by_s, "size of that leap (s)")
@@ -152,7 +198,8 @@ RunFn setup_hil_replay(CLI::App& app) {
   add_json_flag(app, o->json);
   app.footer(
       "Replays a gravity profile through the plant and sensors against dosekit-flight\n"
-      "over UDP; exit 0 pass, 1 fail.  docs/hil.md");
+      "over UDP, or (--flight-target cortex-m7) the flight image on an emulated Cortex-M7\n"
+      "over a serial line; exit 0 pass, 1 fail.  docs/hil.md");
   return [o] { return run_hil_replay(*o); };
 }
 

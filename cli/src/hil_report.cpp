@@ -142,6 +142,7 @@ Json hil_replay_json(const hil::ReplayConfig& cfg, const hil::ReplayResult& r,
   j["pass"] = r.pass;
   j["profile"] = cfg.profile.name();
   j["mode"] = cfg.mode == hil::Mode::lockstep ? "lockstep" : "realtime";
+  j["flight_target"] = hil::to_string(cfg.flight_target);
   j["seed"] = cfg.seed;
   j["table"] = cfg.table_path;
   j["plant_flow"] = plant_flow;

@@ -1,6 +1,7 @@
 // The replay loop (see replay.hpp). Lockstep: per tick the bench sends the sensor frame and
 // a clock packet, then waits for the flight side's "step done" (its telemetry and command
-// come before it); the clock and hello packets are the harness's own and never faulted.
+// come before it); the clock and hello packets are the harness's own and never faulted. The
+// link (UDP to a process, or a serial line to an emulated Cortex-M7) is flight_link.hpp's.
 // Realtime: frames are paced to the wall clock and whatever came back is used.
 #include "dosekit/hil/replay.hpp"
 
@@ -13,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <span>
 
 #include "dosekit/flight/link_frames.hpp"
@@ -117,21 +119,6 @@ struct Inbound {
     last = d->header.seq_count;
   }
 };
-
-enum class WaitOutcome { datagram, timeout, child_exited };
-
-WaitOutcome wait_any(UdpSocket& sock, const FlightProcess& child, int timeout_ms) {
-  pollfd fds[2] = {{sock.fd(), POLLIN, 0}, {child.pidfd(), POLLIN, 0}};
-  const nfds_t n = child.pidfd() >= 0 ? 2 : 1;
-  int r = 0;
-  do {
-    r = ::poll(fds, n, timeout_ms);
-  } while (r < 0 && errno == EINTR);
-  if (r < 0) throw LinkError("poll failed");
-  if (r == 0) return WaitOutcome::timeout;
-  if (fds[0].revents & POLLIN) return WaitOutcome::datagram;
-  return WaitOutcome::child_exited;
-}
 
 void score(const ReplayConfig& cfg, double t0, double rate_hz, ReplayResult& r) {
   const Tolerances& tol = cfg.tol;
@@ -303,44 +290,43 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
   FaultInjector up(cfg.faults, cfg.seed, 0);
   Inbound in(FaultInjector(cfg.faults, cfg.seed, 1));
 
-  const std::string exe = cfg.flight_exe.empty() ? find_flight_executable() : cfg.flight_exe;
-  if (exe.empty()) {
-    throw LinkError(
-        "dosekit-flight not found (set DOSEKIT_FLIGHT_EXE or build target dosekit-flight)");
+  FlightLaunch launch;
+  launch.target = cfg.flight_target;
+  launch.table_path = cfg.table_path;
+  launch.log_path = cfg.flight_log;
+  if (cfg.flight_target == FlightTarget::host) {
+    launch.flight_exe = cfg.flight_exe.empty() ? find_flight_executable() : cfg.flight_exe;
+    if (launch.flight_exe.empty()) {
+      throw LinkError(
+          "dosekit-flight not found (set DOSEKIT_FLIGHT_EXE or build target dosekit-flight)");
+    }
+  } else {
+    launch.qemu = cfg.qemu.empty() ? find_qemu_system_arm() : cfg.qemu;
+    launch.flight_image = cfg.flight_image.empty() ? find_flight_image() : cfg.flight_image;
+    if (launch.qemu.empty()) {
+      throw LinkError("qemu-system-arm not found (install the Debian package qemu-system-arm)");
+    }
+    if (launch.flight_image.empty()) {
+      throw LinkError(
+          "dosekit-flight-m7.elf not found (build it: cmake --preset "
+          "cross-arm-none-eabi && cmake --build --preset cross-arm-none-eabi "
+          "--target dosekit-flight-m7)");
+    }
+    if (cfg.mode != Mode::lockstep)
+      throw LinkError("the cortex-m7 flight target runs lockstep only");
+    if (cfg.faults.reorder_p > 0) throw LinkError("a serial line does not reorder: no --reorder");
   }
-  UdpSocket sock(0);
-  char dose_buf[64];
-  std::snprintf(dose_buf, sizeof dose_buf, "%.9g", r.dose_mass_kg);
-  char rate_buf[32];
-  std::snprintf(rate_buf, sizeof rate_buf, "%.9g", rate);
-  char lead_buf[32];
-  std::snprintf(lead_buf, sizeof lead_buf, "%.9g", cfg.close_lead_s);
-  char timeout_buf[32];
-  std::snprintf(timeout_buf, sizeof timeout_buf, "%.9g",
-                cfg.dose_timeout_s.value_or(cfg.profile.duration_s()));
-  FlightProcess child(
-      exe,
-      {"--bench-port",
-       std::to_string(sock.port()),
-       "--table",
-       cfg.table_path,
-       "--dose-mass",
-       dose_buf,
-       "--rate-hz",
-       rate_buf,
-       "--close-lead-s",
-       lead_buf,
-       "--mode",
-       cfg.mode == Mode::lockstep ? "lockstep" : "realtime",
-       "--vibrator",
-       cfg.vibrator.value_or(scenario_defaults(cfg.profile).vibrator) ? "on" : "off",
-       "--dose-timeout-s",
-       timeout_buf,
-       "--invalid-close-ticks",
-       std::to_string(cfg.invalid_close_ticks),
-       "--load-frozen-ticks",
-       std::to_string(cfg.load_frozen_ticks)},
-      cfg.flight_log);
+  flight::FlightLoopConfig fc;
+  fc.dose_mass_kg = r.dose_mass_kg;
+  fc.rate_hz = rate;
+  fc.close_lead_s = cfg.close_lead_s;
+  fc.lockstep = cfg.mode == Mode::lockstep;
+  fc.vibrator = cfg.vibrator.value_or(scenario_defaults(cfg.profile).vibrator);
+  fc.dose_timeout_s = cfg.dose_timeout_s.value_or(cfg.profile.duration_s());
+  fc.invalid_close_ticks = static_cast<std::uint16_t>(cfg.invalid_close_ticks);
+  fc.load_frozen_ticks = static_cast<std::uint16_t>(cfg.load_frozen_ticks);
+  const std::unique_ptr<FlightLink> link = start_flight_link(launch, fc);
+  FlightProcess& child = link->process();
   const int timeout_ms = static_cast<int>(std::lround(cfg.flight_timeout_s * 1000.0));
 
   auto finish_child = [&](bool kill) {
@@ -357,37 +343,21 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
     r.error = "flight side " + r.flight_exit + " " + when + "; replay stopped";
   };
 
-  // Hello: the flight side tells us its port.
-  std::uint16_t flight_port = 0;
+  // Hello: the flight side is up (process start-up on a loaded machine; an emulator's boot).
   {
-    const int hello_ms = std::max(timeout_ms, 2000);  // process start-up on a loaded machine
-    const auto deadline = Clock::now() + std::chrono::milliseconds(hello_ms);
-    while (flight_port == 0) {
-      const int left = static_cast<int>(
-          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count());
-      if (left <= 0) {
-        finish_child(true);
-        r.error = "flight side did not say hello within " + std::to_string(hello_ms) + " ms (" +
-                  r.flight_exit + ")";
-        break;
-      }
-      const auto w = wait_any(sock, child, left);
-      if (w == WaitOutcome::child_exited) {
-        died("before saying hello");
-        break;
-      }
-      if (w == WaitOutcome::timeout) continue;
-      auto d = sock.receive(0);
-      if (!d) continue;
-      const std::array<std::uint16_t, 1> hello{lk::kApidHello};
-      auto p = fl::decode_space_packet(d->bytes, hello);
-      if (p && lk::decode_hello(p->payload)) flight_port = d->from_port;
+    const int hello_ms =
+        std::max(timeout_ms, cfg.flight_target == FlightTarget::host ? 2000 : 10000);
+    const std::string why = link->handshake(hello_ms);
+    if (!why.empty()) {
+      finish_child(true);
+      r.error = "flight side " + why + " (" + r.flight_exit + ")";
     }
   }
 
   PacketWriter writer;
-  auto send = [&](const Bytes& b) {
-    sock.send_to(flight_port, b);
+  auto send_data = [&](const Bytes& b) { r.packets_sent += link->send_data(b, up); };
+  auto send_harness = [&](const Bytes& b) {
+    link->send_harness(b);
     ++r.packets_sent;
   };
   bool gate = false, vib = false;
@@ -419,10 +389,10 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
     in.telemetry.clear();
   };
   auto drain = [&](int timeout) -> bool {  // false: child died
-    const auto w = wait_any(sock, child, timeout);
+    const auto w = link->wait(timeout);
     if (w == WaitOutcome::child_exited) return false;
     if (w == WaitOutcome::datagram) {
-      if (auto d = sock.receive(0); d && d->from_port == flight_port) in.handle(d->bytes);
+      while (auto d = link->receive()) in.handle(*d);
     }
     return true;
   };
@@ -479,9 +449,7 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
         }
       }
       if (!r.error.empty()) break;
-      while (auto d = sock.receive(0)) {
-        if (d->from_port == flight_port) in.handle(d->bytes);
-      }
+      while (auto d = link->receive()) in.handle(*d);
       absorb_telemetry();
       if (any_tm && t - (t0 + last_tm.tick * dt_c) > cfg.flight_timeout_s) {
         finish_child(true);
@@ -489,15 +457,11 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
                   " s at t=" + std::to_string(t) + " s; replay stopped";
         break;
       }
-      for (const Bytes& b :
-           up.apply(writer.make(lk::kApidSensor, fl::PacketType::tc, payload_of(f))))
-        send(b);
+      send_data(writer.make(lk::kApidSensor, fl::PacketType::tc, payload_of(f)));
     } else {
-      for (const Bytes& b :
-           up.apply(writer.make(lk::kApidSensor, fl::PacketType::tc, payload_of(f))))
-        send(b);
+      send_data(writer.make(lk::kApidSensor, fl::PacketType::tc, payload_of(f)));
       lk::ClockTick c{static_cast<std::uint32_t>(k), f.t_ms, lk::ClockAction::step};
-      send(writer.make(lk::kApidClock, fl::PacketType::tc, payload_of(c)));
+      send_harness(writer.make(lk::kApidClock, fl::PacketType::tc, payload_of(c)));
       const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
       while (!(in.step_done && *in.step_done >= static_cast<std::uint32_t>(k))) {
         const auto left =
@@ -569,15 +533,14 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
       while (true) {
         const auto left =
             std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
-        if (left <= 0 || wait_any(sock, child, static_cast<int>(left)) != WaitOutcome::datagram)
-          break;
-        if (auto d = sock.receive(0); d && d->from_port == flight_port) in.handle(d->bytes);
+        if (left <= 0 || link->wait(static_cast<int>(left)) != WaitOutcome::datagram) break;
+        while (auto d = link->receive()) in.handle(*d);
       }
     }
     absorb_telemetry();
     lk::ClockTick c{static_cast<std::uint32_t>(r.ticks), to_ms(r.sim_time_s),
                     lk::ClockAction::shutdown};
-    send(writer.make(lk::kApidClock, fl::PacketType::tc, payload_of(c)));
+    send_harness(writer.make(lk::kApidClock, fl::PacketType::tc, payload_of(c)));
     finish_child(false);
   }
   r.delivered_kg = plant.delivered_kg();

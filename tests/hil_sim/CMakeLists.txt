@@ -13,6 +13,6 @@ foreach(src IN LISTS tests)
   dosekit_add_gtest(hil_${name} SOURCES ${src} LIBS ${libs} LABELS hil)
   target_include_directories(hil_${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(hil_${name} PRIVATE DOSEKIT_EXE="$<TARGET_FILE:dosekit>"
-    DOSEKIT_FLIGHT_EXE="$<TARGET_FILE:dosekit-flight>")
+    DOSEKIT_FLIGHT_EXE="$<TARGET_FILE:dosekit-flight>" DOSEKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(hil_${name} dosekit dosekit-flight)
 endforeach()

@@ -1,6 +1,8 @@
 // A HIL replay: play a gravity profile through the plant and sensors, exchange CCSDS packets
-// with the dosekit-flight process over loopback UDP (lockstep or paced to the wall clock),
-// inject link faults, and score the flight estimator against the plant's truth.
+// with the flight side (the dosekit-flight process over loopback UDP, or the dosekit-flight-m7
+// image under qemu-system-arm over an emulated serial line; flight_link.hpp), lockstep or paced
+// to the wall clock, inject link faults, and score the flight estimator against the plant's
+// truth.
 #pragma once
 
 #include <cstdint>
@@ -10,6 +12,7 @@
 #include <vector>
 
 #include "dosekit/hil/faults.hpp"
+#include "dosekit/hil/flight_link.hpp"
 #include "dosekit/hil/ground_table.hpp"
 #include "dosekit/hil/plant.hpp"
 #include "dosekit/hil/profile.hpp"
@@ -41,10 +44,13 @@ struct ReplayConfig {
   std::uint64_t seed = 1;
   Mode mode = Mode::lockstep;
   Tolerances tol{};
-  double plant_dt_s = 1e-3;                ///< plant integration step (s)
-  double close_lead_s = 0.02;              ///< flight controller's close anticipation (s): one tick
-  double settle_s = 2.0;                   ///< keep running this long after the gate closed at dose
-  std::string flight_exe;                  ///< "" = find_flight_executable()
+  double plant_dt_s = 1e-3;    ///< plant integration step (s)
+  double close_lead_s = 0.02;  ///< flight controller's close anticipation (s): one tick
+  double settle_s = 2.0;       ///< keep running this long after the gate closed at dose
+  FlightTarget flight_target = FlightTarget::host;
+  std::string flight_exe;                  ///< host: "" = find_flight_executable()
+  std::string qemu;                        ///< cortex-m7: "" = find_qemu_system_arm()
+  std::string flight_image;                ///< cortex-m7: "" = find_flight_image()
   std::string flight_log;                  ///< child stdout/stderr ("" = /dev/null)
   double flight_timeout_s = 2.0;           ///< no answer for this long = dead flight side
   std::optional<double> kill_flight_at_s;  ///< test hook: SIGKILL the flight side at this time

@@ -150,7 +150,8 @@ set(DOSEKIT_STACK_REPORT ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/stack
     --nm ${DOSEKIT_CROSS_NM} --lib $<TARGET_FILE:dosekit_flight>
     --elf $<TARGET_FILE:baremetal_flight_vectors>
     --elf $<TARGET_FILE:baremetal_footprint_dose_estimator_float>
-    --elf $<TARGET_FILE:baremetal_footprint_dose_estimator_double>)
+    --elf $<TARGET_FILE:baremetal_footprint_dose_estimator_double>
+    --elf $<TARGET_FILE:dosekit-flight-m7>)
 add_test(NAME baremetal.stack_budgets
   COMMAND ${DOSEKIT_STACK_REPORT} --budgets ${CMAKE_CURRENT_SOURCE_DIR}/stack_budgets.txt)
 add_test(NAME baremetal.stack_check_catches_over_budget
@@ -180,6 +181,27 @@ foreach(kind budgets check_catches_over_budget)
 endforeach()
 set_tests_properties(baremetal.instruction_check_catches_over_budget PROPERTIES
   PASS_REGULAR_EXPRESSION "\\| OVER \\|.* [1-9][0-9]* over budget")
+
+# 9. The flight side of the HIL bench as a Cortex-M7 image (processor in the loop): flightlib's
+#    FlightLoop on the CMSDK UART, run by `dosekit hil replay --flight-target cortex-m7`.
+dosekit_add_baremetal_image(dosekit-flight-m7 SOURCES ${PROJECT_SOURCE_DIR}/hil_sim/flight/m7_main.cpp
+  LIBS dosekit::flight)
+target_compile_options(dosekit-flight-m7 PRIVATE -Wall -Wextra -Wconversion -Werror)
+list(APPEND DOSEKIT_BAREMETAL_CLEAN_IMAGES dosekit-flight-m7)
+
+#    One short profile through the bench against the image (and against the host process, for
+#    bit-identity). The bench is a host program: the dev preset's dosekit (DOSEKIT_HOST_CLI).
+#    Skipped (exit 77) without qemu-system-arm or that executable.
+set(DOSEKIT_HOST_CLI "${PROJECT_SOURCE_DIR}/build/dev/cli/dosekit" CACHE FILEPATH
+    "host dosekit executable that runs the processor-in-the-loop replay")
+add_test(NAME baremetal.pil_replay_short_profile
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/run_pil_replay.py
+    --dosekit ${DOSEKIT_HOST_CLI} --qemu ${DOSEKIT_QEMU_SYSTEM_ARM}
+    --image $<TARGET_FILE:dosekit-flight-m7>
+    --profile ${PROJECT_SOURCE_DIR}/tests/data/pil/mars-hop-12s.csv
+    --out ${CMAKE_CURRENT_BINARY_DIR}/pil_replay)
+set_tests_properties(baremetal.pil_replay_short_profile PROPERTIES LABELS "flight;baremetal;hil"
+  SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 # 7. No image that links flightlib holds a heap or exception symbol (checked on the final ELFs).
 set(clean_files "")

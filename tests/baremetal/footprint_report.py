@@ -11,7 +11,9 @@ baseline image per type that does the same input/output scaffolding without them
 Flash = .vectors .text .rodata .ARM.* .init_array + .data (its initial values live in flash).
 
   footprint_report.py --dir DIR [--budgets FILE]
-Budgets file: lines "<model> <added flash bytes> <RAM bytes>" (compared for every type).
+Budgets file: lines "<model> <added flash bytes> <RAM bytes>" (compared for every type), and
+"image:<name> <flash bytes> <RAM bytes>": the whole of image <name> (<name>.map in DIR), e.g.
+the flight image dosekit-flight-m7 (RAM: .data + .bss, the 32 KiB stack apart).
 Exit status 1 when a model exceeds its budget or an image/map is missing.
 """
 import argparse
@@ -74,12 +76,17 @@ def main():
     directory = pathlib.Path(args.dir)
 
     budgets = {}
+    images = {}
     if args.budgets:
         for number, line in enumerate(pathlib.Path(args.budgets).read_text().splitlines(), 1):
             line = line.split("#", 1)[0].strip()
             if not line:
                 continue
             words = line.split()
+            if len(words) == 3 and words[0].startswith("image:") and all(
+                    w.isdigit() for w in words[1:]):
+                images[words[0][len("image:"):]] = (int(words[1]), int(words[2]))
+                continue
             if len(words) != 3 or words[0] not in MODELS or not all(w.isdigit() for w in words[1:]):
                 sys.exit(f"{args.budgets}:{number}: expected '<model> <flash> <ram>', model in {MODELS}")
             budgets[words[0]] = (int(words[1]), int(words[2]))
@@ -107,8 +114,22 @@ def main():
                     failures += 1
                     budget += " **OVER**"
             print(f"| {model} | {scalar} | {flight_flash} | {added_flash} | {added_ram} | {budget} |")
+    if images:
+        print()
+        print("| image | flash (B) | RAM (B) | flightlib flash (B) | budget flash / RAM (B) |")
+        print("|---|---:|---:|---:|---:|")
+    for name, (bf, br) in sorted(images.items()):
+        path = directory / f"{name}.map"
+        if not path.exists():
+            sys.exit(f"missing {path} (build target {name})")
+        s = parse_map(path)
+        budget = f"{bf} / {br}"
+        if s["flash"] > bf or s["ram"] > br:
+            failures += 1
+            budget += " **OVER**"
+        print(f"| {name} | {s['flash']} | {s['ram']} | {s['flight_flash']} | {budget} |")
     if failures:
-        print(f"{failures} model footprint(s) over budget")
+        print(f"{failures} footprint(s) over budget")
     return 1 if failures else 0
 
 

@@ -186,7 +186,8 @@ set_tests_properties(baremetal.instruction_check_catches_over_budget PROPERTIES
 #    FlightLoop on the CMSDK UART, run by `dosekit hil replay --flight-target cortex-m7`.
 dosekit_add_baremetal_image(dosekit-flight-m7 SOURCES ${PROJECT_SOURCE_DIR}/hil_sim/flight/m7_main.cpp
   LIBS dosekit::flight)
-target_compile_options(dosekit-flight-m7 PRIVATE -Wall -Wextra -Wconversion -Werror)
+target_compile_options(dosekit-flight-m7 PRIVATE -Wall -Wextra -Wconversion -Werror
+  -ffp-contract=off)  # as flightlib (flightlib/CMakeLists.txt): host and image round alike
 list(APPEND DOSEKIT_BAREMETAL_CLEAN_IMAGES dosekit-flight-m7)
 
 #    One short profile through the bench against the image (and against the host process, for

@@ -144,36 +144,15 @@ class UdpLink final : public FlightLink {
 class SerialLink final : public FlightLink {
  public:
   SerialLink(const FlightLaunch& l, const fl::FlightLoopConfig& c)
-      : m_dir(make_dir()),
+      : m_config(config_packets(l, c)),
+        m_dir(make_dir()),
         m_listen(listen_at(m_dir + "/uart0.sock")),
         m_child(l.qemu,
                 {"-M", "mps2-an500", "-cpu", "cortex-m7", "-nographic", "-monitor", "none",
                  "-semihosting-config", "enable=on,target=native", "-chardev",
                  "socket,id=uart0,path=" + m_dir + "/uart0.sock", "-serial", "chardev:uart0",
                  "-kernel", l.flight_image},
-                l.log_path) {
-    char why[600];
-    flight_host::TableCsv table;
-    if (!flight_host::read_table_csv(l.table_path.c_str(), table, why, sizeof why)) {
-      throw LinkError(why);
-    }
-    fl::FlightConfigFrame f;
-    f.config = c;
-    f.table_rows = static_cast<std::uint8_t>(table.rows);
-    std::uint16_t seq = 0;
-    m_config.push_back(harness_packet(fl::kApidFlightConfig, seq++, f, fl::kFlightConfigFrameSize));
-    for (std::size_t first = 0; first < table.rows; first += fl::FlightTableChunk::kRows) {
-      fl::FlightTableChunk t;
-      t.first = static_cast<std::uint8_t>(first);
-      t.count =
-          static_cast<std::uint8_t>(std::min(fl::FlightTableChunk::kRows, table.rows - first));
-      for (std::size_t i = 0; i < t.count; ++i) {
-        t.g_m_s2[i] = table.g_m_s2[first + i];
-        t.rate_kg_s[i] = table.rate_kg_s[first + i];
-      }
-      m_config.push_back(harness_packet(fl::kApidFlightTable, seq++, t, fl::kFlightTableChunkSize));
-    }
-  }
+                l.log_path) {}
   ~SerialLink() override {
     m_child.kill_now();
     m_child.wait_for_exit(2000);
@@ -233,6 +212,32 @@ class SerialLink final : public FlightLink {
   FlightProcess& process() override { return m_child; }
 
  private:
+  // The configuration frame and the table chunks, from the reader dosekit-flight uses.
+  static std::vector<Bytes> config_packets(const FlightLaunch& l, const fl::FlightLoopConfig& c) {
+    char why[600];
+    flight_host::TableCsv table;
+    if (!flight_host::read_table_csv(l.table_path.c_str(), table, why, sizeof why)) {
+      throw LinkError(why);
+    }
+    fl::FlightConfigFrame f;
+    f.config = c;
+    f.table_rows = static_cast<std::uint8_t>(table.rows);
+    std::vector<Bytes> out;
+    std::uint16_t seq = 0;
+    out.push_back(harness_packet(fl::kApidFlightConfig, seq++, f, fl::kFlightConfigFrameSize));
+    for (std::size_t first = 0; first < table.rows; first += fl::FlightTableChunk::kRows) {
+      fl::FlightTableChunk t;
+      t.first = static_cast<std::uint8_t>(first);
+      t.count =
+          static_cast<std::uint8_t>(std::min(fl::FlightTableChunk::kRows, table.rows - first));
+      for (std::size_t i = 0; i < t.count; ++i) {
+        t.g_m_s2[i] = table.g_m_s2[first + i];
+        t.rate_kg_s[i] = table.rate_kg_s[first + i];
+      }
+      out.push_back(harness_packet(fl::kApidFlightTable, seq++, t, fl::kFlightTableChunkSize));
+    }
+    return out;
+  }
   static std::string make_dir() {
     char tmpl[] = "/tmp/dosekit-pil-XXXXXX";
     if (::mkdtemp(tmpl) == nullptr)
@@ -297,12 +302,12 @@ class SerialLink final : public FlightLink {
     }
   }
 
+  std::vector<Bytes> m_config;  // before the child: a bad table throws before QEMU starts
   std::string m_dir;
   int m_listen = -1;
   FlightProcess m_child;
   int m_fd = -1;
   bool m_eof = false;
-  std::vector<Bytes> m_config;
   fl::cobs::Deframer<512> m_rx;
   std::deque<Bytes> m_packets;
 };

@@ -3,8 +3,10 @@
 // interrupt on IRQ 0 (QEMU hw/arm/mps2.c). One byte of holding register each way, no FIFO.
 // The RX wait sleeps in WFI with interrupts masked (PRIMASK): a pending RX interrupt wakes the
 // core without taking an exception, so the image needs no vector beyond the 16 system ones.
-// Context: thread mode, one task; not reentrant. On the flight board this file is what changes
-// (docs/flight-integration.md, "Porting the flight image").
+// Built with DOSEKIT_UART_POLL, read() busy-waits on STATE instead (the comparison of
+// docs/hil.md, "Processor in the loop": slower under QEMU, whose vCPU then competes with its
+// own I/O thread). Context: thread mode, one task; not reentrant. On the flight board this file
+// is what changes (docs/flight-integration.md, "6. The flight image and porting it").
 #pragma once
 
 #include <cstdint>

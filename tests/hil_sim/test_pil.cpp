@@ -6,10 +6,13 @@
 // message. Skipped where qemu-system-arm or the image (cross-arm-none-eabi preset) is absent.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "dosekit/hil/flight_link.hpp"
 #include "support/run_process.hpp"

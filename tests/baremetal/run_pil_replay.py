@@ -5,7 +5,8 @@ qemu-system-arm), which must pass, and the same replay against the host flight p
 trace's telemetry columns must be bit-identical (written with %.17g, so equal text is equal
 bits).
 
-  run_pil_replay.py --dosekit CLI --qemu QEMU --image ELF --profile CSV --out DIR
+  run_pil_replay.py --dosekit CLI --qemu QEMU --image ELF --profile (NAME | FILE.csv) --out DIR
+(a built-in profile name, or a CSV file: a path ending in .csv).
 Exit 0 pass, 1 fail, 77 skipped (no qemu-system-arm, or no host dosekit: the bench is a host
 program, built by the dev preset), with the reason on stdout.
 """
@@ -23,8 +24,9 @@ COLUMNS = ["mass_est_kg", "flow_est_kg_s", "flow_sigma_kg_s", "ttd_est_s", "ttd_
 
 
 def replay(args, target, out):
-    cmd = [args.dosekit, "hil", "replay", "--profile-csv", args.profile, "--out", out, "--json",
-           "--flight-target", target]
+    profile = ["--profile-csv" if args.profile.endswith(".csv") else "--profile", args.profile]
+    cmd = [args.dosekit, "hil", "replay", *profile, "--out", out, "--json", "--flight-target",
+           target]
     if target == "cortex-m7":
         cmd += ["--qemu", args.qemu, "--flight-image", args.image]
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=240)
@@ -53,6 +55,7 @@ def main():
         print(f"SKIPPED: no host bench {args.dosekit} (build the dev preset first: "
               "cmake --preset dev && cmake --build --preset dev --target dosekit)")
         return SKIP
+    args.qemu = qemu
     shutil.rmtree(args.out, ignore_errors=True)
     m7 = replay(args, "cortex-m7", os.path.join(args.out, "m7"))
     host = replay(args, "host", os.path.join(args.out, "host"))

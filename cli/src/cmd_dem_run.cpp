@@ -65,6 +65,8 @@ Json to_json(const dem::CaseResult& r, const dem::CaseConfig& c) {
   j["wall_s"] = r.wall_s;
   j["particle_steps_per_s"] = r.particle_steps_per_s;
   j["threads"] = r.threads;
+  j["engine"] = r.engine;
+  j["ranks"] = r.ranks;
   j["contact_kernel"] = r.contact_kernel;
   j["cohesion_model"] = dem::to_string(c.cohesion_model);
   j["pull_off_n"] = r.pull_off_n;

@@ -21,6 +21,7 @@
 #include "dosekit/cli/command.hpp"
 #include "dosekit/cli/dem_flags.hpp"
 #include "dosekit/cli/figures.hpp"
+#include "dosekit/dem/case/liggghts_backend.hpp"
 #include "dosekit/dem/case/run.hpp"
 #include "dosekit/dem/sweep/campaign.hpp"
 #include "dosekit/dem/sweep/config.hpp"
@@ -97,6 +98,8 @@ void validate_for_levels(dem::CaseConfig cfg, const std::vector<double>& g_level
     cfg.g_m_s2 = g;
     try {
       dem::validate(cfg);
+      dem::check_liggghts_case(cfg);
+      if (cfg.engine == "liggghts") dem::check_liggghts_installed(cfg);
     } catch (const dem::ConfigError& e) {
       auto it = origin.find(e.field());
       std::string who = it != origin.end() ? it->second : e.field();
@@ -287,15 +290,26 @@ int run_dem_sweep(SweepCmd& o) {
     validate_for_levels(base, g_levels, origin);
     runner = make_dem_runner(base, threads);
   }
+  // The ranks and the launcher of a liggghts case do not change its result: not in its key.
+  std::map<std::string, std::string> key_flags = flags;
+  key_flags.erase("ranks");
+  key_flags.erase("mpirun");
   const std::vector<dem::CaseSpec> cases =
-      dem::plan_cases(scenario, flags, g_levels, seeds, static_cast<std::uint64_t>(seed_base));
+      dem::plan_cases(scenario, key_flags, g_levels, seeds, static_cast<std::uint64_t>(seed_base));
 
   auto progress = [](std::int64_t done, std::int64_t total) {
     dosekit::cli::progress("dem sweep: " + std::to_string(done) + "/" + std::to_string(total) +
                            " cases");
   };
   std::unique_ptr<dem::MpiSession> mpi;
-  if (dem::launched_by_mpi()) mpi = std::make_unique<dem::MpiSession>();
+  if (dem::launched_by_mpi()) {
+    if (runner_kind != "fake" && base.engine == "liggghts") {
+      throw UsageError(
+          "--engine liggghts: the sweep starts its own mpirun per case; run it without an MPI "
+          "launcher (one sweep per node, or a job array over --seed-base)");
+    }
+    mpi = std::make_unique<dem::MpiSession>();
+  }
   const bool dispatcher = !mpi || mpi->rank() == 0;
 
   std::unique_ptr<dem::SweepStore> store;

@@ -42,17 +42,20 @@ const std::vector<DemRunFlag>& dem_run_flags() {
       {"kill-after-steps", "kill_after_steps", "test hook: stop as if killed after N steps"},
       {"density", "density_kg_m3", "grain density (kg/m^3)"},
       {"settle-t-max", "settle_t_max_s", "longest settling before the gate opens (s)"},
+      {"engine", "engine", "DEM engine: native (OpenMP, one node) or liggghts (MPI)"},
+      {"ranks", "ranks", "liggghts: MPI ranks (mpirun -np N)"},
+      {"mpirun", "mpirun", "liggghts: the MPI launcher command that -np N follows"},
   };
   return m;
 }
 
 const char* dem_value_type(const std::string& field) {
-  for (const char* text :
-       {"g_profile_csv", "contact", "cohesion_model", "init_bed_csv", "out_dir"}) {
+  for (const char* text : {"g_profile_csv", "contact", "cohesion_model", "init_bed_csv", "out_dir",
+                           "engine", "mpirun"}) {
     if (field == text) return "TEXT";
   }
-  for (const char* count :
-       {"particles", "seed", "threads", "vtk_every", "checkpoint_every", "kill_after_steps"}) {
+  for (const char* count : {"particles", "seed", "threads", "vtk_every", "checkpoint_every",
+                            "kill_after_steps", "ranks"}) {
     if (field == count) return "INT";
   }
   return "NUM";

@@ -401,6 +401,13 @@ void validate(const CaseConfig& c) {
   require(c.checkpoint_every >= 0, "checkpoint_every", "must be >= 0");
   require(c.kill_after_steps >= 0, "kill_after_steps", "must be >= 0");
   require(c.dt_s >= 0.0, "dt_s", "must be >= 0 (0 = auto)");
+  require(c.engine == "native" || c.engine == "liggghts", "engine",
+          "must be native or liggghts, got '" + c.engine + "'");
+  require(c.ranks >= 1 && c.ranks <= 100000, "ranks", "must be in [1, 1e5]");
+  require(c.engine == "liggghts" || c.ranks == 1, "ranks",
+          "must be 1 with the native engine (it runs on one node: use threads), got " +
+              std::to_string(c.ranks));
+  require(!c.mpirun.empty(), "mpirun", "must name a launcher command");
   const StepLimits lim = step_limits(c);
   if (c.dt_s > lim.dt_max_s) {
     throw ConfigError(

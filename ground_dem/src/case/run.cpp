@@ -18,6 +18,7 @@
 
 #include "dosekit/dem/case/config_fields.hpp"
 #include "dosekit/dem/case/io.hpp"
+#include "dosekit/dem/case/liggghts_backend.hpp"
 #include "dosekit/dem/case/scenario/hopper.hpp"
 #include "dosekit/dem/case/steady_fit.hpp"
 #include "dosekit/dem/engine/system.hpp"
@@ -380,6 +381,8 @@ void read_checkpoint(const std::string& dir, Engine& e, bool config_only) {
   read_grains_state(in, r.path, e.sys);
 }
 
+}  // namespace
+
 std::string coarse_note(const CaseConfig& c) {
   std::string s = "grains of mean diameter " + format_double(c.diameter_m) + " m, ";
   if (c.contact == ContactLaw::hertz) {
@@ -397,30 +400,42 @@ std::string coarse_note(const CaseConfig& c) {
   return s;
 }
 
+namespace {
 // The first time the bed left in the hopper is less than 2 D deep: its mass falls below the
 // hopper's volume up to 2 D at the settled bulk density (+inf if it never does).
-double time_bed_below_two_orifices(const Engine& e, double bulk_density_kg_m3) {
-  const double mass_2d = hopper_volume(e.sc, 0.0, 2.0 * e.cfg.orifice_m) * bulk_density_kg_m3;
-  for (const auto& [t, m] : e.st.discharge) {
-    if (e.st.mass_initial - m < mass_2d) return t;
+double time_bed_below_two_orifices(const CaseConfig& c, const Scenario& sc,
+                                   const std::vector<std::pair<double, double>>& discharge,
+                                   double mass_initial, double bulk_density_kg_m3) {
+  const double mass_2d = hopper_volume(sc, 0.0, 2.0 * c.orifice_m) * bulk_density_kg_m3;
+  for (const auto& [t, m] : discharge) {
+    if (mass_initial - m < mass_2d) return t;
   }
-  return e.st.mass_initial < mass_2d ? 0.0 : std::numeric_limits<double>::infinity();
+  return mass_initial < mass_2d ? 0.0 : std::numeric_limits<double>::infinity();
 }
+}  // namespace
 
-// The steady window of the discharge, its rate as the run's rate, and Beverloo's C of it.
-void steady_result(const Engine& e, CaseResult& r) {
-  const CaseConfig& c = e.cfg;
-  const RunState& st = e.st;
-  if (st.phase != RunPhase::discharging || st.particles_settled == 0) {
+void fit_discharge(const CaseConfig& c, const Scenario& sc, double g_open_m_s2, bool opened,
+                   std::size_t particles_settled, double mass_initial_kg, CaseResult& r) {
+  if (const auto fit = steady_rate_fit(r.discharge, c.fit_lo, c.fit_hi)) {
+    r.mass_rate_kg_s = fit->slope;
+    r.mass_rate_ci95_kg_s = fit->slope_ci95;
+    r.fit_t0_s = fit->t0;
+    r.fit_t1_s = fit->t1;
+    r.fit_points = fit->n;
+  } else {
+    r.mass_rate_ci95_kg_s = std::numeric_limits<double>::quiet_NaN();
+  }
+  // The steady window of the discharge, its rate as the run's rate, and Beverloo's C of it.
+  if (!opened || particles_settled == 0) {
     r.steady_reason = "the gate never opened";
     return;
   }
-  const double g = norm(e.sys.gravity.at(0.0));  // at the opening (the profile's t = 0)
+  const double g = g_open_m_s2;
   SteadyOptions o;
   o.t_from_s = 5.0 * std::sqrt(c.orifice_m / g);
-  o.t_to_s = time_bed_below_two_orifices(e, r.bulk_density_kg_m3);
-  o.grain_mass_kg = st.mass_initial / static_cast<double>(st.particles_settled);
-  SteadySearch found = find_steady_window(st.discharge, o);
+  o.t_to_s = time_bed_below_two_orifices(c, sc, r.discharge, mass_initial_kg, r.bulk_density_kg_m3);
+  o.grain_mass_kg = mass_initial_kg / static_cast<double>(particles_settled);
+  SteadySearch found = find_steady_window(r.discharge, o);
   r.steady_reason = found.reason;
   r.steady = found.window;
   if (!r.steady) return;
@@ -438,6 +453,8 @@ void steady_result(const Engine& e, CaseResult& r) {
   const flight::Result<double> w1 = flight::beverloo_mass_rate(p, {r.bulk_density_kg_m3, 0.0});
   if (w1) r.beverloo_C = r.mass_rate_kg_s / *w1;
 }
+
+namespace {
 
 CaseResult drive(Engine& e, const ProgressFn& progress) {
   using clock = std::chrono::steady_clock;
@@ -545,16 +562,9 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
                                                                            : st.n_active);
   r.porosity = st.porosity;
   r.bulk_density_kg_m3 = c.density_kg_m3 * (1.0 - st.porosity);
-  if (const auto fit = steady_rate_fit(st.discharge, c.fit_lo, c.fit_hi)) {
-    r.mass_rate_kg_s = fit->slope;
-    r.mass_rate_ci95_kg_s = fit->slope_ci95;
-    r.fit_t0_s = fit->t0;
-    r.fit_t1_s = fit->t1;
-    r.fit_points = fit->n;
-  } else {
-    r.mass_rate_ci95_kg_s = std::numeric_limits<double>::quiet_NaN();
-  }
-  steady_result(e, r);
+  r.discharge = st.discharge;
+  fit_discharge(c, e.sc, norm(e.sys.gravity.at(0.0)), st.phase == RunPhase::discharging,
+                static_cast<std::size_t>(st.particles_settled), st.mass_initial, r);
   r.stop_reason = stop;
   r.jammed = stop == StopReason::jammed;
   if (stop == StopReason::empty) r.t_empty_s = st.last_discharge_t - st.t_open;
@@ -569,10 +579,11 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
   r.wall_s = wall_now();
   r.particle_steps_per_s = r.wall_s > 0.0 ? st.particle_steps / r.wall_s : 0.0;
   r.threads = s.prm.threads;
+  r.engine = "native";
+  r.ranks = 1;
   r.contact_kernel = batch_kernel_name(batch_kernel_for(s.prm.pair));
   r.pull_off_n = pull_off_mean_n(c);
   r.bond_number = bond_number(c, norm(s.gravity.at(0.0)));
-  r.discharge = st.discharge;
   r.coarse_graining_note = coarse_note(c);
   return r;
 }
@@ -580,6 +591,7 @@ CaseResult drive(Engine& e, const ProgressFn& progress) {
 }  // namespace
 
 CaseResult run_case(const CaseConfig& cfg, const ProgressFn& progress) {
+  if (cfg.engine == "liggghts") return run_liggghts_case(cfg, progress);
   if ((cfg.checkpoint_every > 0 || cfg.vtk_every > 0) && cfg.out_dir.empty()) {
     throw ConfigError(cfg.checkpoint_every > 0 ? "checkpoint_every" : "vtk_every",
                       "checkpoints and VTK frames need an output directory (out_dir)");
@@ -649,9 +661,36 @@ std::string result_to_json(const CaseResult& r) {
   o += ",\"contact_kernel\":\"" + r.contact_kernel + "\"";
   o += ",\"pull_off_n\":" + num(r.pull_off_n);
   o += ",\"bond_number\":" + num(r.bond_number);
+  o += ",\"engine\":\"" + r.engine + "\"";
+  o += ",\"ranks\":" + std::to_string(r.ranks);
   o += "}";
   return o;
 }
+
+namespace {
+// `text` as a JSON string literal (RFC 8259: quote, backslash and control characters escaped).
+std::string json_string(const std::string& text) {
+  std::string o = "\"";
+  for (const char ch : text) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (ch == '"' || ch == '\\') {
+      o += '\\';
+      o += ch;
+    } else if (ch == '\n') {
+      o += "\\n";
+    } else if (ch == '\t') {
+      o += "\\t";
+    } else if (u < 0x20) {
+      char esc[8];
+      std::snprintf(esc, sizeof esc, "\\u%04x", u);
+      o += esc;
+    } else {
+      o += ch;
+    }
+  }
+  return o + "\"";
+}
+}  // namespace
 
 void write_outputs(const std::string& dir, const CaseConfig& cfg, const CaseResult& r) {
   std::filesystem::create_directories(dir);
@@ -666,12 +705,16 @@ void write_outputs(const std::string& dir, const CaseConfig& cfg, const CaseResu
   if (f == nullptr) throw std::runtime_error("cannot write '" + dir + "/case.json'");
   std::string note;
   for (char ch : r.coarse_graining_note) note += ch == '"' ? '\'' : ch;
-  std::fprintf(
-      f,
-      "{\"dosekit_version\":\"%s\",\"command\":\"dem "
-      "run\",\"seed\":%llu,\n\"coarse_graining\":\"%s\",\n\"config\":%s,\n\"result\":%s}\n",
-      code_version(), static_cast<unsigned long long>(cfg.seed), note.c_str(),
-      config_to_json(cfg).c_str(), result_to_json(r).c_str());
+  std::fprintf(f,
+               "{\"dosekit_version\":\"%s\",\"command\":\"dem "
+               "run\",\"seed\":%llu,\n\"coarse_graining\":\"%s\",\n\"config\":%s,\n\"result\":%s",
+               code_version(), static_cast<unsigned long long>(cfg.seed), note.c_str(),
+               config_to_json(cfg).c_str(), result_to_json(r).c_str());
+  if (!r.engine_deck.empty()) {  // the deck that ran and the engine's own log, as JSON strings
+    std::fprintf(f, ",\n\"liggghts_deck\":%s,\n\"liggghts_log\":%s",
+                 json_string(r.engine_deck).c_str(), json_string(r.engine_log).c_str());
+  }
+  std::fprintf(f, "}\n");
   std::fclose(f);
 }
 

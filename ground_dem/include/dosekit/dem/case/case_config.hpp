@@ -108,6 +108,10 @@ struct CaseConfig {
   std::int64_t checkpoint_every = 0;  ///< write DIR/checkpoint.bin every N steps (0 = never)
   std::int64_t kill_after_steps = 0;  ///< test aid: stop as if killed after N steps (0 = never)
   std::string out_dir;                ///< where VTK frames / checkpoints / the settled bed go
+  // --- engine (docs/scale-out.md) ---
+  std::string engine = "native";  ///< "native" (ground_dem, OpenMP) | "liggghts" (MPI)
+  std::int64_t ranks = 1;         ///< liggghts: MPI ranks (`mpirun -np ranks`)
+  std::string mpirun = "mpirun";  ///< liggghts: the launcher command that `-np N` follows
 };
 
 /// Scenario defaults (fig8, slot or silo) before any user override.

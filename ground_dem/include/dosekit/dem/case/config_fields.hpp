@@ -55,6 +55,9 @@ void visit_fields(C& c, F& f) {
   f("checkpoint_every", c.checkpoint_every);
   f("kill_after_steps", c.kill_after_steps);
   f("out_dir", c.out_dir);
+  f("engine", c.engine);
+  f("ranks", c.ranks);
+  f("mpirun", c.mpirun);
 }
 
 /// %.17g (round-trip exact).

@@ -69,7 +69,21 @@ struct CaseResult {
   double bond_number = 0.0;
   std::vector<std::pair<double, double>> discharge;  ///< (t_s after opening, discharged mass kg)
   std::string coarse_graining_note;  ///< the stiffness / upscaling statement for every output
+  std::string engine = "native";     ///< the engine that ran the case (CaseConfig::engine)
+  int ranks = 1;                     ///< its MPI ranks (1 for the native engine)
+  std::string engine_deck;           ///< liggghts: the input deck that ran (empty for native)
+  std::string engine_log;            ///< liggghts: its log file (empty for native)
 };
+
+struct Scenario;
+/// The rate fits of a discharge, the same for every engine: the least-squares slope between
+/// fit_lo and fit_hi of r.discharge, then the steady window (find_steady_window: after
+/// 5 sqrt(D/g) at g_open, while the bed is >= 2 D deep at r.bulk_density_kg_m3) and its
+/// Beverloo C. `opened` false: steady_reason "the gate never opened".
+void fit_discharge(const CaseConfig& cfg, const Scenario& sc, double g_open_m_s2, bool opened,
+                   std::size_t particles_settled, double mass_initial_kg, CaseResult& r);
+/// The stiffness / upscaling statement of a case.
+[[nodiscard]] std::string coarse_note(const CaseConfig& cfg);
 
 /// The contact law of a case with Coulomb friction mu (the grain-grain and the grain-wall laws
 /// differ only in it): normal, tangential, rolling and cohesion parts, the cohesion's strength

@@ -79,6 +79,12 @@ TEST(LiggghtsBackend, RefusesWhatTheDeckCannotExpressNamingTheField) {
   c.out_dir = "/tmp";
   EXPECT_EQ(refusal_field(c), "checkpoint_every");
   EXPECT_EQ(refusal_field(lig("silo")), "(accepted)");
+  // A distributed engine takes more grains than one process holds.
+  c = lig("silo");
+  c.particles = 25000000;
+  EXPECT_NO_THROW(dem::validate(c));
+  c.engine = "native";
+  EXPECT_THROW(dem::validate(c), dem::ConfigError);
 }
 
 TEST(LiggghtsBackend, LinearLawGetsTheNativeDashpotForMeanGrainsAndPerTypeFriction) {
@@ -272,4 +278,36 @@ TEST(LiggghtsBackend, SmallSiloRunsOnBothEnginesFromOneBedWithMatchingRates) {
   std::printf("small silo, mean rate 10-40 %% of the bed: liggghts %.6g kg/s, native %.6g kg/s\n",
               wl, wn);
   EXPECT_NEAR(wl / wn, 1.0, 0.10) << "liggghts " << wl << " kg/s, native " << wn << " kg/s";
+}
+
+// `dem sweep --engine liggghts`: the cases go into the same store, their key holds the engine
+// but not the ranks, so a rerun on other ranks resumes (skips) instead of running again.
+TEST(LiggghtsBackend, SweepStoresLiggghtsCasesAndResumesOnOtherRanks) {
+  if (!liggghts_installed()) {
+    GTEST_SKIP() << "liggghts or mpirun not installed (apt-get install liggghts): skipped";
+  }
+  const std::string db = std::string(DOSEKIT_BINARY_DIR) + "/dem_liggghts_sweep.sqlite";
+  std::filesystem::remove(db);
+  const std::string args =
+      "dem sweep --scenario silo --width 0.008 --orifice 0.004 --particles 100 --stiffness 200 "
+      "--settle-t-max 0.05 --t-max 0.05 --engine liggghts --g 9.8 --seeds 1 --db " +
+      db + " --json";
+  const auto first = run_dosekit(args + " --ranks 2");
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  const auto j1 = nlohmann::json::parse(first.out);
+  EXPECT_EQ(j1["cases_run"], 1);
+  EXPECT_GT(j1["table"][0]["mass_rate_kg_s"].get<double>(), 0.0);
+  const auto again = run_dosekit(args);
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  const auto j2 = nlohmann::json::parse(again.out);
+  EXPECT_EQ(j2["cases_run"], 0);
+  EXPECT_EQ(j2["cases_skipped"], 1);
+  // An unknown engine is refused naming the option.
+  const auto r = run_dosekit(
+      "dem sweep --scenario silo --width 0.008 --orifice 0.004 --particles 100 --stiffness 200 "
+      "--settle-t-max 0.05 --t-max 0.05 --g 9.8 --seeds 1 --db " +
+      db + " --json --engine gpu");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--engine"), std::string::npos) << r.err;
+  std::filesystem::remove(db);
 }

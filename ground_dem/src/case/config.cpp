@@ -375,8 +375,11 @@ void validate(const CaseConfig& c) {
   require(c.throat_angle_deg > 0.0 && c.throat_angle_deg < 180.0, "throat_angle_deg",
           "must be in (0, 180)");
   require(c.slot_thickness_m > 0.0, "slot_thickness_m", "must be > 0");
-  require(c.particles >= 1 && c.particles <= 20000000, "particles",
-          "must be in [1, 2e7], got " + std::to_string(c.particles));
+  // The native engine holds every grain in one process; LIGGGHTS spreads them over its ranks.
+  const bool distributed = c.engine == "liggghts";
+  require(c.particles >= 1 && c.particles <= (distributed ? 1000000000 : 20000000), "particles",
+          std::string("must be in [1, ") + (distributed ? "1e9" : "2e7") + "], got " +
+              std::to_string(c.particles));
   require(c.density_kg_m3 > 0.0, "density_kg_m3", "must be > 0");
   require(c.friction >= 0.0, "friction", "must be >= 0, got " + format_double(c.friction));
   require(c.wall_friction >= 0.0, "wall_friction", "must be >= 0");

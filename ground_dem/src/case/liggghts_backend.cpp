@@ -270,6 +270,10 @@ Prepared prepare(const CaseConfig& cfg) {
   return p;
 }
 
+double d_min_m(const CaseConfig& c) {
+  return 2.0 * c.diameter_m / (1.0 + c.size_ratio);
+}
+
 std::string contact_args(const CaseConfig& c) {
   std::string s = c.contact == ContactLaw::hertz ? "hertz" : "hooke/stiffness";
   s += " tangential history";
@@ -473,22 +477,29 @@ LiggghtsInputs make_inputs(const Prepared& p) {
   }
   d += "variable mout equal ${m0}-mass(all)\n";
   const auto rec_every = std::max<std::int64_t>(1, std::llround(1e-4 / p.dt));
+  // mass(all) is a sum whose order changes with the atoms' order: a fall smaller than a
+  // quarter of the lightest grain is rounding, not a grain leaving.
+  const double mass_noise =
+      0.25 * c.density_kg_m3 * std::numbers::pi / 6.0 * d_min_m(c) * d_min_m(c) * d_min_m(c);
   const auto chunk = std::max<std::int64_t>(1, std::llround(1e-2 / p.dt));
   d += "fix rec all print " + std::to_string(rec_every) +
        " \"${tg} ${mall}\" file discharge.txt screen no title \"# t_s mass_in_box_kg\"\n";
   d += "thermo " + std::to_string(chunk) + "\n";
   // (if takes numbers only: the time since the last fall of mass is a variable of its own)
   d += "variable mprev equal ${m0}\nvariable tlast equal 0\nvariable quiet equal v_tg-v_tlast\n";
+  d += "variable mfall equal v_mprev-v_mall\n";
   d += "run " + std::to_string(chunk) + " post no\n";
   d += "label discharge\n";
   d += "if \"${na} == 0\" then \"jump SELF done\"\n";
   d += "if \"${tg} >= " + num(c.t_max_s) + "\" then \"jump SELF done\"\n";
-  d += "if \"${mall} < ${mprev}\" then \"variable tlast equal ${tg}\" \"variable mprev equal "
-       "${mall}\"\n";
+  d += "if \"${mfall} > " + num(mass_noise) +
+       "\" then \"variable tlast equal ${tg}\" \"variable mprev equal ${mall}\"\n";
   d += "if \"${quiet} > " + num(c.jam_window_s) + "\" then \"jump SELF done\"\n";
   d += "run " + std::to_string(chunk) + " pre no post no\n";
   d += "jump SELF discharge\nlabel done\n";
-  d += "dump final all custom 1 final.dump id radius x y z\nrun 0 post no\n";
+  // The grains left (none when empty: LIGGGHTS cannot set up a run without atoms).
+  d += "if \"${na} == 0\" then \"jump SELF finished\"\n";
+  d += "dump final all custom 1 final.dump id radius x y z\nrun 0 post no\nlabel finished\n";
   in.files.insert(in.files.begin(), {"in.case", d});
   return in;
 }
@@ -500,8 +511,10 @@ LiggghtsInputs liggghts_inputs(const CaseConfig& cfg) {
 }
 
 CaseResult run_liggghts_case(const CaseConfig& cfg, const ProgressFn& progress) {
+  validate(cfg);
+  check_liggghts_case(cfg);
+  check_liggghts_installed(cfg);  // before the bed is built: that can be 10^7 grains
   const Prepared p = prepare(cfg);
-  check_liggghts_installed(cfg);
   const LiggghtsInputs in = make_inputs(p);
   const CaseConfig& c = p.cfg;
 
@@ -549,6 +562,7 @@ CaseResult run_liggghts_case(const CaseConfig& cfg, const ProgressFn& progress) 
   std::FILE* pipe = ::popen(cmd.c_str(), "r");
   if (pipe == nullptr) throw std::runtime_error("cannot start: " + cmd);
   std::vector<std::string> tail;
+  std::uint64_t last_step = 0;  // of the last thermo line
   std::array<char, 4096> buf{};
   while (std::fgets(buf.data(), buf.size(), pipe) != nullptr) {
     std::string line(buf.data());
@@ -559,10 +573,12 @@ CaseResult run_liggghts_case(const CaseConfig& cfg, const ProgressFn& progress) 
     std::istringstream ls(line);
     std::string first;
     double atoms = 0, mout = 0, ke = 0, rke = 0;
-    if (progress && (ls >> first) && !first.empty() &&
+    if ((ls >> first) && !first.empty() &&
         first.find_first_not_of("0123456789") == std::string::npos &&
         (ls >> atoms >> mout >> ke >> rke)) {
-      progress(std::stod(first) * p.dt, mout, static_cast<std::size_t>(atoms));
+      last_step = std::stoull(first);
+      if (progress)
+        progress(static_cast<double>(last_step) * p.dt, mout, static_cast<std::size_t>(atoms));
     }
   }
   const int status = ::pclose(pipe);
@@ -584,7 +600,9 @@ CaseResult run_liggghts_case(const CaseConfig& cfg, const ProgressFn& progress) 
   }
 
   const Dump open = read_dump(dir / "open.dump");
-  const Dump last = read_dump(dir / "final.dump");
+  Dump last;  // no final.dump: every grain left (the deck skips it then)
+  last.step = last_step;
+  if (fs::exists(dir / "final.dump")) last = read_dump(dir / "final.dump");
   CaseResult r;
   r.engine = "liggghts";
   r.ranks = static_cast<int>(c.ranks);
@@ -602,13 +620,15 @@ CaseResult run_liggghts_case(const CaseConfig& cfg, const ProgressFn& progress) 
     std::ifstream f(dir / "discharge.txt");
     std::string line;
     double prev = m0;
+    const double noise = 0.25 * c.density_kg_m3 * std::numbers::pi / 6.0 * d_min_m(c) * d_min_m(c) *
+                         d_min_m(c);  // as the deck's mass_noise
     while (std::getline(f, line)) {
       if (line.empty() || line[0] == '#') continue;
       std::istringstream ls(line);
       double t = 0, m_box = 0;
       if (!(ls >> t >> m_box)) continue;
       if (t > c.t_max_s) break;
-      if (m_box < prev) {
+      if (prev - m_box > noise) {
         r.discharge.emplace_back(t, m0 - m_box);
         prev = m_box;
       }

@@ -472,8 +472,7 @@ LiggghtsInputs make_inputs(const Prepared& p) {
     d += "variable gm equal sqrt(" + ref(ex) + "^2+" + ref(ey) + "^2+" + ref(ez) + "^2)\n";
     // LIGGGHTS normalises the direction: keep it nonzero where g(t) = 0 (then the force is 0).
     d += "variable gdz equal " + ref(ez) + "-(v_gm==0)\n";
-    auto arg = [](const std::string& e) { return e; };
-    d += "unfix grav\nfix grav all gravity v_gm vector " + arg(ex) + " " + arg(ey) + " v_gdz\n";
+    d += "unfix grav\nfix grav all gravity v_gm vector " + ex + " " + ey + " v_gdz\n";
   }
   d += "variable mout equal ${m0}-mass(all)\n";
   const auto rec_every = std::max<std::int64_t>(1, std::llround(1e-4 / p.dt));

@@ -462,8 +462,17 @@ void validate(const CaseConfig& c) {
   require(c.throat_angle_deg > 0.0 && c.throat_angle_deg < 180.0, "throat_angle_deg",
           "must be in (0, 180)");
   require(c.slot_thickness_m > 0.0, "slot_thickness_m", "must be > 0");
-  require(c.particles >= 0 && c.particles <= 20000000, "particles",
-          "must be in [0, 2e7] (0: as many as head_m needs), got " + std::to_string(c.particles));
+  // The native engine holds every grain in one process; LIGGGHTS spreads them over its ranks.
+  const bool distributed = c.engine == "liggghts";
+  require(c.particles >= 0 && c.particles <= (distributed ? 1000000000 : 20000000), "particles",
+          std::string("must be in [0, ") + (distributed ? "1e9" : "2e7") +
+              "] (0: as many as head_m needs), got " + std::to_string(c.particles));
+  require(!distributed || c.head_m == 0.0, "head_m",
+          "(--head) is not available with engine liggghts (its insertion cannot put the grains "
+          "that leave back at rest); use engine native");
+  require(!distributed || c.packing == Packing::poured, "packing",
+          "(--packing dense) is not available with engine liggghts (the deck settles the bed "
+          "under the case's friction); settle a dense bed natively and pass it with --init");
   validate_head(c);
   require(c.density_kg_m3 > 0.0, "density_kg_m3", "must be > 0");
   require(c.friction >= 0.0, "friction", "must be >= 0, got " + format_double(c.friction));
@@ -489,6 +498,13 @@ void validate(const CaseConfig& c) {
   require(c.checkpoint_every >= 0, "checkpoint_every", "must be >= 0");
   require(c.kill_after_steps >= 0, "kill_after_steps", "must be >= 0");
   require(c.dt_s >= 0.0, "dt_s", "must be >= 0 (0 = auto)");
+  require(c.engine == "native" || c.engine == "liggghts", "engine",
+          "must be native or liggghts, got '" + c.engine + "'");
+  require(c.ranks >= 1 && c.ranks <= 100000, "ranks", "must be in [1, 1e5]");
+  require(c.engine == "liggghts" || c.ranks == 1, "ranks",
+          "must be 1 with the native engine (it runs on one node: use threads), got " +
+              std::to_string(c.ranks));
+  require(!c.mpirun.empty(), "mpirun", "must name a launcher command");
   const StepLimits lim = step_limits(c);
   if (c.dt_s > lim.dt_max_s) {
     throw ConfigError(

@@ -296,7 +296,9 @@ TEST(LiggghtsBackend, SweepStoresLiggghtsCasesAndResumesOnOtherRanks) {
   ASSERT_EQ(first.exit_code, 0) << first.err;
   const auto j1 = nlohmann::json::parse(first.out);
   EXPECT_EQ(j1["cases_run"], 1);
-  EXPECT_GT(j1["table"][0]["mass_rate_kg_s"].get<double>(), 0.0);
+  EXPECT_EQ(j1["table"][0]["runs"], 1);
+  // 100 grains drain without a steady window: the table takes only steady rates.
+  EXPECT_TRUE(j1["table"][0]["mass_rate_kg_s"].is_null()) << j1["table"][0];
   const auto again = run_dosekit(args);
   ASSERT_EQ(again.exit_code, 0) << again.err;
   const auto j2 = nlohmann::json::parse(again.out);

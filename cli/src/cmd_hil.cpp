@@ -82,7 +82,10 @@ int run_hil_replay(ReplayCmd& o) {
     if (cfg.faults.reorder_p > 0) {
       throw UsageError("--reorder: a serial line does not reorder (cortex-m7 target)");
     }
-    cfg.qemu = o.qemu ? *o.qemu : hil::find_qemu_system_arm();
+    cfg.qemu = o.qemu ? hil::find_on_path(*o.qemu) : hil::find_qemu_system_arm();
+    if (o.qemu && cfg.qemu.empty()) {
+      throw UsageError("--qemu: no " + *o.qemu + " on PATH (install qemu-system-arm)");
+    }
     if (cfg.qemu.empty()) {
       throw UsageError(
           "--flight-target cortex-m7: qemu-system-arm not found (install the Debian package "

@@ -324,19 +324,23 @@ std::unique_ptr<FlightLink> start_flight_link(const FlightLaunch& l,
   return std::make_unique<SerialLink>(l, c);
 }
 
-std::string find_qemu_system_arm() {
+std::string find_on_path(const std::string& name) {
   namespace fs = std::filesystem;
-  if (const char* env = std::getenv("DOSEKIT_QEMU"); env != nullptr && *env != '\0') return env;
+  if (name.find('/') != std::string::npos) return name;
   const char* path = std::getenv("PATH");
   std::string p = path != nullptr ? path : "/usr/bin:/bin";
-  std::error_code ec;
   for (std::size_t start = 0; start <= p.size();) {
     const std::size_t end = std::min(p.find(':', start), p.size());
-    const fs::path cand = fs::path(p.substr(start, end - start)) / "qemu-system-arm";
+    const fs::path cand = fs::path(p.substr(start, end - start)) / name;
     if (end > start && ::access(cand.c_str(), X_OK) == 0) return cand.string();
     start = end + 1;
   }
   return "";
+}
+
+std::string find_qemu_system_arm() {
+  if (const char* env = std::getenv("DOSEKIT_QEMU"); env != nullptr && *env != '\0') return env;
+  return find_on_path("qemu-system-arm");
 }
 
 std::string default_flight_image_path() {

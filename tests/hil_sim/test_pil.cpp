@@ -134,6 +134,9 @@ TEST(Pil, MissingEmulatorOrImageAndSerialLineMisfitsAreExitTwo) {
     EXPECT_NE(r.err.find(needle), std::string::npos) << args << ": " << r.err;
   };
   bad("--flight-target cortex-m7 --qemu /nonexistent/qemu-system-arm", "qemu-system-arm");
+  // A bare name is looked up on PATH, as a shell would.
+  bad("--flight-target cortex-m7 --qemu no-such-qemu-here", "no no-such-qemu-here on PATH");
+  bad("--flight-target cortex-m7 --qemu sh --flight-image /nonexistent/x.elf", "dosekit-flight-m7");
   bad("--flight-target cortex-m7 --qemu /bin/sh --flight-image /nonexistent/x.elf",
       "dosekit-flight-m7");
   bad("--flight-target cortex-m7 --reorder 0.1", "--reorder");

@@ -58,6 +58,9 @@ struct FlightLaunch {
 
 /// qemu-system-arm: $DOSEKIT_QEMU, else the first on $PATH. "" if none.
 [[nodiscard]] std::string find_qemu_system_arm();
+/// `name` itself when it holds a '/', else the first executable of that name on PATH ("" when
+/// there is none), as a shell would find it.
+[[nodiscard]] std::string find_on_path(const std::string& name);
 /// dosekit-flight-m7.elf: $DOSEKIT_FLIGHT_IMAGE, else the cross-arm-none-eabi build tree of
 /// the source tree this bench was built from. "" if none exists.
 [[nodiscard]] std::string find_flight_image();

@@ -80,7 +80,7 @@ struct RunState {
   std::uint64_t escaped = 0;
   std::uint64_t n_active = 0;
   std::vector<std::pair<double, double>> discharge;
-  // Packing::dense: 0 while the bed settles frictionless, 1 once the friction is back.
+  // Packing::dense: 0 while the bed settles with fill_friction, 1 once the friction is back.
   std::int32_t settle_stage = 0;
   // Constant head (CaseConfig::head_m): the re-insertion layer and what waits for it.
   double z_insert = 0.0;        ///< centre height of the re-insertion layer (m)
@@ -424,7 +424,7 @@ void read_checkpoint(const std::string& dir, Engine& e, bool config_only) {
   e.sys.gravity = GravityProfile::from_table(gt, gv);
   scalars_io(r, e);
   read_grains_state(in, r.path, e.sys);
-  // prepare() set the laws of a settling bed; a dense bed past its frictionless stage has its
+  // prepare() set the laws of a settling bed; a dense bed past its fill_friction stage has its
   // friction back.
   if (e.st.phase == RunPhase::discharging || e.st.settle_stage == 1) set_laws(e, false);
 }

@@ -482,8 +482,9 @@ void start_head(Engine& e) {
   }
   RunState& st = e.st;
   st.z_insert = std::max(z_top, e.cfg.head_m) + e.d_max;
-  e.sc.bounds.hi.z = std::max(e.sc.bounds.hi.z, st.z_insert + 4.0 * e.d_max);
-  e.sys.prm.bounds = e.sc.bounds;
+  // The live bounds (a resumed run's come from its checkpoint, not from the scenario).
+  e.sys.prm.bounds.hi.z = std::max(e.sys.prm.bounds.hi.z, st.z_insert + 4.0 * e.d_max);
+  e.sc.bounds = e.sys.prm.bounds;
   const double g = norm(e.sys.gravity.at(0.0));
   st.insert_every_s = std::sqrt(2.0 * e.d_max / g);
   st.next_insert_t = e.sys.t_s;

@@ -29,6 +29,7 @@ struct ReplayCmd {
   std::string plant_flow = "table";
   std::string vibrator;
   std::string flight_target = "host";
+  std::optional<std::string> pil_link;
   hil::ReplayConfig cfg;
   bool json = false;
 };
@@ -73,8 +74,10 @@ int run_hil_replay(ReplayCmd& o) {
   if (o.flight_target == "host") {
     if (o.qemu) throw UsageError("--qemu: only with --flight-target cortex-m7");
     if (o.flight_image) throw UsageError("--flight-image: only with --flight-target cortex-m7");
+    if (o.pil_link) throw UsageError("--pil-link: only with --flight-target cortex-m7");
   } else {
     cfg.flight_target = hil::FlightTarget::cortex_m7;
+    if (o.pil_link == "semihosting") cfg.pil_link = hil::PilLink::semihosting;
     if (o.flight_exe) throw UsageError("--flight-exe: only with --flight-target host");
     if (cfg.mode != hil::Mode::lockstep) {
       throw UsageError("--mode: the cortex-m7 flight target runs lockstep only (no timer)");
@@ -182,6 +185,11 @@ RunFn setup_hil_replay(CLI::App& app) {
                  "image under qemu-system-arm over an emulated serial line")
       ->check(CLI::IsMember({"host", "cortex-m7"}))
       ->capture_default_str();
+  app.add_option("--pil-link", o->pil_link,
+                 "cortex-m7 line: uart (the board's UART0, a byte per emulator round trip; "
+                 "default) or semihosting (the same COBS bytes through host FIFOs, a buffer "
+                 "at a time: the fast link)")
+      ->check(CLI::IsMember({"uart", "semihosting"}));
   add_string(app, "--qemu", o->qemu, "qemu-system-arm to run (cortex-m7; default: from PATH)");
   add_string(app, "--flight-image", o->flight_image,
              "flight image ELF (cortex-m7; default: the cross-arm-none-eabi build tree's "

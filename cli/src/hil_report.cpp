@@ -143,6 +143,11 @@ Json hil_replay_json(const hil::ReplayConfig& cfg, const hil::ReplayResult& r,
   j["profile"] = cfg.profile.name();
   j["mode"] = cfg.mode == hil::Mode::lockstep ? "lockstep" : "realtime";
   j["flight_target"] = hil::to_string(cfg.flight_target);
+  if (cfg.flight_target == hil::FlightTarget::cortex_m7) {
+    j["pil_link"] = hil::to_string(cfg.pil_link);
+  } else {
+    j["pil_link"] = nullptr;
+  }
   j["seed"] = cfg.seed;
   j["table"] = cfg.table_path;
   j["plant_flow"] = plant_flow;

@@ -4,6 +4,11 @@
 // with a serial line for transport: CCSDS packets framed with COBS (cobs.hpp) on the CMSDK
 // UART0 (cmsdk_uart.hpp). No heap, no exceptions; all state is static.
 //
+// The same COBS byte stream can instead go through two host FIFOs by semihosting, a buffer per
+// call (`--link-dir DIR` on the semihosting command line: DIR/up is read, DIR/down written):
+// the bench's fast link, since QEMU's CMSDK UART moves one byte per emulator round trip
+// (docs/hil.md, "Processor in the loop"). Only the transport differs; the loop is the same.
+//
 // 1. Configuration: the bench sends a FlightConfigFrame and the flow table in
 //    FlightTableChunk packets; a configuration FlightLoop::configure rejects ends the run with
 //    exit status 2 (semihosting) and the reason on the console.
@@ -40,19 +45,80 @@ fl::FlightLoop<Real> g_loop;
 fl::PacketOutbox g_out;
 std::array<double, fl::kMaxTablePoints> g_table_g{}, g_table_rate{};
 
-void put_frame(std::span<const std::uint8_t> packet) {
-  std::array<std::uint8_t, fl::cobs::max_frame_size(fl::kMaxFlightPacketSize)> frame{};
-  const auto n = fl::cobs::encode_frame(packet, frame);
-  if (!n) {
-    g_loop.on_send_failed();
-    return;
-  }
-  for (std::size_t i = 0; i < *n; ++i) kUart.write(frame[i]);
+// The byte stream to the bench: UART0 a byte at a time, or the semihosting FIFOs a buffer at a
+// time (g_up >= 0).
+int g_up = -1, g_down = -1;
+std::array<std::uint8_t, 512> g_in{};
+std::size_t g_in_at = 0, g_in_end = 0;
+std::array<std::uint8_t,
+           fl::PacketOutbox::kCapacity * fl::cobs::max_frame_size(fl::kMaxFlightPacketSize)>
+    g_frames{};
+
+[[noreturn]] void line_closed() {
+  sh::write("dosekit-flight-m7: the bench closed the line\n");
+  sh::exit(3);
 }
 
+std::uint8_t get_byte() {
+  if (g_up < 0) return kUart.read();
+  if (g_in_at == g_in_end) {
+    const long n = sh::read(g_up, g_in.data(), static_cast<std::uint32_t>(g_in.size()));
+    if (n <= 0) line_closed();
+    g_in_at = 0;
+    g_in_end = static_cast<std::size_t>(n);
+  }
+  return g_in[g_in_at++];
+}
+
+// Frames the outbox's packets in order; one write for the FIFO link.
 void flush() {
-  for (std::size_t i = 0; i < g_out.size(); ++i) put_frame(g_out[i]);
+  std::size_t used = 0;
+  for (std::size_t i = 0; i < g_out.size(); ++i) {
+    const auto n =
+        fl::cobs::encode_frame(g_out[i], std::span<std::uint8_t>(g_frames).subspan(used));
+    if (!n) {
+      g_loop.on_send_failed();
+      continue;
+    }
+    used += *n;
+  }
   g_out.clear();
+  if (g_down < 0) {
+    for (std::size_t i = 0; i < used; ++i) kUart.write(g_frames[i]);
+  } else if (used > 0 &&
+             !sh::write_bytes(g_down, g_frames.data(), static_cast<std::uint32_t>(used))) {
+    line_closed();
+  }
+}
+
+// `--link-dir DIR` on the semihosting command line opens DIR/up and DIR/down; without it the
+// UART is the line. False when the directory is named but its FIFOs do not open.
+bool open_line() {
+  static constexpr char kFlag[] = "--link-dir ";
+  std::array<char, 256> cmd{};
+  if (!sh::command_line(cmd.data(), static_cast<std::uint32_t>(cmd.size()))) return true;
+  const char* at = nullptr;
+  for (std::size_t i = 0; cmd[i] != '\0' && at == nullptr; ++i) {
+    std::size_t k = 0;
+    while (kFlag[k] != '\0' && cmd[i + k] == kFlag[k]) ++k;
+    if (kFlag[k] == '\0') at = &cmd[i + k];
+  }
+  if (at == nullptr) return true;
+  std::array<char, 256> path{};
+  std::size_t n = 0;
+  while (at[n] != '\0' && at[n] != ' ' && n + 6 < path.size()) {
+    path[n] = at[n];
+    ++n;
+  }
+  const auto open_in_dir = [&](const char* leaf, std::uint32_t mode) {
+    std::size_t k = 0;
+    for (; leaf[k] != '\0'; ++k) path[n + k] = leaf[k];
+    path[n + k] = '\0';
+    return sh::open(path.data(), mode);
+  };
+  g_up = open_in_dir("/up", sh::kOpenReadBinary);
+  g_down = open_in_dir("/down", sh::kOpenWriteBinary);
+  return g_up >= 0 && g_down >= 0;
 }
 
 void print(const char* label, std::uint32_t v) {
@@ -68,7 +134,7 @@ fl::Status receive_configuration() {
   bool have_cfg = false;
   std::uint64_t rows_seen = 0;  // bit i: table row i received
   for (;;) {
-    if (g_rx.push(kUart.read()) != fl::cobs::DeframeEvent::packet) continue;
+    if (g_rx.push(get_byte()) != fl::cobs::DeframeEvent::packet) continue;
     const auto d = fl::decode_space_packet(g_rx.packet(), apids);
     if (!d) continue;
     if (d->header.apid == fl::kApidFlightConfig) {
@@ -97,6 +163,10 @@ fl::Status receive_configuration() {
 
 int main() {
   kUart.init(kBaudDiv);
+  if (!open_line()) {
+    sh::write("dosekit-flight-m7: the link directory's FIFOs up and down did not open\n");
+    return 2;
+  }
   if (const fl::Status s = receive_configuration(); s != fl::Status::ok) {
     sh::write("dosekit-flight-m7: configuration or table rejected: ");
     sh::write(fl::to_string(s));
@@ -106,7 +176,7 @@ int main() {
   g_loop.hello(g_out);
   flush();
   for (;;) {
-    const fl::cobs::DeframeEvent ev = g_rx.push(kUart.read());
+    const fl::cobs::DeframeEvent ev = g_rx.push(get_byte());
     if (ev == fl::cobs::DeframeEvent::malformed) {
       g_loop.on_malformed_frame();
       continue;

@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 #include <unistd.h>
 
@@ -139,25 +140,28 @@ class UdpLink final : public FlightLink {
   std::uint16_t m_flight_port = 0;
 };
 
-// ---- cortex-m7: the image under qemu-system-arm, COBS frames on a unix-socket UART ---------
+// ---- cortex-m7: the image under qemu-system-arm, COBS frames on a byte stream ---------------
+// uart: the board's UART0 on a unix-socket chardev that QEMU connects to at start-up.
+// semihosting: FIFOs DIR/up (bench -> image) and DIR/down, opened here read-write (so neither
+// side's open blocks and the image sees end of file only when the bench is gone) before QEMU
+// starts; the image finds DIR on its semihosting command line (`--link-dir DIR`).
 
 class SerialLink final : public FlightLink {
  public:
   SerialLink(const FlightLaunch& l, const fl::FlightLoopConfig& c)
       : m_config(config_packets(l, c)),
+        m_link(l.pil_link),
         m_dir(make_dir()),
-        m_listen(listen_at(m_dir + "/uart0.sock")),
-        m_child(l.qemu,
-                {"-M", "mps2-an500", "-cpu", "cortex-m7", "-nographic", "-monitor", "none",
-                 "-semihosting-config", "enable=on,target=native", "-chardev",
-                 "socket,id=uart0,path=" + m_dir + "/uart0.sock", "-serial", "chardev:uart0",
-                 "-kernel", l.flight_image},
-                l.log_path) {}
+        m_listen(m_link == PilLink::uart ? listen_at(m_dir + "/uart0.sock") : -1),
+        m_up(m_link == PilLink::semihosting ? open_fifo(m_dir + "/up") : -1),
+        m_down(m_link == PilLink::semihosting ? open_fifo(m_dir + "/down") : -1),
+        m_child(l.qemu, qemu_args(l, m_dir), l.log_path) {}
   ~SerialLink() override {
     m_child.kill_now();
     m_child.wait_for_exit(2000);
-    if (m_fd >= 0) ::close(m_fd);
-    if (m_listen >= 0) ::close(m_listen);
+    for (const int fd : {m_fd, m_listen, m_up, m_down}) {
+      if (fd >= 0) ::close(fd);
+    }
     std::error_code ec;
     std::filesystem::remove_all(m_dir, ec);
   }
@@ -166,14 +170,20 @@ class SerialLink final : public FlightLink {
 
   std::string handshake(int timeout_ms) override {
     const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
-    // qemu connects its chardev to our socket at start-up.
-    const auto w = poll_two(m_listen, m_child, timeout_ms);
-    if (w == WaitOutcome::child_exited) return "exited before connecting its serial port";
-    if (w == WaitOutcome::timeout) {
-      return "did not connect its serial port within " + std::to_string(timeout_ms) + " ms";
+    if (m_link == PilLink::uart) {
+      // qemu connects its chardev to our socket at start-up.
+      const auto w = poll_two(m_listen, m_child, timeout_ms);
+      if (w == WaitOutcome::child_exited) return "exited before connecting its serial port";
+      if (w == WaitOutcome::timeout) {
+        return "did not connect its serial port within " + std::to_string(timeout_ms) + " ms";
+      }
+      m_fd = ::accept4(m_listen, nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
+      if (m_fd < 0) throw LinkError(std::string("accept: ") + std::strerror(errno));
+      m_out = m_in = m_fd;
+    } else {
+      m_out = m_up;
+      m_in = m_down;
     }
-    m_fd = ::accept4(m_listen, nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
-    if (m_fd < 0) throw LinkError(std::string("accept: ") + std::strerror(errno));
     for (const Bytes& p : m_config) send_harness(p);
     for (;;) {
       const int left = ms_left(deadline);
@@ -197,7 +207,7 @@ class SerialLink final : public FlightLink {
   WaitOutcome wait(int timeout_ms) override {
     if (!m_packets.empty()) return WaitOutcome::datagram;
     if (m_eof) return WaitOutcome::child_exited;
-    const auto w = poll_two(m_fd, m_child, timeout_ms);
+    const auto w = poll_two(m_in, m_child, timeout_ms);
     if (w != WaitOutcome::datagram) return w;
     read_available();
     return m_eof && m_packets.empty() ? WaitOutcome::child_exited : WaitOutcome::datagram;
@@ -238,6 +248,31 @@ class SerialLink final : public FlightLink {
     }
     return out;
   }
+  static std::vector<std::string> qemu_args(const FlightLaunch& l, const std::string& dir) {
+    std::vector<std::string> a = {"-M",         "mps2-an500", "-cpu", "cortex-m7",
+                                  "-nographic", "-monitor",   "none"};
+    if (l.pil_link == PilLink::uart) {
+      a.insert(a.end(),
+               {"-semihosting-config", "enable=on,target=native", "-chardev",
+                "socket,id=uart0,path=" + dir + "/uart0.sock", "-serial", "chardev:uart0"});
+    } else {
+      // QEMU joins the arg= words with spaces into the image's SYS_GET_CMDLINE.
+      a.insert(a.end(), {"-semihosting-config",
+                         "enable=on,target=native,arg=dosekit-flight-m7,arg=--link-dir,arg=" + dir,
+                         "-serial", "null"});
+    }
+    a.push_back("-kernel");
+    a.push_back(l.flight_image);
+    return a;
+  }
+  static int open_fifo(const std::string& path) {
+    if (::mkfifo(path.c_str(), 0600) != 0) {
+      throw LinkError("mkfifo " + path + ": " + std::strerror(errno));
+    }
+    const int fd = ::open(path.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) throw LinkError("open " + path + ": " + std::strerror(errno));
+    return fd;
+  }
   static std::string make_dir() {
     char tmpl[] = "/tmp/dosekit-pil-XXXXXX";
     if (::mkdtemp(tmpl) == nullptr)
@@ -268,11 +303,14 @@ class SerialLink final : public FlightLink {
   void write_all(const Bytes& b) {
     std::size_t done = 0;
     while (done < b.size()) {
-      const ssize_t n = ::send(m_fd, b.data() + done, b.size() - done, MSG_NOSIGNAL);
+      const ssize_t n =
+          m_link == PilLink::uart
+              ? ::send(m_out, b.data() + done, b.size() - done, MSG_NOSIGNAL)
+              : ::write(m_out, b.data() + done, b.size() - done);  // never EPIPE: we read too
       if (n > 0) {
         done += static_cast<std::size_t>(n);
       } else if (n < 0 && (errno == EAGAIN || errno == EINTR)) {
-        pollfd p{m_fd, POLLOUT, 0};
+        pollfd p{m_out, POLLOUT, 0};
         ::poll(&p, 1, 100);  // the emulator drains its side; bounded by the run's time-outs
         if (m_child.exited()) return;
       } else {
@@ -283,7 +321,7 @@ class SerialLink final : public FlightLink {
   void read_available() {
     std::array<std::uint8_t, 4096> buf{};
     for (;;) {
-      const ssize_t n = ::recv(m_fd, buf.data(), buf.size(), 0);
+      const ssize_t n = ::read(m_in, buf.data(), buf.size());
       if (n == 0) {
         m_eof = true;
         return;
@@ -303,10 +341,14 @@ class SerialLink final : public FlightLink {
   }
 
   std::vector<Bytes> m_config;  // before the child: a bad table throws before QEMU starts
+  PilLink m_link;
   std::string m_dir;
-  int m_listen = -1;
+  int m_listen = -1;  // uart
+  int m_up = -1;      // semihosting: bench -> image
+  int m_down = -1;    // semihosting: image -> bench
   FlightProcess m_child;
-  int m_fd = -1;
+  int m_fd = -1;  // uart: the accepted connection
+  int m_out = -1, m_in = -1;
   bool m_eof = false;
   fl::cobs::Deframer<512> m_rx;
   std::deque<Bytes> m_packets;
@@ -316,6 +358,10 @@ class SerialLink final : public FlightLink {
 
 const char* to_string(FlightTarget t) {
   return t == FlightTarget::host ? "host" : "cortex-m7";
+}
+
+const char* to_string(PilLink l) {
+  return l == PilLink::uart ? "uart" : "semihosting";
 }
 
 std::unique_ptr<FlightLink> start_flight_link(const FlightLaunch& l,

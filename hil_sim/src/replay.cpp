@@ -303,6 +303,7 @@ ReplayResult run_replay(const ReplayConfig& cfg, const std::function<void(double
   } else {
     launch.qemu = cfg.qemu.empty() ? find_qemu_system_arm() : cfg.qemu;
     launch.flight_image = cfg.flight_image.empty() ? find_flight_image() : cfg.flight_image;
+    launch.pil_link = cfg.pil_link;
     if (launch.qemu.empty()) {
       throw LinkError("qemu-system-arm not found (install the Debian package qemu-system-arm)");
     }

@@ -5,8 +5,12 @@ namespace dosekit::baremetal {
 namespace {
 
 // Operation numbers and the exit reason from the Arm semihosting specification (v3.0).
+constexpr std::uint32_t kSysOpen = 0x01;
 constexpr std::uint32_t kSysWriteC = 0x03;
 constexpr std::uint32_t kSysWrite0 = 0x04;
+constexpr std::uint32_t kSysWrite = 0x05;
+constexpr std::uint32_t kSysRead = 0x06;
+constexpr std::uint32_t kSysGetCmdline = 0x15;
 constexpr std::uint32_t kSysExit = 0x18;
 constexpr std::uint32_t kSysExitExtended = 0x20;
 constexpr std::uint32_t kAdpStoppedApplicationExit = 0x20026;
@@ -27,6 +31,32 @@ void write(const char* text) noexcept {
 
 void write_char(char c) noexcept {
   semihost(kSysWriteC, &c);
+}
+
+int open(const char* path, std::uint32_t mode) noexcept {
+  std::uint32_t length = 0;
+  while (path[length] != '\0') ++length;
+  const std::uint32_t block[3] = {reinterpret_cast<std::uintptr_t>(path), mode, length};
+  return static_cast<int>(semihost(kSysOpen, block));
+}
+
+long read(int handle, void* buffer, std::uint32_t size) noexcept {
+  const std::uint32_t block[3] = {static_cast<std::uint32_t>(handle),
+                                  reinterpret_cast<std::uintptr_t>(buffer), size};
+  const std::uint32_t not_read = semihost(kSysRead, block);  // bytes left unread
+  if (not_read > size) return -1;
+  return static_cast<long>(size - not_read);
+}
+
+bool write_bytes(int handle, const void* buffer, std::uint32_t size) noexcept {
+  const std::uint32_t block[3] = {static_cast<std::uint32_t>(handle),
+                                  reinterpret_cast<std::uintptr_t>(buffer), size};
+  return semihost(kSysWrite, block) == 0;  // bytes left unwritten
+}
+
+bool command_line(char* buffer, std::uint32_t size) noexcept {
+  std::uint32_t block[2] = {reinterpret_cast<std::uintptr_t>(buffer), size};
+  return semihost(kSysGetCmdline, block) == 0 && block[1] < size;
 }
 
 unsigned format_unsigned(std::uint64_t value, char* buffer) noexcept {

@@ -145,4 +145,46 @@ TEST(Pil, MissingEmulatorOrImageAndSerialLineMisfitsAreExitTwo) {
   bad("--qemu /usr/bin/qemu-system-arm", "--qemu");
   bad("--flight-image x.elf", "--flight-image");
   bad("--flight-target m4", "--flight-target");
+  bad("--pil-link semihosting", "--pil-link: only with --flight-target cortex-m7");
+  bad("--flight-target cortex-m7 --pil-link spi", "--pil-link");
+}
+
+// The semihosting line carries the same COBS bytes as the UART: the same telemetry bits as
+// the host process, the same fault pattern survived, and the emulator still dies on request.
+TEST(Pil, TheSemihostingLineGivesTheSameTelemetryAsTheUartAndTheHost) {
+  REQUIRE_PIL();
+  const std::string dir = tmp_dir("semihosting");
+  const std::string faults = " --drop 0.05 --corrupt 0.05 --duplicate 0.05 --seed 3";
+  const auto host =
+      run_dosekit("hil replay --profile-csv " + kProfile + " --out " + dir + "/host --json");
+  ASSERT_EQ(host.exit_code, 0) << host.out << host.err;
+  const auto semi = run_dosekit("hil replay --profile-csv " + kProfile + " --out " + dir +
+                                "/semi --flight-target cortex-m7 --pil-link semihosting --json");
+  ASSERT_EQ(semi.exit_code, 0) << semi.out << semi.err;
+  const json j = json::parse(semi.out);
+  EXPECT_EQ(j["pil_link"], "semihosting");
+  EXPECT_EQ(j["flight_exit_code"], 0);
+  EXPECT_TRUE(json::parse(host.out)["pil_link"].is_null());
+  EXPECT_EQ(telemetry_columns(dir + "/host/trace.csv"), telemetry_columns(dir + "/semi/trace.csv"));
+
+  const auto uart_f =
+      run_dosekit("hil replay --profile-csv " + kProfile + " --out " + dir +
+                  "/uart_f --flight-target cortex-m7 --pil-link uart --json" + faults);
+  const auto semi_f =
+      run_dosekit("hil replay --profile-csv " + kProfile + " --out " + dir +
+                  "/semi_f --flight-target cortex-m7 --pil-link semihosting --json" + faults);
+  ASSERT_EQ(uart_f.exit_code, 0) << uart_f.out << uart_f.err;
+  ASSERT_EQ(semi_f.exit_code, 0) << semi_f.out << semi_f.err;
+  EXPECT_EQ(json::parse(uart_f.out)["packets_rejected"],
+            json::parse(semi_f.out)["packets_rejected"]);
+  EXPECT_GT(json::parse(semi_f.out)["packets_rejected"].get<int>(), 0);
+  EXPECT_EQ(telemetry_columns(dir + "/uart_f/trace.csv"),
+            telemetry_columns(dir + "/semi_f/trace.csv"));
+
+  const auto killed = run_dosekit("hil replay --profile-csv " + kProfile +
+                                  " --flight-target cortex-m7 --pil-link semihosting "
+                                  "--kill-flight-at 4 --json");
+  EXPECT_EQ(killed.exit_code, 1);
+  EXPECT_EQ(json::parse(killed.out)["flight_exit_code"], 137);
+  std::filesystem::remove_all(dir);
 }

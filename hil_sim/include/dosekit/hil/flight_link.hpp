@@ -1,8 +1,11 @@
 // The bench's end of the link to the flight side, one interface for both targets:
 //  - host: dosekit-flight as a child process, one CCSDS packet per UDP datagram on loopback;
-//  - cortex-m7: qemu-system-arm (MPS2-AN500) running the dosekit-flight-m7 image, its UART0
-//    on a unix-socket chardev, packets framed with COBS (flightlib's cobs.hpp); the image gets
-//    its configuration and table over the line before its hello.
+//  - cortex-m7: qemu-system-arm (MPS2-AN500) running the dosekit-flight-m7 image, packets
+//    framed with COBS (flightlib's cobs.hpp) on a byte stream: the board's UART0 on a
+//    unix-socket chardev (PilLink::uart), or two FIFOs the image reads and writes a buffer at
+//    a time by semihosting (PilLink::semihosting: the same bytes, without the UART model's
+//    per-byte cost). The image gets its configuration and table over the line before its
+//    hello.
 // Faults: send_data() passes a data packet through the bench-to-flight injector. On UDP the
 // injector sees the datagram; on the serial line it sees the COBS frame, so a corrupted byte
 // can hit a delimiter or a code byte and the flight side's deframer must resynchronise.
@@ -22,6 +25,10 @@ namespace dosekit::hil {
 
 enum class FlightTarget { host, cortex_m7 };
 [[nodiscard]] const char* to_string(FlightTarget t);
+
+/// The cortex-m7 target's byte stream (docs/hil.md, "Processor in the loop").
+enum class PilLink { uart, semihosting };
+[[nodiscard]] const char* to_string(PilLink l);
 
 enum class WaitOutcome { datagram, timeout, child_exited };
 
@@ -49,7 +56,8 @@ struct FlightLaunch {
   std::string table_path;    ///< host: passed as --table; cortex-m7: read and sent as doubles
   std::string qemu;          ///< cortex-m7: qemu-system-arm
   std::string flight_image;  ///< cortex-m7: dosekit-flight-m7.elf
-  std::string log_path;      ///< child stdout/stderr ("" = /dev/null)
+  PilLink pil_link = PilLink::uart;  ///< cortex-m7: the line to the image
+  std::string log_path;              ///< child stdout/stderr ("" = /dev/null)
 };
 
 /// Starts the flight side. Throws LinkError when it cannot be started (sockets, the table).

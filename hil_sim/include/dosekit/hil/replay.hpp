@@ -51,6 +51,7 @@ struct ReplayConfig {
   std::string flight_exe;                  ///< host: "" = find_flight_executable()
   std::string qemu;                        ///< cortex-m7: "" = find_qemu_system_arm()
   std::string flight_image;                ///< cortex-m7: "" = find_flight_image()
+  PilLink pil_link = PilLink::uart;        ///< cortex-m7: UART0, or semihosting FIFOs
   std::string flight_log;                  ///< child stdout/stderr ("" = /dev/null)
   double flight_timeout_s = 2.0;           ///< no answer for this long = dead flight side
   std::optional<double> kill_flight_at_s;  ///< test hook: SIGKILL the flight side at this time

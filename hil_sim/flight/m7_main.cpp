@@ -110,6 +110,7 @@ bool open_line() {
     path[n] = at[n];
     ++n;
   }
+  if (at[n] != '\0' && at[n] != ' ') return false;  // no room for DIR + "/down"
   const auto open_in_dir = [&](const char* leaf, std::uint32_t mode) {
     std::size_t k = 0;
     for (; leaf[k] != '\0'; ++k) path[n + k] = leaf[k];

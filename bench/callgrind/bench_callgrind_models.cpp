@@ -4,6 +4,7 @@
 // function pointers, so each entry point runs as its out-of-line flightlib instantiation and
 // callgrind can attribute its inclusive cost and call count to it by name. Prints nothing
 // useful itself (a checksum, so the work cannot be optimised away); run.sh prints the table.
+#include <cmath>
 #include <cstdio>
 
 #include "dosekit/flight/beverloo.hpp"
@@ -54,7 +55,8 @@ void run_models() {
     const double g = lerp(0.05 * kG0, 3.0 * kG0, i);
     const double mu = lerp(0.05, 1.2, (i * 7) % kPoints);
     const double a = lerp(0.002, 0.1, (i * 13) % kPoints);
-    const double d = lerp(1e-5, 3e-3, (i * 29) % kPoints) * (a > 0.004 ? 1.0 : 0.3);
+    const double d = std::fmin(lerp(1e-5, 3e-3, (i * 29) % kPoints) * (a > 0.004 ? 1.0 : 0.3),
+                               0.333 * a);  // a >= 3 d: inside the accepted domain (domain.hpp)
     kirya[i].g_m_s2 = from_double<T>(g);
     kirya[i].mu = from_double<T>(mu);
     kirya[i].a_m = from_double<T>(a);

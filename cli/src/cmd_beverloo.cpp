@@ -1,6 +1,7 @@
 // `dosekit beverloo --g G --D D --d d [--C 0.58] [--k 1.5] [--shape circle|square|slot]
 // [--length L] [--density 2900] [--porosity 0.36] [--json]`: Beverloo mass discharge rate.
 #include <memory>
+#include <string>
 
 #include "dosekit/cli/command.hpp"
 #include "dosekit/cli/models_report.hpp"
@@ -19,7 +20,14 @@ int run_beverloo(const BeverlooCmd& o) {
   const flight::BeverlooParams<double> p = o.model.beverloo(o.g);
   const flight::Material<double> m = o.model.material();
   const auto w = flight::beverloo_mass_rate(p, m);
-  if (!w) model_error("beverloo rejected --g --D --d --C --k --length", w.error());
+  if (!w) {
+    const auto rho_b = flight::bulk_density(m);
+    const char* why = rho_b ? flight::beverloo_domain_violation(p, *rho_b) : nullptr;
+    model_error(w.error() == flight::Status::out_of_domain && why != nullptr
+                    ? std::string(why) + " (the accepted domain, docs/models.md)"
+                    : std::string("beverloo rejected --g --D --d --C --k --length"),
+                w.error());
+  }
   const char* shape = p.shape == flight::OrificeShape::circle
                           ? "circle"
                           : (p.shape == flight::OrificeShape::square ? "square" : "slot");

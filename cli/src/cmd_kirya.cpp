@@ -2,6 +2,7 @@
 // [--porosity 0.36] [--json]`: Kirya's flow rate per metre of slit (eq 18) and its
 // coefficients; with --length the rectangular-orifice volume and mass rates (docs/models.md).
 #include <memory>
+#include <string>
 
 #include "dosekit/cli/command.hpp"
 #include "dosekit/cli/models_report.hpp"
@@ -20,7 +21,13 @@ int run_kirya(const KiryaCmd& o) {
   const flight::KiryaParams<double> p = o.model.kirya(o.g);
   const flight::Material<double> m = o.model.material();
   const auto f = flight::kirya_flow(p);
-  if (!f) model_error("kirya rejected --g --mu --a --d --kappa --k2", f.error());
+  if (!f) {
+    const char* why = flight::kirya_domain_violation(p);
+    model_error(f.error() == flight::Status::out_of_domain && why != nullptr
+                    ? std::string(why) + " (the accepted domain, docs/models.md)"
+                    : std::string("kirya rejected --g --mu --a --d --kappa --k2"),
+                f.error());
+  }
   Json out = Json::object();
   out["Q_m2_s"] = f->Q_m2_s;
   out["K1"] = f->K1;
@@ -29,7 +36,15 @@ int run_kirya(const KiryaCmd& o) {
   out["h_c_m"] = f->h_c_m;
   if (o.model.length_m) {
     const auto r = flight::kirya_orifice_rate(p, *o.model.length_m, m);
-    if (!r) model_error("kirya rejected --length --density --porosity", r.error());
+    if (!r) {
+      const auto rho_b = flight::bulk_density(m);
+      const char* why =
+          rho_b ? flight::kirya_orifice_domain_violation(*o.model.length_m, *rho_b) : nullptr;
+      model_error(r.error() == flight::Status::out_of_domain && why != nullptr
+                      ? std::string(why) + " (the accepted domain, docs/models.md)"
+                      : std::string("kirya rejected --length --density --porosity"),
+                  r.error());
+    }
     out["length_m"] = *o.model.length_m;
     out["volume_rate_m3_s"] = r->volume_rate_m3_s;
     out["mass_rate_kg_s"] = r->mass_rate_kg_s;

@@ -16,12 +16,16 @@ double plant_rate_kg_s(const PlantConfig& config, const GroundTable& table, doub
 
 double beverloo_station_rate_kg_s(double g) {
   if (!(g > 0.0)) return 0.0;
+  // The plant is physics at any g: flightlib's Beverloo accepts g only inside its envelope
+  // (domain.hpp), and W is exactly proportional to sqrt(g), so scale from the nearest edge.
+  namespace dm = dosekit::flight::domain;
+  const double g_eval = std::clamp(g, dm::kGMin, dm::kGMax);
   dosekit::flight::BeverlooParams<double> p;
-  p.g_m_s2 = g;
+  p.g_m_s2 = g_eval;
   p.D_m = 0.004;
   p.d_m = 0.0003;
   const auto w = dosekit::flight::beverloo_mass_rate(p, dosekit::flight::Material<double>{});
-  return w ? *w : 0.0;
+  return w ? *w * std::sqrt(g / g_eval) : 0.0;
 }
 
 Plant::Plant(GroundTable table, PlantConfig config, std::uint64_t seed)

@@ -4,6 +4,7 @@
 // MPS2-AN500) therefore ticks 1.6 times per instruction. Each call is bracketed by SysTick
 // reads; the cost of an empty call through the same kind of pointer is subtracted.
 // Same workload as bench/callgrind/bench_callgrind_models.cpp (inputs across the envelope).
+#include <cmath>
 #include <cstdint>
 
 #include "dosekit/flight/beverloo.hpp"
@@ -71,7 +72,8 @@ void run_models(const char* type) {
     const double g = lerp(0.05 * kG0, 3.0 * kG0, i);
     const double mu = lerp(0.05, 1.2, (i * 7) % kPoints);
     const double a = lerp(0.002, 0.1, (i * 13) % kPoints);
-    const double d = lerp(1e-5, 3e-3, (i * 29) % kPoints) * (a > 0.004 ? 1.0 : 0.3);
+    const double d = std::fmin(lerp(1e-5, 3e-3, (i * 29) % kPoints) * (a > 0.004 ? 1.0 : 0.3),
+                               0.333 * a);  // a >= 3 d: inside the accepted domain (domain.hpp)
     kirya[i].g_m_s2 = from_double<T>(g);
     kirya[i].mu = from_double<T>(mu);
     kirya[i].a_m = from_double<T>(a);

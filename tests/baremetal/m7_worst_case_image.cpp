@@ -15,6 +15,7 @@
 //    run that flows, jams, resumes, vibrates and carries noise and spikes, so the slope fits,
 //    jam/resume tests and the spike gate all run;
 //  - codecs: the largest link payload (Telemetry, 58 B) in a space packet, and every link frame.
+#include <cmath>
 #include <cstdint>
 #include <span>
 
@@ -96,8 +97,9 @@ void run_models(const char* type) {
       g = (c & 1) != 0 ? 3.0 * kG0 : 0.05 * kG0;
       mu = (c & 2) != 0 ? 1.2 : ((c & 4) != 0 ? 0.678 : 0.05);
       a = (c & 4) != 0 ? 0.1 : 0.002;
-      d = (c & 2) != 0 ? 0.95 * a : 1e-5;
+      d = (c & 2) != 0 ? std::fmin(0.333 * a, 3e-3) : 1e-5;  // the largest grain a >= 3 d allows
     }
+    d = std::fmin(d, 0.333 * a);  // inside the accepted domain (domain.hpp): the full path runs
     kirya[i].g_m_s2 = from_double<T>(g);
     kirya[i].mu = from_double<T>(mu);
     kirya[i].a_m = from_double<T>(a);

@@ -207,3 +207,18 @@ TEST(ModelsCli, BadInputExitsTwoNamingTheOption) {
       "/nonexistent/p.csv");
   expect_usage_error("demo --fast", "--fast");
 }
+
+// Outside the models' accepted domain (flightlib domain.hpp): exit 2 naming the bound.
+TEST(ModelsCli, InputsOutsideTheAcceptedDomainNameTheBound) {
+  expect_usage_error("kirya --g 0.05 --mu 0.6 --a 0.01 --d 0.001", "g outside [0.01, 4] g0");
+  expect_usage_error("kirya --g 9.81 --mu 1.5 --a 0.01 --d 0.001", "mu outside [0.05, 1.2]");
+  expect_usage_error("kirya --g 9.81 --mu 0.6 --a 0.005 --d 0.002", "a below 3 d");
+  expect_usage_error("kirya --g 9.81 --mu 0.6 --a 0.01 --d 0.001 --length 0.5",
+                     "length outside [1, 100] mm");
+  expect_usage_error("beverloo --g 9.81 --D 0.004 --d 0.0015", "D below 2 k d");
+  expect_usage_error("beverloo --g 9.81 --D 0.2 --d 0.001", "D outside [2, 100] mm");
+  expect_usage_error("beverloo --g 9.81 --D 0.01 --d 0.001 --C 3", "C outside [0.2, 1.5]");
+  // The edges themselves are inside.
+  run_json("kirya --g 39.2266 --mu 1.2 --a 0.1 --d 0.003");
+  run_json("beverloo --g 0.0980665 --D 0.002 --d 0.0005 --k 2 --C 0.2");
+}

@@ -5,7 +5,9 @@
 // DLA y is judged relative to the layer's start height xi (y -> 0 at the exit).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <map>
 #include <string>
@@ -13,6 +15,7 @@
 
 #include "dosekit/flight/beverloo.hpp"
 #include "dosekit/flight/dla.hpp"
+#include "dosekit/flight/domain.hpp"
 #include "dosekit/flight/dose_time.hpp"
 #include "dosekit/flight/fixed_point.hpp"
 #include "dosekit/flight/kirya.hpp"
@@ -77,7 +80,7 @@ void kirya_sweep() {
     for (const double mu : grid(0.05, 1.2, 14, false)) {
       for (const double a : grid(0.002, 0.1, 5, true)) {
         for (const double d : grid(1e-5, 0.003, 5, true)) {
-          if (!(d < a)) continue;
+          if (a < dosekit::flight::domain::kOpeningOverGrain * d) continue;
           KiryaParams<T> p;
           p.g_m_s2 = in<T>(g), p.mu = in<T>(mu), p.a_m = in<T>(a), p.d_m = in<T>(d);
           const auto f = kirya_flow(p);
@@ -291,4 +294,227 @@ TEST(Envelope, WorstRelativeErrorOfEveryEntryPointIsWithinItsPublishedBound) {
     EXPECT_LE(w.flt, b.flt) << name << " float";
     EXPECT_LE(w.fix, b.fix) << name << " Fix64";
   }
+}
+
+// ---- The accepted domain (domain.hpp), densely --------------------------------------------
+// Kirya and Beverloo at random points spread over the whole domain box (log-uniform for the
+// scale parameters, uniform for mu, C, k), plus every corner of the box, for all three types;
+// the worst relative errors must sit within the same published bounds. And each parameter
+// just outside its range is refused with out_of_domain, at its edge accepted.
+namespace {
+
+struct Draw {
+  std::uint64_t s = 0x9E3779B97F4A7C15ULL;
+  double unit() {  // xorshift64*: fixed, the same points on every host
+    s ^= s >> 12, s ^= s << 25, s ^= s >> 27;
+    return static_cast<double>((s * 2685821657736338717ULL) >> 11) * 0x1.0p-53;
+  }
+  double lin(double lo, double hi) { return lo + (hi - lo) * unit(); }
+  double log(double lo, double hi) { return lo * std::pow(hi / lo, unit()); }
+};
+
+struct KiryaPoint {
+  double g, mu, a, d, kappa, k2, L, rho_b, fx;
+};
+struct BeverlooPoint {
+  double g, D, d, C, k, L, rho_b;
+  int shape;
+};
+
+// One evaluation into `t`: its relative error against `want` (scaled by `scale`), or a failure
+// when the entry point refused an input inside the domain.
+template <class T>
+void note(std::map<std::string, Worst>& t, const std::string& name, bool ok, double got, ld want,
+          ld scale) {
+  Worst& w = t[name];
+  double& s = slot<T>(w);
+  if constexpr (std::is_same_v<T, double>) ++w.count;
+  if (!ok) {
+    ++w.failures;
+    s = INFINITY;
+    return;
+  }
+  const double e = static_cast<double>(fabsl(static_cast<ld>(got) - want) / fabsl(scale));
+  s = std::isfinite(e) ? std::fmax(s, e) : INFINITY;
+}
+
+template <class T>
+void kirya_point(const KiryaPoint& q, std::map<std::string, Worst>& t) {
+  KiryaParams<T> p;
+  p.g_m_s2 = in<T>(q.g), p.mu = in<T>(q.mu), p.a_m = in<T>(q.a), p.d_m = in<T>(q.d);
+  p.kappa = in<T>(q.kappa), p.k2 = in<T>(q.k2);
+  const ld Q = dosekit::ref::kirya_Q(q.g, q.mu, q.a, q.d, q.kappa, q.k2);
+  const auto f = kirya_flow(p);
+  note<T>(t, "kirya_flow Q", f.has_value(), f ? to_double(f->Q_m2_s) : 0.0, Q, Q);
+  const double x = q.fx * q.a;
+  const auto v = kirya_exit_velocity(p, in<T>(x));
+  const ld ve = dosekit::ref::kirya_v_e(q.g, q.mu, q.a, q.d, q.kappa, q.k2, x);
+  note<T>(t, "kirya_exit_velocity", v.has_value(), v ? to_double(*v) : 0.0, ve, ve);
+  const auto o = kirya_orifice_rate(p, in<T>(q.L), Material<T>{in<T>(q.rho_b), in<T>(0.0)});
+  const ld m = static_cast<ld>(q.rho_b) * Q * q.L;
+  note<T>(t, "kirya_orifice_rate", o.has_value(), o ? to_double(o->mass_rate_kg_s) : 0.0, m, m);
+}
+
+template <class T>
+void beverloo_point(const BeverlooPoint& q, std::map<std::string, Worst>& t) {
+  static const char* names[] = {"beverloo_mass_rate circle", "beverloo_mass_rate square",
+                                "beverloo_mass_rate slot"};
+  BeverlooParams<T> p;
+  p.g_m_s2 = in<T>(q.g), p.D_m = in<T>(q.D), p.d_m = in<T>(q.d), p.C = in<T>(q.C);
+  p.k = in<T>(q.k), p.length_m = in<T>(q.L), p.shape = static_cast<OrificeShape>(q.shape);
+  const auto w = beverloo_mass_rate(p, Material<T>{in<T>(q.rho_b), in<T>(0.0)});
+  const ld want = dosekit::ref::beverloo_W(q.g, q.D, q.d, q.C, q.k, q.shape, q.L, q.rho_b, 0.0);
+  note<T>(t, names[q.shape], w.has_value(), w ? to_double(*w) : 0.0, want, want);
+}
+
+namespace dm = dosekit::flight::domain;
+
+// A point from `at(bit, lo, hi, log)`: a random draw (bit ignored) or a corner of the box (the
+// bit of the corner's number picks lo or hi). The grain is drawn last, up to the largest the
+// opening allows, a hair inside that edge (it rounds either way once converted to Fix64).
+template <class At>
+KiryaPoint kirya_at(At at, double fx) {
+  KiryaPoint q{at(0, dm::kGMin, dm::kGMax, true),
+               at(1, dm::kMuMin, dm::kMuMax, false),
+               at(2, dm::kOpeningMin, dm::kOpeningMax, true),
+               0.0,
+               at(4, dm::kKappaMin, dm::kKappaMax, false),
+               at(5, dm::kK2Min, dm::kK2Max, false),
+               at(6, dm::kLengthMin, dm::kLengthMax, true),
+               at(7, dm::kBulkMin, dm::kBulkMax, true),
+               fx};
+  q.d = at(3, dm::kGrainMin, std::min(dm::kGrainMax, q.a / dm::kOpeningOverGrain * 0.999999), true);
+  return q;
+}
+
+template <class At>
+BeverlooPoint beverloo_at(At at, int shape) {
+  BeverlooPoint q{at(0, dm::kGMin, dm::kGMax, true),
+                  at(1, dm::kOpeningMin, dm::kOpeningMax, true),
+                  0.0,
+                  at(3, dm::kCMin, dm::kCMax, false),
+                  at(4, 0.0, dm::kKMax, false),
+                  at(5, dm::kLengthMin, dm::kLengthMax, true),
+                  at(6, dm::kBulkMin, dm::kBulkMax, true),
+                  shape};
+  const double d_max = q.k > 0 ? q.D / (dm::kOpeningOverKd * q.k) : dm::kGrainMax;
+  q.d = at(2, dm::kGrainMin, std::min(dm::kGrainMax, d_max * 0.999999), true);
+  return q;
+}
+
+std::vector<KiryaPoint> kirya_points(int n) {
+  std::vector<KiryaPoint> v;
+  Draw r;
+  const auto draw = [&](int, double lo, double hi, bool log) {
+    return log ? r.log(lo, hi) : r.lin(lo, hi);
+  };
+  for (int i = 0; i < n; ++i) v.push_back(kirya_at(draw, r.lin(-0.499, 0.499)));
+  for (int c = 0; c < 256; ++c) {
+    v.push_back(kirya_at(
+        [c](int bit, double lo, double hi, bool) { return (c >> bit) & 1 ? hi : lo; }, 0.499));
+  }
+  return v;
+}
+
+std::vector<BeverlooPoint> beverloo_points(int n) {
+  std::vector<BeverlooPoint> v;
+  Draw r;
+  const auto draw = [&](int, double lo, double hi, bool log) {
+    return log ? r.log(lo, hi) : r.lin(lo, hi);
+  };
+  for (int i = 0; i < n; ++i) v.push_back(beverloo_at(draw, i % 3));
+  for (int c = 0; c < 3 * 128; ++c) {
+    v.push_back(beverloo_at(
+        [c](int bit, double lo, double hi, bool) { return (c >> bit) & 1 ? hi : lo; }, c / 128));
+  }
+  return v;
+}
+
+}  // namespace
+
+TEST(Envelope, DenseSweepOfTheAcceptedDomainStaysWithinThePublishedBounds) {
+  std::map<std::string, Worst> t;
+  for (const KiryaPoint& q : kirya_points(200000)) {
+    kirya_point<double>(q, t);
+    kirya_point<float>(q, t);
+    kirya_point<Fix64>(q, t);
+  }
+  for (const BeverlooPoint& q : beverloo_points(300000)) {
+    beverloo_point<double>(q, t);
+    beverloo_point<float>(q, t);
+    beverloo_point<Fix64>(q, t);
+  }
+  std::printf("| entry point (dense) | points | double | float | Fix64 |\n|---|---|---|---|---|\n");
+  for (const auto& [name, w] : t) {
+    std::printf("| %s | %ld | %.2g | %.2g | %.2g |\n", name.c_str(), w.count, w.dbl, w.flt, w.fix);
+    EXPECT_EQ(w.failures, 0) << name;
+    EXPECT_LE(w.dbl, 1e-12) << name;
+    EXPECT_LE(w.flt, 1e-5) << name;
+    EXPECT_LE(w.fix, 1e-3) << name;
+  }
+  EXPECT_EQ(t.size(), 6u);
+}
+
+TEST(Envelope, EachParameterJustOutsideTheDomainIsRefused) {
+  const double up = 1 + 1e-9, down = 1 - 1e-9;
+  auto kirya = [](auto edit) {
+    KiryaParams<double> p;  // defaults: inside
+    edit(p);
+    return kirya_flow(p) ? Status::ok : kirya_flow(p).error();
+  };
+  EXPECT_EQ(kirya([](auto&) {}), Status::ok);
+  EXPECT_EQ(kirya([&](auto& p) { p.g_m_s2 = dm::kGMin * down; }), Status::out_of_domain);
+  EXPECT_EQ(kirya([&](auto& p) { p.g_m_s2 = dm::kGMin; }), Status::ok);
+  EXPECT_EQ(kirya([&](auto& p) { p.g_m_s2 = dm::kGMax * up; }), Status::out_of_domain);
+  EXPECT_EQ(kirya([&](auto& p) { p.g_m_s2 = dm::kGMax; }), Status::ok);
+  EXPECT_EQ(kirya([&](auto& p) { p.mu = dm::kMuMin * down; }), Status::out_of_domain);
+  EXPECT_EQ(kirya([&](auto& p) { p.mu = dm::kMuMax * up; }), Status::out_of_domain);
+  EXPECT_EQ(kirya([&](auto& p) { p.a_m = dm::kOpeningMax * up; }), Status::out_of_domain);
+  EXPECT_EQ(kirya([&](auto& p) { p.a_m = dm::kOpeningMin * down, p.d_m = 1e-4; }),
+            Status::out_of_domain);
+  EXPECT_EQ(kirya([&](auto& p) { p.d_m = dm::kGrainMin * down; }), Status::out_of_domain);
+  EXPECT_EQ(kirya([&](auto& p) { p.d_m = dm::kGrainMax * up, p.a_m = 0.05; }),
+            Status::out_of_domain);
+  EXPECT_EQ(kirya([&](auto& p) { p.a_m = 0.006, p.d_m = 0.002 * up; }), Status::out_of_domain);
+  EXPECT_EQ(kirya([&](auto& p) { p.a_m = 0.006, p.d_m = 0.002 * down; }), Status::ok);
+  EXPECT_EQ(kirya([&](auto& p) { p.kappa = dm::kKappaMax * up; }), Status::out_of_domain);
+  EXPECT_EQ(kirya([&](auto& p) { p.kappa = dm::kKappaMin * down; }), Status::out_of_domain);
+  EXPECT_EQ(kirya([&](auto& p) { p.k2 = dm::kK2Max * up; }), Status::out_of_domain);
+  EXPECT_EQ(kirya([&](auto& p) { p.k2 = dm::kK2Min * down; }), Status::out_of_domain);
+  const KiryaParams<double> kp;
+  EXPECT_EQ(kirya_orifice_rate(kp, dm::kLengthMax * up, Material<double>{}).error(),
+            Status::out_of_domain);
+  EXPECT_EQ(kirya_orifice_rate(kp, 0.01, Material<double>{20000.0, 0.0}).error(),
+            Status::out_of_domain);
+  EXPECT_TRUE(kirya_orifice_rate(kp, dm::kLengthMin, Material<double>{}).has_value());
+
+  auto bev = [](auto edit) {
+    BeverlooParams<double> p;
+    Material<double> m;
+    edit(p, m);
+    const auto w = beverloo_mass_rate(p, m);
+    return w ? Status::ok : w.error();
+  };
+  EXPECT_EQ(bev([](auto&, auto&) {}), Status::ok);
+  EXPECT_EQ(bev([&](auto& p, auto&) { p.g_m_s2 = dm::kGMin * down; }), Status::out_of_domain);
+  EXPECT_EQ(bev([&](auto& p, auto&) { p.g_m_s2 = dm::kGMax * up; }), Status::out_of_domain);
+  EXPECT_EQ(bev([&](auto& p, auto&) { p.D_m = dm::kOpeningMax * up; }), Status::out_of_domain);
+  EXPECT_EQ(bev([&](auto& p, auto&) { p.D_m = dm::kOpeningMin * down, p.d_m = 1e-4; }),
+            Status::out_of_domain);
+  EXPECT_EQ(bev([&](auto& p, auto&) { p.d_m = dm::kGrainMin * down; }), Status::out_of_domain);
+  EXPECT_EQ(bev([&](auto& p, auto&) { p.C = dm::kCMax * up; }), Status::out_of_domain);
+  EXPECT_EQ(bev([&](auto& p, auto&) { p.C = dm::kCMin * down; }), Status::out_of_domain);
+  EXPECT_EQ(bev([&](auto& p, auto&) { p.k = dm::kKMax * up, p.d_m = 1e-4; }),
+            Status::out_of_domain);
+  EXPECT_EQ(bev([&](auto& p, auto&) { p.k = 0.0; }), Status::ok);
+  // D = 2 k d is the edge: at it accepted, a hair below refused (cancellation ahead).
+  EXPECT_EQ(bev([&](auto& p, auto&) { p.D_m = 2 * 1.5 * p.d_m * up; }), Status::ok);
+  EXPECT_EQ(bev([&](auto& p, auto&) { p.D_m = 2 * 1.5 * p.d_m * down; }), Status::out_of_domain);
+  EXPECT_EQ(bev([&](auto&, auto& m) { m.density_kg_m3 = 20000.0; }), Status::out_of_domain);
+  EXPECT_EQ(bev([&](auto&, auto& m) { m.porosity = 0.99; }), Status::out_of_domain);
+  EXPECT_EQ(bev([&](auto& p, auto&) {
+              p.shape = OrificeShape::slot;
+              p.length_m = dm::kLengthMin * down;
+            }),
+            Status::out_of_domain);
 }

@@ -88,10 +88,10 @@ TEST(Kirya, Eq17IntegratedByGslEqualsEq18To1e10) {
   const double mu_star = singular_mu();
   EXPECT_NEAR(mu_star, 0.6780, 1e-3);
   std::vector<double> mus = {0.6780 - 1e-6, 0.6780, 0.6780 + 1e-6, mu_star};
-  for (double mu = 0.05; mu <= 1.2 + 1e-12; mu += 0.05) mus.push_back(mu);
+  for (int i = 1; i <= 24; ++i) mus.push_back(i / 20.0);  // 0.05 .. 1.2 (the domain), exact ends
   for (const double mu : mus) {
     for (const double a : {0.002, 0.01, 0.1}) {
-      const auto p = params(3.71, mu, a, a / 20);
+      const auto p = params(3.71, mu, a, std::min(a / 20, 0.003));  // d within the domain
       const double q = q_of(p);
       EXPECT_NEAR(integrate_eq17(p) / q, 1.0, 1e-10) << "mu " << mu << " a " << a;
     }
@@ -142,7 +142,7 @@ TEST(Kirya, FlowDecreasesWithFrictionUpToItsMinimumNearMuOne) {
 
 TEST(Kirya, LossCoefficientGrowsWithGrainToSlitRatio) {
   double prev_zeta = -1, prev_q = INFINITY;
-  for (double d = 1e-5; d < 0.01; d *= 1.5) {
+  for (double d = 1e-5; d <= 0.003; d *= 1.5) {  // up to the domain's largest grain (a >= 3 d)
     const auto f = kirya_flow(params(9.81, 0.6, 0.01, d));
     ASSERT_TRUE(f);
     EXPECT_GT(f->zeta, prev_zeta);
@@ -224,10 +224,12 @@ TYPED_TEST(KiryaBadInput, GivesNamedErrorsNeverNaN) {
   EXPECT_EQ(kirya_flow(p).error(), Status::out_of_domain);
 }
 
-TEST(Kirya, Fix64ReportsOverflowInsteadOfWrapping) {
+TEST(Kirya, Fix64RefusesInputsThatWouldWrapBeforeEvaluating) {
+  // sqrt(a g) a at g = 1e9, a = 1e6 m would overflow Q31.32; such inputs lie far outside the
+  // accepted domain (domain.hpp) and are refused there, before any product is formed.
   KiryaParams<Fix64> p;
   p.g_m_s2 = Fix64::from_double(1e9);
   p.a_m = Fix64::from_double(1e6);
   p.d_m = Fix64::from_double(1.0);
-  EXPECT_EQ(kirya_flow(p).error(), Status::overflow);
+  EXPECT_EQ(kirya_flow(p).error(), Status::out_of_domain);
 }

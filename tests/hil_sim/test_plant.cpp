@@ -2,6 +2,7 @@
 // gate, emptying, and the jam process's rates.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "dosekit/flight/beverloo.hpp"
@@ -55,16 +56,21 @@ TEST(GroundTable, ShippedTableIsFlightlibBeverlooForTheDocumentedStation) {
   // k = 1.5, sandstone 2900 kg/m^3, porosity 0.36.
   const auto t = GroundTable::shipped();
   ASSERT_GE(t.rows().size(), 10u);
+  // Rows below flightlib's accepted g (0.01 g0, domain.hpp) are checked by W's sqrt(g) law
+  // from the lowest accepted g, as the plant evaluates them.
+  namespace dm = dosekit::flight::domain;
   for (const auto& row : t.rows()) {
     dosekit::flight::BeverlooParams<double> p;
-    p.g_m_s2 = row.g_m_s2;
+    p.g_m_s2 = std::max(row.g_m_s2, dm::kGMin);
     p.D_m = 0.004;
     p.d_m = 0.0003;
     dosekit::flight::Material<double> m;
-    const auto w = dosekit::flight::beverloo_mass_rate(p, m);
-    ASSERT_TRUE(w.has_value());
-    EXPECT_NEAR(row.mass_rate_kg_s, *w, 1e-9 * *w) << "g = " << row.g_m_s2;
-    EXPECT_NEAR(row.t_empty_s, 0.2 / *w, 1e-6 * row.t_empty_s);
+    const auto w0 = dosekit::flight::beverloo_mass_rate(p, m);
+    ASSERT_TRUE(w0.has_value()) << "g = " << row.g_m_s2;
+    const double w = *w0 * std::sqrt(row.g_m_s2 / p.g_m_s2);
+    EXPECT_NEAR(row.mass_rate_kg_s, w, 1e-9 * w) << "g = " << row.g_m_s2;
+    EXPECT_NEAR(row.t_empty_s, 0.2 / w, 1e-6 * row.t_empty_s);
+    EXPECT_NEAR(beverloo_station_rate_kg_s(row.g_m_s2), w, 1e-12 * w);
   }
 }
 

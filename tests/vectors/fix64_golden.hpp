@@ -379,11 +379,11 @@ inline constexpr std::int64_t kFix64Golden[1036] = {
     INT64_C(0),  // kirya_flow status
     INT64_C(5931457071),  // kirya_flow K1
     INT64_C(2024146782),  // kirya_flow chi
-    INT64_C(267656983903),  // kirya_flow zeta
+    INT64_C(32886658992),  // kirya_flow zeta
     INT64_C(5931458),  // kirya_flow h_c
-    INT64_C(32190),  // kirya_flow Q
+    INT64_C(87056),  // kirya_flow Q
     INT64_C(0),  // kirya_exit_velocity
-    INT64_C(18508770),  // kirya_exit_velocity
+    INT64_C(50056383),  // kirya_exit_velocity
     INT64_C(0),  // kirya_flow status
     INT64_C(2257540510),  // kirya_flow K1
     INT64_C(81813761609),  // kirya_flow chi
@@ -395,11 +395,11 @@ inline constexpr std::int64_t kFix64Golden[1036] = {
     INT64_C(0),  // kirya_flow status
     INT64_C(4373970853),  // kirya_flow K1
     INT64_C(3448183573),  // kirya_flow chi
-    INT64_C(20524974055),  // kirya_flow zeta
+    INT64_C(4021500615),  // kirya_flow zeta
     INT64_C(7191880),  // kirya_flow h_c
-    INT64_C(1598004),  // kirya_flow Q
+    INT64_C(2760634),  // kirya_flow Q
     INT64_C(0),  // kirya_exit_velocity
-    INT64_C(514192004),  // kirya_exit_velocity
+    INT64_C(888292992),  // kirya_exit_velocity
     INT64_C(0),  // kirya_flow status
     INT64_C(3127645614),  // kirya_flow K1
     INT64_C(8209530156),  // kirya_flow chi
@@ -491,11 +491,11 @@ inline constexpr std::int64_t kFix64Golden[1036] = {
     INT64_C(0),  // kirya_flow status
     INT64_C(2461699503),  // kirya_flow K1
     INT64_C(27607953806),  // kirya_flow chi
-    INT64_C(433542417),  // kirya_flow zeta
+    INT64_C(347029351),  // kirya_flow zeta
     INT64_C(9388048),  // kirya_flow h_c
-    INT64_C(9835914),  // kirya_flow Q
+    INT64_C(9927147),  // kirya_flow Q
     INT64_C(0),  // kirya_exit_velocity
-    INT64_C(1581282178),  // kirya_exit_velocity
+    INT64_C(1595949363),  // kirya_exit_velocity
     INT64_C(0),  // kirya_flow status
     INT64_C(5544908602),  // kirya_flow K1
     INT64_C(2250442991),  // kirya_flow chi
@@ -579,11 +579,11 @@ inline constexpr std::int64_t kFix64Golden[1036] = {
     INT64_C(0),  // kirya_flow status
     INT64_C(3442064329),  // kirya_flow K1
     INT64_C(6095107707),  // kirya_flow chi
-    INT64_C(29081205265),  // kirya_flow zeta
+    INT64_C(4871900375),  // kirya_flow zeta
     INT64_C(5228668),  // kirya_flow h_c
-    INT64_C(1423914),  // kirya_flow Q
+    INT64_C(2717012),  // kirya_flow Q
     INT64_C(0),  // kirya_exit_velocity
-    INT64_C(456956636),  // kirya_exit_velocity
+    INT64_C(871932314),  // kirya_exit_velocity
     INT64_C(0),  // beverloo_mass_rate
     INT64_C(2794593),  // beverloo_mass_rate
     INT64_C(0),  // beverloo_mass_rate

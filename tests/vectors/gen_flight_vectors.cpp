@@ -67,13 +67,13 @@ void kirya(std::string& out) {
   std::vector<std::string> rows;
   // Corners and the removable singularity of eq 18 (K1 = chi' at mu ~ 0.6780), then random.
   std::vector<std::vector<double>> in = {
-      {0.05 * kG0, 0.05, 0.002, 1e-5},  {3 * kG0, 1.2, 0.1, 0.003}, {9.81, 0.6, 0.01, 0.001},
-      {1.62, 0.678, 0.01, 1e-4},        {3.71, 0.6771, 0.01, 1e-4}, {3.71, 0.6791, 0.01, 1e-4},
-      {0.05 * kG0, 1.2, 0.002, 0.0019}, {3 * kG0, 0.05, 0.1, 1e-5},
+      {0.05 * kG0, 0.05, 0.002, 1e-5},    {3 * kG0, 1.2, 0.1, 0.003}, {9.81, 0.6, 0.01, 0.001},
+      {1.62, 0.678, 0.01, 1e-4},          {3.71, 0.6771, 0.01, 1e-4}, {3.71, 0.6791, 0.01, 1e-4},
+      {0.05 * kG0, 1.2, 0.002, 0.000666}, {3 * kG0, 0.05, 0.1, 1e-5},
   };
   while (in.size() < 32) {
     const double a = log_uniform(r, 0.002, 0.1);
-    const double d = log_uniform(r, 1e-5, std::fmin(0.003, 0.95 * a));
+    const double d = log_uniform(r, 1e-5, std::fmin(0.003, 0.333 * a));  // a >= 3 d (domain.hpp)
     in.push_back({uniform(r, 0.05 * kG0, 3 * kG0), uniform(r, 0.05, 1.2), a, d});
   }
   for (std::size_t i = 0; i < in.size(); ++i) {

@@ -4,6 +4,7 @@
 // Context: pure functions, any thread, reentrant, ISR-safe; no heap, no exceptions.
 #pragma once
 
+#include "dosekit/flight/domain.hpp"
 #include "dosekit/flight/material.hpp"
 #include "dosekit/flight/scalar.hpp"
 #include "dosekit/flight/status.hpp"
@@ -36,6 +37,31 @@ struct OrificeRate {
   T mass_rate_kg_s;    ///< rho_b * Q * L (kg/s)
 };
 
+/// Which bound of the accepted domain (domain.hpp) `p` violates first, as a fixed text for
+/// messages ("mu outside [0.05, 1.2]"); nullptr when `p` is inside.
+template <Scalar T>
+[[nodiscard]] constexpr const char* kirya_domain_violation(const KiryaParams<T>& p) noexcept {
+  using namespace domain;
+  if (!within<kGMin, kGMax>(p.g_m_s2)) return "g outside [0.01, 4] g0 (0.0980665-39.2266 m/s^2)";
+  if (!within<kMuMin, kMuMax>(p.mu)) return "mu outside [0.05, 1.2]";
+  if (!within<kOpeningMin, kOpeningMax>(p.a_m)) return "a outside [2, 100] mm";
+  if (!within<kGrainMin, kGrainMax>(p.d_m)) return "d outside [10 um, 3 mm]";
+  static_assert(kOpeningOverGrain == 3.0, "the check below adds d three times");
+  if (p.a_m < p.d_m + p.d_m + p.d_m) return "a below 3 d";  // sums: no Fix64 product
+  if (!within<kKappaMin, kKappaMax>(p.kappa)) return "kappa outside [1, 20]";
+  if (!within<kK2Min, kK2Max>(p.k2)) return "k2 outside [0.5, 2]";
+  return nullptr;
+}
+
+/// The same for kirya_orifice_rate's own inputs (length, bulk density).
+template <Scalar T>
+[[nodiscard]] constexpr const char* kirya_orifice_domain_violation(T length_m, T rho_b) noexcept {
+  using namespace domain;
+  if (!within<kLengthMin, kLengthMax>(length_m)) return "length outside [1, 100] mm";
+  if (!within<kBulkMin, kBulkMax>(rho_b)) return "bulk density outside [300, 10000] kg/m^3";
+  return nullptr;
+}
+
 namespace detail {
 template <Scalar T>
 [[nodiscard]] Status kirya_validate(const KiryaParams<T>& p) noexcept {
@@ -44,6 +70,8 @@ template <Scalar T>
     return Status::invalid_parameter;
   }
   if (!(p.d_m < p.a_m)) return Status::out_of_domain;
+  // Outside the envelope of the error bound (domain.hpp).
+  if (kirya_domain_violation(p) != nullptr) return Status::out_of_domain;
   return Status::ok;
 }
 
@@ -64,7 +92,8 @@ void kirya_coefficients(const KiryaParams<T>& p, T& K1, T& chi, T& zeta) noexcep
 /// Flow rate Q (eq 18) and its coefficients. Eq 18 is evaluated in the identity form
 ///   K1^{3/2}/(K1-chi') [1 - (chi'/K1)^{3/2}] = (K1 + sqrt(K1 chi') + chi') / (sqrt K1 + sqrt chi')
 /// which has no 0/0 at K1 = chi' (mu ~ 0.678), and a^{3/2} sqrt(g) as a * sqrt(a g).
-/// invalid_parameter: any input NaN/inf/<= 0; out_of_domain: d >= a; overflow: Fix64 range.
+/// invalid_parameter: any input NaN/inf/<= 0; out_of_domain: d >= a, a < 3 d, or an input
+/// outside the accepted domain (domain.hpp); overflow: Fix64 range.
 template <Scalar T>
 [[nodiscard]] Result<KiryaFlow<T>> kirya_flow(const KiryaParams<T>& p) noexcept {
   if (const Status s = detail::kirya_validate(p); s != Status::ok) return fail(s);
@@ -86,7 +115,7 @@ template <Scalar T>
 /// Exit velocity v_e(x) (eq 16) at x in [-a/2, a/2] with y = h_c (1 - 2|x|/a) (eq 11) and
 /// sigma2/gamma = chi'|x| (eq 15): v_e = sqrt(2 g (K1 (a/2 - |x|) + chi' |x|)) / sqrt(1 + zeta),
 /// the bracket written as a sum of two non-negative terms. Its integral over x is eq 18.
-/// out_of_domain: |x| > a/2 (or d >= a).
+/// out_of_domain: |x| > a/2 (or d >= a, or outside domain.hpp).
 template <Scalar T>
 [[nodiscard]] Result<T> kirya_exit_velocity(const KiryaParams<T>& p, T x_m) noexcept {
   if (const Status s = detail::kirya_validate(p); s != Status::ok) return fail(s);
@@ -112,6 +141,9 @@ template <Scalar T>
   if (!is_positive(length_m)) return fail(Status::invalid_parameter);
   const Result<T> rho_b = bulk_density(m);
   if (!rho_b) return fail(rho_b.error());
+  if (kirya_orifice_domain_violation(length_m, *rho_b) != nullptr) {
+    return fail(Status::out_of_domain);
+  }
   const Result<KiryaFlow<T>> f = kirya_flow(p);
   if (!f) return fail(f.error());
   OrificeRate<T> r{};

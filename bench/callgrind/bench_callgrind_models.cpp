@@ -67,7 +67,7 @@ void run_models() {
     dla[i].xi_m = from_double<T>(0.05 + 0.004 * i);
     dla[i].Q_m2_s = from_double<T>(1e-4 + 5e-5 * i);
     dla[i].a_m = from_double<T>(a);
-    dla[i].alpha_rad = from_double<T>(0.3 + 0.03 * i);
+    dla[i].alpha_rad = from_double<T>(0.3 + 0.028 * i);  // up to 2.06 rad: inside 2 pi/3
     dla[i].h_m = from_double<T>(0.001);
     const fl::Result<fl::DlaConfig<T>> c = fl::dla_configure(dla[i]);
     dla_cfg[i] = c ? *c : fl::DlaConfig<T>{};

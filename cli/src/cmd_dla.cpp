@@ -3,6 +3,7 @@
 // velocity and thickness at t, or `status` naming why not (e.g. "layer_exited").
 #include <memory>
 #include <optional>
+#include <string>
 
 #include "dosekit/cli/command.hpp"
 #include "dosekit/cli/models_report.hpp"
@@ -21,7 +22,13 @@ struct DlaCmd {
 
 int run_dla(const DlaCmd& o) {
   const auto c = flight::dla_configure(o.p);
-  if (!c) model_error("dla rejected --xi --Q --a --alpha --h", c.error());
+  if (!c) {
+    const char* why = flight::dla_domain_violation(o.p);
+    model_error(c.error() == flight::Status::out_of_domain && why != nullptr
+                    ? std::string(why) + " (the accepted domain, docs/models.md)"
+                    : std::string("dla rejected --xi --Q --a --alpha --h"),
+                c.error());
+  }
   const auto te = flight::dla_empty_time(*c);
   if (!te) {
     model_error(

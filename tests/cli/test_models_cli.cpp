@@ -218,6 +218,9 @@ TEST(ModelsCli, InputsOutsideTheAcceptedDomainNameTheBound) {
   expect_usage_error("beverloo --g 9.81 --D 0.004 --d 0.0015", "D below 2 k d");
   expect_usage_error("beverloo --g 9.81 --D 0.2 --d 0.001", "D outside [2, 100] mm");
   expect_usage_error("beverloo --g 9.81 --D 0.01 --d 0.001 --C 3", "C outside [0.2, 1.5]");
+  expect_usage_error("dla --xi 0.3 --Q 0.003 --a 0.1 --alpha 3 --h 0.001",
+                     "alpha outside [pi/12, 2 pi/3] rad");
+  expect_usage_error("dla --xi 2 --Q 0.003 --a 0.1 --alpha 1 --h 0.001", "xi outside [0.01, 1] m");
   // The edges themselves are inside.
   run_json("kirya --g 39.2266 --mu 1.2 --a 0.1 --d 0.003");
   run_json("beverloo --g 0.0980665 --D 0.002 --d 0.0005 --k 2 --C 0.2");

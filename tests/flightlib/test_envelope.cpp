@@ -402,6 +402,39 @@ BeverlooPoint beverloo_at(At at, int shape) {
   return q;
 }
 
+struct DlaPoint {
+  double xi, Q, a, alpha, h;
+};
+
+template <class At>
+DlaPoint dla_at(At at) {
+  return {at(0, dm::kXiMin, dm::kXiMax, true), at(1, dm::kDlaQMin, dm::kDlaQMax, true),
+          at(2, dm::kOpeningMin, dm::kOpeningMax, true), at(3, dm::kAlphaMin, dm::kAlphaMax, false),
+          at(4, dm::kLayerMin, dm::kLayerMax, true)};
+}
+
+// T_empty, and y (relative to xi), v and h1 at `fracs` of T_empty; configurations whose layer
+// cannot reach the slit (A <= B in the reference) are skipped, as in the grid sweep.
+template <class T>
+void dla_point(const DlaPoint& q, std::initializer_list<double> fracs,
+               std::map<std::string, Worst>& t) {
+  ld T_ref = 0;
+  if (!dosekit::ref::dla_empty_time_by_bisection(q.xi, q.Q, q.a, q.alpha, q.h, T_ref)) return;
+  const auto c =
+      dla_configure(DlaParams<T>{in<T>(q.xi), in<T>(q.Q), in<T>(q.a), in<T>(q.alpha), in<T>(q.h)});
+  const auto te = c ? dla_empty_time(*c) : Result<T>(fail(c.error()));
+  note<T>(t, "dla_empty_time", te.has_value(), te ? to_double(*te) : 0.0, T_ref, T_ref);
+  for (const double f : fracs) {
+    const double ts = f * static_cast<double>(T_ref);
+    const auto r = dosekit::ref::dla_literal(q.xi, q.Q, q.a, q.alpha, q.h, ts);
+    const auto st = c ? dla_state(*c, in<T>(ts)) : Result<DlaState<T>>(fail(c.error()));
+    note<T>(t, "dla_state y (rel. to xi)", st.has_value(), st ? to_double(st->y_m) : 0.0, r.y,
+            q.xi);
+    note<T>(t, "dla_state v", st.has_value(), st ? to_double(st->v_m_s) : 0.0, r.v, r.v);
+    note<T>(t, "dla_state h1", st.has_value(), st ? to_double(st->h1_m) : 0.0, r.h1, r.h1);
+  }
+}
+
 std::vector<KiryaPoint> kirya_points(int n) {
   std::vector<KiryaPoint> v;
   Draw r;
@@ -444,15 +477,37 @@ TEST(Envelope, DenseSweepOfTheAcceptedDomainStaysWithinThePublishedBounds) {
     beverloo_point<float>(q, t);
     beverloo_point<Fix64>(q, t);
   }
+  {
+    Draw r;
+    const auto draw = [&](int, double lo, double hi, bool log) {
+      return log ? r.log(lo, hi) : r.lin(lo, hi);
+    };
+    for (int i = 0; i < 20000; ++i) {
+      const DlaPoint q = dla_at(draw);
+      const double f1 = r.lin(0.0, 0.999), f2 = r.lin(0.9, 0.999);
+      dla_point<double>(q, {f1, f2}, t);
+      dla_point<float>(q, {f1, f2}, t);
+      dla_point<Fix64>(q, {f1, f2}, t);
+    }
+    for (int c = 0; c < 32; ++c) {
+      const DlaPoint q =
+          dla_at([c](int bit, double lo, double hi, bool) { return (c >> bit) & 1 ? hi : lo; });
+      for (const auto fn : {&dla_point<double>, &dla_point<float>, &dla_point<Fix64>}) {
+        fn(q, {0.0, 0.5, 0.9, 0.99, 0.999}, t);
+      }
+    }
+  }
   std::printf("| entry point (dense) | points | double | float | Fix64 |\n|---|---|---|---|---|\n");
   for (const auto& [name, w] : t) {
     std::printf("| %s | %ld | %.2g | %.2g | %.2g |\n", name.c_str(), w.count, w.dbl, w.flt, w.fix);
     EXPECT_EQ(w.failures, 0) << name;
-    EXPECT_LE(w.dbl, 1e-12) << name;
-    EXPECT_LE(w.flt, 1e-5) << name;
-    EXPECT_LE(w.fix, 1e-3) << name;
+    EXPECT_GT(w.count, 1000) << name;
+    const Bound& b = name.rfind("dla_", 0) == 0 ? bounds().at(name) : Bound{1e-12, 1e-5, 1e-3};
+    EXPECT_LE(w.dbl, b.dbl) << name;
+    EXPECT_LE(w.flt, b.flt) << name;
+    EXPECT_LE(w.fix, b.fix) << name;
   }
-  EXPECT_EQ(t.size(), 6u);
+  EXPECT_EQ(t.size(), 10u);
 }
 
 TEST(Envelope, EachParameterJustOutsideTheDomainIsRefused) {
@@ -517,4 +572,23 @@ TEST(Envelope, EachParameterJustOutsideTheDomainIsRefused) {
               p.length_m = dm::kLengthMin * down;
             }),
             Status::out_of_domain);
+
+  auto dla = [](auto edit) {
+    DlaParams<double> p;  // the paper's case 2: inside
+    edit(p);
+    const auto c = dla_configure(p);
+    return c ? Status::ok : c.error();
+  };
+  EXPECT_EQ(dla([](auto&) {}), Status::ok);
+  EXPECT_EQ(dla([&](auto& p) { p.xi_m = dm::kXiMin * down; }), Status::out_of_domain);
+  EXPECT_EQ(dla([&](auto& p) { p.xi_m = dm::kXiMax * up; }), Status::out_of_domain);
+  EXPECT_EQ(dla([&](auto& p) { p.xi_m = dm::kXiMax; }), Status::ok);
+  EXPECT_EQ(dla([&](auto& p) { p.Q_m2_s = dm::kDlaQMin * down; }), Status::out_of_domain);
+  EXPECT_EQ(dla([&](auto& p) { p.Q_m2_s = dm::kDlaQMax * up; }), Status::out_of_domain);
+  EXPECT_EQ(dla([&](auto& p) { p.a_m = dm::kOpeningMax * up; }), Status::out_of_domain);
+  EXPECT_EQ(dla([&](auto& p) { p.alpha_rad = dm::kAlphaMin * down; }), Status::out_of_domain);
+  EXPECT_EQ(dla([&](auto& p) { p.alpha_rad = dm::kAlphaMin; }), Status::ok);
+  EXPECT_EQ(dla([&](auto& p) { p.alpha_rad = dm::kAlphaMax * up; }), Status::out_of_domain);
+  EXPECT_EQ(dla([&](auto& p) { p.h_m = dm::kLayerMin * down; }), Status::out_of_domain);
+  EXPECT_EQ(dla([&](auto& p) { p.h_m = dm::kLayerMax * up; }), Status::out_of_domain);
 }

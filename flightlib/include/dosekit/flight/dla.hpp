@@ -6,6 +6,7 @@
 // Context: pure functions, any thread, reentrant, ISR-safe; no heap, no exceptions.
 #pragma once
 
+#include "dosekit/flight/domain.hpp"
 #include "dosekit/flight/scalar.hpp"
 #include "dosekit/flight/status.hpp"
 
@@ -38,14 +39,28 @@ struct DlaState {
   T h1_m;   ///< layer thickness, eq 4 (m)
 };
 
-/// Validates and precomputes. invalid_parameter: NaN/inf/<= 0; out_of_domain: alpha >= pi or
-/// the layer's lower face starts below the wedge apex (A <= B).
+/// Which bound of the accepted domain (domain.hpp) `p` violates first, as a fixed text for
+/// messages; nullptr when inside.
+template <Scalar T>
+[[nodiscard]] constexpr const char* dla_domain_violation(const DlaParams<T>& p) noexcept {
+  using namespace domain;
+  if (!within<kXiMin, kXiMax>(p.xi_m)) return "xi outside [0.01, 1] m";
+  if (!within<kDlaQMin, kDlaQMax>(p.Q_m2_s)) return "Q outside [1e-4, 1e-2] m^2/s";
+  if (!within<kOpeningMin, kOpeningMax>(p.a_m)) return "a outside [2, 100] mm";
+  if (!within<kAlphaMin, kAlphaMax>(p.alpha_rad)) return "alpha outside [pi/12, 2 pi/3] rad";
+  if (!within<kLayerMin, kLayerMax>(p.h_m)) return "h outside [0.1, 10] mm";
+  return nullptr;
+}
+
+/// Validates and precomputes. invalid_parameter: NaN/inf/<= 0; out_of_domain: outside the
+/// accepted domain (domain.hpp), or the layer's lower face starts below the wedge apex (A <= B).
 template <Scalar T>
 [[nodiscard]] Result<DlaConfig<T>> dla_configure(const DlaParams<T>& p) noexcept {
   if (!is_positive(p.xi_m) || !is_positive(p.Q_m2_s) || !is_positive(p.a_m) ||
       !is_positive(p.alpha_rad) || !is_positive(p.h_m)) {
     return fail(Status::invalid_parameter);
   }
+  if (dla_domain_violation(p) != nullptr) return fail(Status::out_of_domain);
   const T half = from_double<T>(0.5);
   if (!(p.alpha_rad < from_double<T>(3.141592653589793))) return fail(Status::out_of_domain);
   DlaConfig<T> c{};

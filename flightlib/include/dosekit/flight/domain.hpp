@@ -1,4 +1,5 @@
-// The accepted domain of the steady-flow models (Kirya, kirya.hpp; Beverloo, beverloo.hpp):
+// The accepted domain of the steady-flow models (Kirya, kirya.hpp; Beverloo, beverloo.hpp) and
+// of the discrete layer approach (dla.hpp):
 // the operating envelope over which their error bounds against the paper's equations are shown
 // for double, float and Fix64 (tests/flightlib/test_envelope.cpp: a dense random sweep of the
 // whole box below plus its corners; docs/models.md, "Accepted domain"). An input outside it
@@ -38,6 +39,16 @@ inline constexpr double kCMin = 0.2;  ///< discharge coefficient C (-)
 inline constexpr double kCMax = 1.5;
 inline constexpr double kKMax = 3.0;           ///< empty-annulus coefficient k in [0, 3] (-)
 inline constexpr double kOpeningOverKd = 2.0;  ///< D >= 2 k d: (D - k d) >= D / 2
+
+// DLA (the slit a as kOpeningMin..kOpeningMax besides).
+inline constexpr double kXiMin = 0.01;                   ///< layer start height xi (m)
+inline constexpr double kXiMax = 1.0;                    ///< (m)
+inline constexpr double kDlaQMin = 1e-4;                 ///< flow rate per metre of slit Q (m^2/s)
+inline constexpr double kDlaQMax = 1e-2;                 ///< (m^2/s)
+inline constexpr double kAlphaMin = 0.2617993877991494;  ///< throat angle alpha: pi/12 (rad)
+inline constexpr double kAlphaMax = 2.0943951023931953;  ///< 2 pi/3 (rad)
+inline constexpr double kLayerMin = 1e-4;                ///< layer thickness h (m): 0.1 mm
+inline constexpr double kLayerMax = 1e-2;                ///< (m): 10 mm
 
 /// Lo <= x <= Hi, with the bounds converted to T as the caller's inputs are (at compile time:
 /// two comparisons on the target).

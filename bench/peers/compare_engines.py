@@ -7,7 +7,8 @@ import csv, json, math, os, sys
 
 # Mass interval (fractions of the settled bed's mass) over which the mean rate is taken:
 # after the start-up, before the end of each run (fig8 empties; silo runs 0.35 s sqrt(g0/g)).
-INTERVAL = {"fig8": (0.10, 0.60), "silo": (0.04, 0.16), "silo-deep": (0.04, 0.30)}
+INTERVAL = {"fig8": (0.10, 0.60), "silo": (0.04, 0.16), "silo-deep": (0.04, 0.30),
+            "fig8-head": (0.05, 0.25)}
 
 
 def curve(path):

@@ -2,7 +2,7 @@
 # Both dosekit engines on the same case from the same settled bed: `dem run --engine native`
 # and `--engine liggghts` (LIGGGHTS 3.8 under mpirun), at 1, 0.38 and 0.16 g0, for fig8 and
 # silo; prints each run's rates and the LIGGGHTS / native ratio (compare_engines.py).
-# usage: bench/peers/engines_side_by_side.sh BUILD_DIR [fig8|silo|silo-deep ...]
+# usage: bench/peers/engines_side_by_side.sh BUILD_DIR [fig8|silo|silo-deep|fig8-head ...]
 #   WORK=DIR keeps beds and runs (default ${TMPDIR:-/tmp}/dosekit_engines); a bed is settled
 #   once (native engine, 1 g0, gate shut) and reused. RANKS (default 1) for LIGGGHTS, THREADS
 #   (default 1) for the native engine.
@@ -12,7 +12,10 @@
 #   silo: 20 mm box, 7 mm outlet, 6,000 grains (~15 mm deep), run for 0.35 s sqrt(g0/g), i.e.
 #         the same share of the bed at every g;
 #   silo-deep: the same silo with 12,000 grains (~30 mm deep), run for 0.75 s sqrt(g0/g), while
-#         the bed stays more than 2 D deep: each engine's steady window is compared.
+#         the bed stays more than 2 D deep: each engine's steady window is compared;
+#   fig8-head: the default hopper under a constant head of 20 mm = 2 D (--head 0.02, the fill
+#         the head needs), run for 0.5 s sqrt(g0/g) to the end (--steady-ci 0): each engine's
+#         steady window is compared.
 set -eu
 build=${1:?usage: engines_side_by_side.sh BUILD_DIR [fig8|silo ...]}
 shift
@@ -31,6 +34,7 @@ for sc in "$@"; do
     fig8) geo="--scenario fig8 --particles 4000" ;;
     silo) geo="--scenario silo --width 0.02 --orifice 0.007 --particles 6000" ;;
     silo-deep) geo="--scenario silo --width 0.02 --orifice 0.007 --particles 12000" ;;
+    fig8-head) geo="--scenario fig8 --head 0.02 --particles 0 --steady-ci 0" ;;
     *) echo "engines_side_by_side.sh: unknown scenario $sc" >&2; exit 2 ;;
   esac
   if [ ! -f "$work/$sc-bed/bed.csv" ]; then
@@ -44,6 +48,7 @@ for sc in "$@"; do
       fig8) tmax=3 ;;
       silo) tmax=$(python3 -c "print(repr(0.35 / $gr ** 0.5))") ;;
       silo-deep) tmax=$(python3 -c "print(repr(0.75 / $gr ** 0.5))") ;;
+      fig8-head) tmax=$(python3 -c "print(repr(0.5 / $gr ** 0.5))") ;;
     esac
     for eng in native liggghts; do
       out="$work/$sc-$gr-$eng"

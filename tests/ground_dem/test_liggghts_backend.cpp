@@ -172,6 +172,75 @@ TEST(LiggghtsBackend, GravityProfileBecomesTimeVaryingFixGravityAfterTheOpening)
   std::filesystem::remove(csv);
 }
 
+TEST(LiggghtsBackend, ConstantHeadIsAnInsertPackLayerAtTheBedTopAndItsMassIsCounted) {
+  dem::CaseConfig c = lig("silo");
+  c.width_m = 0.012;
+  c.orifice_m = 0.004;
+  c.particles = 0;  // the fill the head needs
+  c.head_m = 0.01;
+  const dem::LiggghtsInputs in = dem::liggghts_inputs(c);
+  EXPECT_EQ(static_cast<std::int64_t>(in.grains), dem::head_fill_grains(c));
+  const std::string deck = in.text("in.case");
+  // After the opening, a block from head - d_max/2 to d_max above the settled top, held at its
+  // count of the opening, refilled at rest without overlaps.
+  const std::string ins = line_of(deck, "fix ins all insert/pack");
+  ASSERT_FALSE(ins.empty()) << deck;
+  for (const char* part :
+       {"particles_in_region ${head_n0}", "region head_layer", "overlapcheck yes", "all_in yes",
+        "vel constant 0 0 0", "distributiontemplate head_pdd"}) {
+    EXPECT_NE(ins.find(part), std::string::npos) << part << " in " << ins;
+  }
+  EXPECT_LT(deck.find("label settled"), deck.find("fix ins all insert/pack"));
+  EXPECT_LT(deck.find("variable head_n0 equal ${head_n}"), deck.find("fix ins all insert/pack"));
+  const double d_min = 2.0 * c.diameter_m / (1.0 + c.size_ratio), d_max = c.size_ratio * d_min;
+  std::istringstream region(line_of(deck, "region head_layer block"));
+  std::string w1, w2, w3;
+  std::array<double, 5> box{};
+  region >> w1 >> w2 >> w3 >> box[0] >> box[1] >> box[2] >> box[3] >> box[4];
+  EXPECT_NEAR(box[0], -0.5 * c.width_m, 1e-5);
+  EXPECT_NEAR(box[1], 0.5 * c.width_m, 1e-5);
+  EXPECT_NEAR(box[4], c.head_m - 0.5 * d_max, 1e-12);
+  // The size classes: radii inside the bed's range, number shares summing to 1.
+  std::istringstream dist(
+      line_of(deck, "fix head_pdd all particledistribution/discrete/numberbased"));
+  std::string word;
+  int classes = 0;
+  dist >> word >> word >> word >> word >> word >> classes;
+  double share_sum = 0.0;
+  for (int k = 0; k < classes; ++k) {
+    std::string id;
+    double share = 0;
+    dist >> id >> share;
+    share_sum += share;
+    const std::string tmpl = line_of(deck, "fix " + id + " all particletemplate/sphere");
+    const double r = std::stod(tmpl.substr(tmpl.find("radius constant ") + 16));
+    EXPECT_GE(r, 0.5 * d_min * (1 - 1e-9));
+    EXPECT_LE(r, 0.5 * d_max * (1 + 1e-9));
+  }
+  EXPECT_GE(classes, 2);
+  EXPECT_NEAR(share_sum, 1.0, 1e-9);
+  // Discharged = m0 + mass put back - mass in the box.
+  EXPECT_NE(deck.find("variable mins equal f_ins[2]"), std::string::npos);
+  EXPECT_NE(deck.find("variable mout equal ${m0}+v_mins-mass(all)"), std::string::npos);
+  // Without a head nothing is put back.
+  const std::string plain = dem::liggghts_inputs(lig("silo")).text("in.case");
+  EXPECT_EQ(plain.find("insert/pack"), std::string::npos);
+  EXPECT_NE(plain.find("variable mins equal 0"), std::string::npos);
+  // fig8: the block spans the straight box, so the head must reach it.
+  dem::CaseConfig f = lig("fig8");
+  f.particles = 0;
+  f.head_m = 1.5 * f.stage_height_m;
+  try {
+    dem::validate(f);
+    ADD_FAILURE() << "a fig8 head below the straight box was accepted";
+  } catch (const dem::ConfigError& e) {
+    EXPECT_EQ(e.field(), "head_m");
+    EXPECT_NE(std::string(e.what()).find("straight box"), std::string::npos) << e.what();
+  }
+  f.engine = "native";
+  EXPECT_NO_THROW(dem::validate(f));
+}
+
 TEST(LiggghtsBackend, MissingEngineOrLauncherIsAConfigErrorSayingWhatToInstall) {
   const char* old = std::getenv("PATH");
   const std::string saved = old ? old : "";
@@ -282,6 +351,45 @@ TEST(LiggghtsBackend, SmallSiloRunsOnBothEnginesFromOneBedWithMatchingRates) {
 
 // `dem sweep --engine liggghts`: the cases go into the same store, their key holds the engine
 // but not the ranks, so a rerun on other ranks resumes (skips) instead of running again.
+TEST(LiggghtsBackend, ConstantHeadPutsBackWhatLeavesOnTheLiggghtsEngine) {
+  if (!liggghts_installed()) {
+    GTEST_SKIP() << "liggghts or mpirun not installed (apt-get install liggghts): skipped";
+  }
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(DOSEKIT_BINARY_DIR) / "dem_liggghts_head";
+  fs::remove_all(dir);
+  constexpr double kHead = 0.006;
+  const auto lr = run_dosekit(
+      "dem run --scenario silo --width 0.01 --orifice 0.005 --stiffness 200 --seed 5 "
+      "--head 0.006 --settle-t-max 0.1 --t-max 0.4 --engine liggghts --out " +
+      dir.string() + " --json");
+  ASSERT_EQ(lr.exit_code, 0) << lr.err;
+  const auto l = nlohmann::json::parse(lr.out);
+  EXPECT_EQ(l["head_m"], kHead);
+  EXPECT_EQ(l["stop_reason"], "t_max");
+  // Grain centres above the head in a LIGGGHTS dump (id radius x y z).
+  auto above_head = [&](const char* name) {
+    std::ifstream f(dir / "liggghts" / name);
+    std::string line;
+    while (std::getline(f, line) && line.rfind("ITEM: ATOMS", 0) != 0) {
+    }
+    std::size_t n = 0;
+    double id = 0, r = 0, x = 0, y = 0, z = 0;
+    while (f >> id >> r >> x >> y >> z) n += z > kHead ? 1U : 0U;
+    return n;
+  };
+  const std::size_t at_open = above_head("open.dump"), at_end = above_head("final.dump");
+  const double grain = l["mass_initial_kg"].get<double>() / l["particles"].get<double>();
+  const double out = l["mass_discharged_kg"].get<double>() / grain;  // in mean grains
+  const auto back = static_cast<double>(l["reinserted"].get<std::uint64_t>());
+  std::printf("liggghts head: %.0f grains out, %.0f put back; above the head %zu -> %zu\n", out,
+              back, at_open, at_end);
+  // More left than stood above the head: without the layer the bed would be below it.
+  ASSERT_GT(out, static_cast<double>(at_open));
+  EXPECT_GE(static_cast<double>(at_end), 0.9 * static_cast<double>(at_open));
+  EXPECT_NEAR(back / out, 1.0, 0.1);
+}
+
 TEST(LiggghtsBackend, SweepStoresLiggghtsCasesAndResumesOnOtherRanks) {
   if (!liggghts_installed()) {
     GTEST_SKIP() << "liggghts or mpirun not installed (apt-get install liggghts): skipped";

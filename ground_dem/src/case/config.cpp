@@ -467,9 +467,13 @@ void validate(const CaseConfig& c) {
   require(c.particles >= 0 && c.particles <= (distributed ? 1000000000 : 20000000), "particles",
           std::string("must be in [0, ") + (distributed ? "1e9" : "2e7") +
               "] (0: as many as head_m needs), got " + std::to_string(c.particles));
-  require(!distributed || c.head_m == 0.0, "head_m",
-          "(--head) is not available with engine liggghts (its insertion cannot put the grains "
-          "that leave back at rest); use engine native");
+  // The deck's re-insertion layer (fix insert/pack) is a block across the straight box.
+  require(
+      !distributed || c.head_m == 0.0 || c.scenario != "fig8" || c.head_m >= 2.0 * c.stage_height_m,
+      "head_m",
+      "with engine liggghts must reach fig8's straight box (2 x stage_height_m = " +
+          format_brief(2.0 * c.stage_height_m) + " m above the outlet), got " +
+          format_brief(c.head_m) + " m: its re-insertion layer spans the box");
   require(!distributed || c.packing == Packing::poured, "packing",
           "(--packing dense) is not available with engine liggghts (the deck settles the bed "
           "under the case's friction); settle a dense bed natively and pass it with --init");

@@ -19,8 +19,10 @@
 //   * the gate: its own mesh; at the opening the wall fix is made again without it (LIGGGHTS
 //     allows one mesh wall fix), which drops the grain-wall contact histories there.
 //   * discharge: the box floor is z_remove; LIGGGHTS drops atoms that leave a fixed boundary
-//     (thermo_modify lost ignore), so the discharged mass is m0 - mass(all). The box top is
-//     shrink-wrapped (fm) so that no grain is lost upwards.
+//     (thermo_modify lost ignore), so the discharged mass is m0 + inserted - mass(all). The box
+//     top is shrink-wrapped (fm) so that no grain is lost upwards.
+//   * constant head: `fix insert/pack` keeps the grain count of a layer at the bed's top
+//     (head_deck below); the native engine puts back each grain that leaves.
 #include "dosekit/dem/case/liggghts_backend.hpp"
 
 #include <sys/wait.h>
@@ -258,11 +260,17 @@ Prepared prepare(const CaseConfig& cfg) {
     p.bed = read_bed_csv(cfg.init_bed_csv);
   } else {
     SizeSampler sizes(cfg.diameter_m, cfg.diameter_sd_rel, cfg.size_ratio, cfg.seed);
-    p.bed = insert_grains(p.sc, static_cast<std::size_t>(cfg.particles), sizes);
+    const std::int64_t count = cfg.particles > 0 ? cfg.particles : head_fill_grains(cfg);
+    p.bed = insert_grains(p.sc, static_cast<std::size_t>(count), sizes);
   }
   if (p.bed.empty()) throw ConfigError("init_bed_csv", "the bed has no grains");
   double z_top = 0.0;
   for (const Grain& g : p.bed) z_top = std::max(z_top, g.z);
+  if (cfg.head_m > 0.0 && !cfg.init_bed_csv.empty() && z_top + 0.5 * cfg.diameter_m < cfg.head_m) {
+    throw ConfigError("head_m", "the bed in '" + cfg.init_bed_csv + "' reaches " +
+                                    num(z_top + 0.5 * cfg.diameter_m) + " m, below the head of " +
+                                    num(cfg.head_m) + " m");
+  }
   p.sc.bounds.hi.z = z_top + 4.0 * p.d_max;
   const double g0 = norm(p.gravity.at(0.0));
   p.settle_min_t =
@@ -284,6 +292,72 @@ std::string contact_args(const CaseConfig& c) {
 }
 
 constexpr const char* kRunDir = "liggghts";
+
+// The constant head (CaseConfig::head_m) as LIGGGHTS says it, written after the opening.
+// The native engine puts back every grain that leaves, at rest, one d_max above the bed; the
+// deck keeps the number of grain centres in a layer at the top of the bed at its count at the
+// opening: `fix insert/pack ... particles_in_region N0` in a block across the fill footprint
+// from head_m - d_max/2 (not below the straight box) to 2 d_max above the settled top, refilled
+// every sqrt(2 d_max / g) (the native engine's batch period), at rest, without overlaps
+// (overlapcheck, all_in). The grains come from the bed's own sizes: up to 8 classes of equal
+// width between its smallest and largest grain, each its class's mean diameter, in the number
+// shares of the bed (particledistribution/discrete/numberbased). f_ins[1], f_ins[2]: grains
+// and mass put in, so the discharged mass is m0 + f_ins[2] - mass(all).
+void head_deck(const Prepared& p, std::string& d) {
+  const CaseConfig& c = p.cfg;
+  const Scenario& sc = p.sc;
+  double lo = p.bed.front().d, hi = lo;
+  for (const Grain& g : p.bed) {
+    lo = std::min(lo, g.d);
+    hi = std::max(hi, g.d);
+  }
+  constexpr std::size_t kMaxClasses = 8;
+  const std::size_t classes = hi > lo * (1.0 + 1e-9) ? kMaxClasses : 1;
+  std::array<double, kMaxClasses> sum{};
+  std::array<std::size_t, kMaxClasses> n{};
+  for (const Grain& g : p.bed) {
+    const auto k = std::min<std::size_t>(
+        classes - 1, classes == 1 ? 0 : static_cast<std::size_t>((g.d - lo) / (hi - lo) * classes));
+    sum[k] += g.d;
+    ++n[k];
+  }
+  // Seeds: LIGGGHTS asks for primes above 10,000, one per random stream.
+  constexpr std::array<int, kMaxClasses + 2> kPrimes{10007, 10009, 10037, 10039, 10061,
+                                                     10067, 10069, 10079, 10091, 10093};
+  std::string dist;
+  std::size_t used = 0;
+  for (std::size_t k = 0; k < classes; ++k) {
+    if (n[k] == 0) continue;
+    const std::string id = "head_t" + std::to_string(k);
+    d += "fix " + id + " all particletemplate/sphere " + std::to_string(kPrimes[used]) +
+         " atom_type 1 density constant " + num(c.density_kg_m3) + " radius constant " +
+         num(0.5 * sum[k] / static_cast<double>(n[k])) + "\n";
+    dist += " " + id + " " + num(static_cast<double>(n[k]) / static_cast<double>(p.bed.size()));
+    ++used;
+  }
+  d += "fix head_pdd all particledistribution/discrete/numberbased " +
+       std::to_string(kPrimes[kMaxClasses]) + " " + std::to_string(used) + dist + "\n";
+  const double pad = 1e-3 * p.d_max;
+  const double z0 = std::max(c.head_m - 0.5 * p.d_max, sc.straight_z0 + pad);
+  // The top: 2 d_max above the settled bed's highest grain (centre + d_max / 2), or above the head.
+  d += "variable head_zc equal bound(all,zmax)+" + num(0.5 * p.d_max) + "\n";
+  d += "variable head_zt equal ${head_zc}\n";
+  d += "variable head_z1 equal (v_head_zt>=" + num(c.head_m) + ")*v_head_zt+(v_head_zt<" +
+       num(c.head_m) + ")*" + num(c.head_m) + "+" + num(2.0 * p.d_max) + "\n";
+  d += "region head_layer block " + num(sc.fill_x0 + pad) + " " + num(sc.fill_x1 - pad) + " " +
+       num(sc.fill_y0 + pad) + " " + num(sc.fill_y1 - pad) + " " + num(z0) +
+       " ${head_z1} units box\n";
+  d += "variable head_n equal count(all,head_layer)\nvariable head_n0 equal ${head_n}\n";
+  const double g_open = norm(p.gravity.at(0.0));
+  const auto every =
+      std::max<std::int64_t>(1, std::llround(std::sqrt(2.0 * p.d_max / g_open) / p.dt));
+  d += "fix ins all insert/pack seed " + std::to_string(kPrimes[kMaxClasses + 1]) +
+       " distributiontemplate head_pdd verbose no maxattempt 200 insert_every " +
+       std::to_string(every) +
+       " overlapcheck yes all_in yes vel constant 0 0 0 particles_in_region ${head_n0} region "
+       "head_layer\n";
+  d += "variable mins equal f_ins[2]\nvariable nins equal f_ins[1]\n";
+}
 
 }  // namespace
 
@@ -456,6 +530,11 @@ LiggghtsInputs make_inputs(const Prepared& p) {
   d += "variable st equal step\nvariable s0 equal ${st}\nvariable m0 equal ${mall}\n";
   d += "dump open all custom 1 open.dump id radius x y z\nrun 0 post no\nundump open\n";
   d += "unfix walls\nunfix gate_mesh\n" + wall_fix + "1 meshes walls_mesh\n";
+  if (c.head_m > 0.0) {
+    head_deck(p, d);
+  } else {
+    d += "variable mins equal 0\nvariable nins equal 0\n";
+  }
   d += "variable tg equal (step-${s0})*" + num(p.dt) + "\n";
   if (p.gravity.times().size() > 1) {
     std::vector<double> gx, gy, gz;
@@ -474,7 +553,7 @@ LiggghtsInputs make_inputs(const Prepared& p) {
     d += "variable gdz equal " + ref(ez) + "-(v_gm==0)\n";
     d += "unfix grav\nfix grav all gravity v_gm vector " + ex + " " + ey + " v_gdz\n";
   }
-  d += "variable mout equal ${m0}-mass(all)\n";
+  d += "variable mout equal ${m0}+v_mins-mass(all)\n";
   const auto rec_every = std::max<std::int64_t>(1, std::llround(1e-4 / p.dt));
   // mass(all) is a sum whose order changes with the atoms' order: a fall smaller than a
   // quarter of the lightest grain is rounding, not a grain leaving.
@@ -482,17 +561,18 @@ LiggghtsInputs make_inputs(const Prepared& p) {
       0.25 * c.density_kg_m3 * std::numbers::pi / 6.0 * d_min_m(c) * d_min_m(c) * d_min_m(c);
   const auto chunk = std::max<std::int64_t>(1, std::llround(1e-2 / p.dt));
   d += "fix rec all print " + std::to_string(rec_every) +
-       " \"${tg} ${mall}\" file discharge.txt screen no title \"# t_s mass_in_box_kg\"\n";
+       " \"${tg} ${mall} ${mins} ${nins}\" file discharge.txt screen no title \"# t_s "
+       "mass_in_box_kg mass_inserted_kg grains_inserted\"\n";
   d += "thermo " + std::to_string(chunk) + "\n";
   // (if takes numbers only: the time since the last fall of mass is a variable of its own)
-  d += "variable mprev equal ${m0}\nvariable tlast equal 0\nvariable quiet equal v_tg-v_tlast\n";
-  d += "variable mfall equal v_mprev-v_mall\n";
+  d += "variable mprev equal 0\nvariable tlast equal 0\nvariable quiet equal v_tg-v_tlast\n";
+  d += "variable mfall equal v_mout-v_mprev\n";
   d += "run " + std::to_string(chunk) + " post no\n";
   d += "label discharge\n";
   d += "if \"${na} == 0\" then \"jump SELF done\"\n";
   d += "if \"${tg} >= " + num(c.t_max_s) + "\" then \"jump SELF done\"\n";
   d += "if \"${mfall} > " + num(mass_noise) +
-       "\" then \"variable tlast equal ${tg}\" \"variable mprev equal ${mall}\"\n";
+       "\" then \"variable tlast equal ${tg}\" \"variable mprev equal ${mout}\"\n";
   d += "if \"${quiet} > " + num(c.jam_window_s) + "\" then \"jump SELF done\"\n";
   d += "run " + std::to_string(chunk) + " pre no post no\n";
   d += "jump SELF discharge\nlabel done\n";
@@ -618,22 +698,25 @@ CaseResult run_liggghts_case(const CaseConfig& cfg, const ProgressFn& progress) 
   {
     std::ifstream f(dir / "discharge.txt");
     std::string line;
-    double prev = m0;
+    double prev = 0.0;
     const double noise = 0.25 * c.density_kg_m3 * std::numbers::pi / 6.0 * d_min_m(c) * d_min_m(c) *
                          d_min_m(c);  // as the deck's mass_noise
     while (std::getline(f, line)) {
       if (line.empty() || line[0] == '#') continue;
       std::istringstream ls(line);
-      double t = 0, m_box = 0;
-      if (!(ls >> t >> m_box)) continue;
+      double t = 0, m_box = 0, m_in = 0, n_in = 0;
+      if (!(ls >> t >> m_box >> m_in >> n_in)) continue;
       if (t > c.t_max_s) break;
-      if (prev - m_box > noise) {
-        r.discharge.emplace_back(t, m0 - m_box);
-        prev = m_box;
+      r.reinserted = static_cast<std::uint64_t>(std::llround(n_in));
+      const double out = m0 + m_in - m_box;
+      if (out - prev > noise) {
+        r.discharge.emplace_back(t, out);
+        prev = out;
       }
     }
   }
   r.mass_discharged_kg = r.discharge.empty() ? 0.0 : r.discharge.back().second;
+  r.head_m = c.head_m;
   const double t_end = static_cast<double>(last.step - open.step) * p.dt;
   const double t_last = r.discharge.empty() ? 0.0 : r.discharge.back().first;
   if (last.grains.empty()) {

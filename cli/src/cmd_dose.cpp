@@ -90,6 +90,10 @@ int run_dose(const DoseCmd& o) {
     throw UsageError("--g: invalid gravity");
   }
 
+  if (const char* why = fl::dose_time_domain_violation(profile->view(), *rate, o.mass, o.t_start)) {
+    model_error(std::string(why) + " (the accepted domain, docs/models.md)",
+                fl::Status::out_of_domain);
+  }
   const auto t = fl::time_to_deliver(profile->view(), *rate, o.mass, o.t_start);
   Json out = Json::object();
   out["model"] = o.model;

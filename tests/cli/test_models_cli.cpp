@@ -221,7 +221,16 @@ TEST(ModelsCli, InputsOutsideTheAcceptedDomainNameTheBound) {
   expect_usage_error("dla --xi 0.3 --Q 0.003 --a 0.1 --alpha 3 --h 0.001",
                      "alpha outside [pi/12, 2 pi/3] rad");
   expect_usage_error("dla --xi 2 --Q 0.003 --a 0.1 --alpha 1 --h 0.001", "xi outside [0.01, 1] m");
+  expect_usage_error("dose --mass 20 --g 3.71 --mu 0.6 --a 0.01 --d 0.001",
+                     "mass outside [1e-5, 10] kg");
+  expect_usage_error("dose --mass 0.05 --g 3.71 --mu 0.6 --a 0.01 --d 0.001 --t-start 2e6",
+                     "t_start outside +-1e6 s");
+  const std::string steep =
+      write_temp("dose_profile_steep_models_cli.csv", "t_s,g_m_s2\n0,9.81\n1,50\n");
+  expect_usage_error("dose --mass 0.05 --profile-csv " + steep + " --mu 0.6 --a 0.01 --d 0.001",
+                     "a profile g outside [0, 4] g0");
   // The edges themselves are inside.
+  run_json("dose --mass 10 --g 3.71 --mu 0.6 --a 0.01 --d 0.001");
   run_json("kirya --g 39.2266 --mu 1.2 --a 0.1 --d 0.003");
   run_json("beverloo --g 0.0980665 --D 0.002 --d 0.0005 --k 2 --C 0.2");
 }

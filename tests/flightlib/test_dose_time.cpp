@@ -83,8 +83,8 @@ TEST(DoseTime, ConstantGravityIsMassOverRate) {
 TEST(DoseTime, LinearRampFromZeroHasTheThreeHalvesLaw) {
   // g = s t: M(t) = c (2/3) sqrt(s) t^{3/2}, c = r_ref / sqrt(g_ref) -> t = (3 M / (2 c sqrt
   // s))^{2/3}.
-  const double s = 2.0;
-  const auto p = profile<2>({{0.0, 0.0}, {100.0, 200.0}});
+  const double s = 0.2;
+  const auto p = profile<2>({{0.0, 0.0}, {100.0, 20.0}});
   const SqrtGravityRate<double> rate{0.004, 4.0};
   const double c = 0.004 / 2.0, M = 0.03;
   const double want = std::pow(3 * M / (2 * c * std::sqrt(s)), 2.0 / 3.0);

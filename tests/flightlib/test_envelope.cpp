@@ -435,6 +435,47 @@ void dla_point(const DlaPoint& q, std::initializer_list<double> fracs,
   }
 }
 
+// time_to_deliver on a random profile of 1-6 points (a tenth of its g values 0, the others
+// log-uniform in [kGMin, kGMax]; times from -1e3 s over a span of 1-1e4 s), rate and g_ref
+// log-uniform over their ranges, a mass of 0.1-1e4 s of flow at g_ref (inside its range), a
+// start anywhere from 100 s before the profile to 100 s after it. Cases whose mass is never
+// reached (g 0 at the end) are skipped, as in the grid sweep. The error is relative to
+// t_done - t_start + |t_start|: a time on a clock far from 0 carries its own rounding (float's
+// ulp at 1e4 s is 1e-3 s), which no dosing-time solver removes.
+struct DosePoint {
+  int n;
+  double t[6], g[6];
+  double rate, g_ref, mass, t0;
+};
+
+DosePoint dose_draw(Draw& r) {
+  DosePoint q{};
+  q.n = 1 + static_cast<int>(r.unit() * 6.0) % 6;
+  const double t_first = r.lin(-1e3, 1e3), span = r.log(1.0, 1e4);
+  for (int i = 0; i < q.n; ++i) {
+    q.t[i] = q.n == 1 ? t_first : t_first + span * i / (q.n - 1);
+    q.g[i] = r.unit() < 0.1 ? 0.0 : r.log(dm::kGMin, dm::kGMax);
+  }
+  q.rate = r.log(dm::kDoseRateMin, dm::kDoseRateMax);
+  q.g_ref = r.log(dm::kGMin, dm::kGMax);
+  q.mass = std::clamp(q.rate * r.log(0.1, 1e4), dm::kDoseMassMin, dm::kDoseMassMax);
+  q.t0 = r.lin(t_first - 100.0, t_first + span + 100.0);
+  return q;
+}
+
+template <class T>
+void dose_point(const DosePoint& q, std::map<std::string, Worst>& t) {
+  ld want = 0;
+  if (!dosekit::ref::dose_time_by_bisection(q.t, q.g, q.n, q.rate, q.g_ref, q.mass, q.t0, want))
+    return;
+  GravityProfile<T, 6> p;
+  for (int i = 0; i < q.n; ++i) ASSERT_EQ(p.push_back(in<T>(q.t[i]), in<T>(q.g[i])), Status::ok);
+  const auto got = time_to_deliver(p.view(), SqrtGravityRate<T>{in<T>(q.rate), in<T>(q.g_ref)},
+                                   in<T>(q.mass), in<T>(q.t0));
+  note<T>(t, "time_to_deliver (rel. to t_done - t_start + |t_start|)", got.has_value(),
+          got ? to_double(*got) : 0.0, want, want - q.t0 + fabsl(q.t0));
+}
+
 std::vector<KiryaPoint> kirya_points(int n) {
   std::vector<KiryaPoint> v;
   Draw r;
@@ -497,6 +538,15 @@ TEST(Envelope, DenseSweepOfTheAcceptedDomainStaysWithinThePublishedBounds) {
       }
     }
   }
+  {
+    Draw r;
+    for (int i = 0; i < 20000; ++i) {
+      const DosePoint q = dose_draw(r);
+      dose_point<double>(q, t);
+      dose_point<float>(q, t);
+      dose_point<Fix64>(q, t);
+    }
+  }
   std::printf("| entry point (dense) | points | double | float | Fix64 |\n|---|---|---|---|---|\n");
   for (const auto& [name, w] : t) {
     std::printf("| %s | %ld | %.2g | %.2g | %.2g |\n", name.c_str(), w.count, w.dbl, w.flt, w.fix);
@@ -507,7 +557,7 @@ TEST(Envelope, DenseSweepOfTheAcceptedDomainStaysWithinThePublishedBounds) {
     EXPECT_LE(w.flt, b.flt) << name;
     EXPECT_LE(w.fix, b.fix) << name;
   }
-  EXPECT_EQ(t.size(), 10u);
+  EXPECT_EQ(t.size(), 11u);
 }
 
 TEST(Envelope, EachParameterJustOutsideTheDomainIsRefused) {
@@ -591,4 +641,42 @@ TEST(Envelope, EachParameterJustOutsideTheDomainIsRefused) {
   EXPECT_EQ(dla([&](auto& p) { p.alpha_rad = dm::kAlphaMax * up; }), Status::out_of_domain);
   EXPECT_EQ(dla([&](auto& p) { p.h_m = dm::kLayerMin * down; }), Status::out_of_domain);
   EXPECT_EQ(dla([&](auto& p) { p.h_m = dm::kLayerMax * up; }), Status::out_of_domain);
+
+  auto dose = [](auto edit) {
+    double t[2] = {0.0, 10.0}, g[2] = {1.62, 3.71};
+    SqrtGravityRate<double> rate{1e-3, 9.81};
+    double mass = 0.01, t0 = 0.0;
+    edit(t, g, rate, mass, t0);
+    GravityProfile<double, 2> p;
+    for (int i = 0; i < 2; ++i) EXPECT_EQ(p.push_back(t[i], g[i]), Status::ok);
+    const auto r = time_to_deliver(p.view(), rate, mass, t0);
+    const bool named = dose_time_domain_violation(p.view(), rate, mass, t0) != nullptr;
+    EXPECT_EQ(named, !r && r.error() == Status::out_of_domain);
+    return r ? Status::ok : r.error();
+  };
+  EXPECT_EQ(dose([](auto&...) {}), Status::ok);
+  EXPECT_EQ(
+      dose([&](auto&, auto&, auto& r, auto&, auto&) { r.rate_ref_kg_s = dm::kDoseRateMin * down; }),
+      Status::out_of_domain);
+  EXPECT_EQ(dose([&](auto&, auto&, auto& r, auto&, auto&) { r.rate_ref_kg_s = dm::kDoseRateMin; }),
+            Status::ok);
+  EXPECT_EQ(
+      dose([&](auto&, auto&, auto& r, auto&, auto&) { r.rate_ref_kg_s = dm::kDoseRateMax * up; }),
+      Status::out_of_domain);
+  EXPECT_EQ(dose([&](auto&, auto&, auto& r, auto&, auto&) { r.g_ref_m_s2 = dm::kGMin * down; }),
+            Status::out_of_domain);
+  EXPECT_EQ(dose([&](auto&, auto&, auto& r, auto&, auto&) { r.g_ref_m_s2 = dm::kGMax * up; }),
+            Status::out_of_domain);
+  EXPECT_EQ(dose([&](auto&, auto&, auto&, auto& m, auto&) { m = dm::kDoseMassMin * down; }),
+            Status::out_of_domain);
+  EXPECT_EQ(dose([&](auto&, auto&, auto&, auto& m, auto&) { m = dm::kDoseMassMax * up; }),
+            Status::out_of_domain);
+  EXPECT_EQ(dose([&](auto&, auto&, auto&, auto& m, auto&) { m = dm::kDoseMassMax; }), Status::ok);
+  EXPECT_EQ(dose([&](auto&, auto&, auto&, auto&, auto& t0) { t0 = -dm::kDoseTimeAbsMax * up; }),
+            Status::out_of_domain);
+  EXPECT_EQ(dose([&](auto& t, auto&, auto&, auto&, auto&) { t[1] = dm::kDoseTimeAbsMax * up; }),
+            Status::out_of_domain);
+  EXPECT_EQ(dose([&](auto&, auto& g, auto&, auto&, auto&) { g[1] = dm::kGMax * up; }),
+            Status::out_of_domain);
+  EXPECT_EQ(dose([&](auto&, auto& g, auto&, auto&, auto&) { g[0] = 0.0; }), Status::ok);
 }

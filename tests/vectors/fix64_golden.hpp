@@ -890,7 +890,7 @@ inline constexpr std::int64_t kFix64Golden[1036] = {
     INT64_C(0),  // time_to_deliver
     INT64_C(8712128732),  // time_to_deliver
     INT64_C(0),  // time_to_deliver
-    INT64_C(24006696703),  // time_to_deliver
+    INT64_C(24006696695),  // time_to_deliver
     INT64_C(0),  // time_to_deliver
     INT64_C(107688038423),  // time_to_deliver
     INT64_C(0),  // time_to_deliver
@@ -902,7 +902,7 @@ inline constexpr std::int64_t kFix64Golden[1036] = {
     INT64_C(0),  // time_to_deliver
     INT64_C(92279701366),  // time_to_deliver
     INT64_C(0),  // time_to_deliver
-    INT64_C(27475788551),  // time_to_deliver
+    INT64_C(27475788557),  // time_to_deliver
     INT64_C(0),  // time_to_deliver
     INT64_C(9526327720),  // time_to_deliver
     INT64_C(0),  // time_to_deliver

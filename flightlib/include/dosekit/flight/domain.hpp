@@ -1,5 +1,5 @@
-// The accepted domain of the steady-flow models (Kirya, kirya.hpp; Beverloo, beverloo.hpp) and
-// of the discrete layer approach (dla.hpp):
+// The accepted domain of the steady-flow models (Kirya, kirya.hpp; Beverloo, beverloo.hpp), of
+// the discrete layer approach (dla.hpp) and of the dosing time (dose_time.hpp):
 // the operating envelope over which their error bounds against the paper's equations are shown
 // for double, float and Fix64 (tests/flightlib/test_envelope.cpp: a dense random sweep of the
 // whole box below plus its corners; docs/models.md, "Accepted domain"). An input outside it
@@ -49,6 +49,14 @@ inline constexpr double kAlphaMin = 0.2617993877991494;  ///< throat angle alpha
 inline constexpr double kAlphaMax = 2.0943951023931953;  ///< 2 pi/3 (rad)
 inline constexpr double kLayerMin = 1e-4;                ///< layer thickness h (m): 0.1 mm
 inline constexpr double kLayerMax = 1e-2;                ///< (m): 10 mm
+
+// time_to_deliver (dose_time.hpp): g_ref as kGMin..kGMax and the profile's g in [0, kGMax]
+// besides (a profile may pass through 0 g).
+inline constexpr double kDoseRateMin = 1e-5;    ///< rate at g_ref (kg/s): 10 mg/s
+inline constexpr double kDoseRateMax = 1.0;     ///< (kg/s)
+inline constexpr double kDoseMassMin = 1e-5;    ///< mass to deliver (kg): 10 mg
+inline constexpr double kDoseMassMax = 10.0;    ///< (kg)
+inline constexpr double kDoseTimeAbsMax = 1e6;  ///< |t| of t_start and of the profile's points (s)
 
 /// Lo <= x <= Hi, with the bounds converted to T as the caller's inputs are (at compile time:
 /// two comparisons on the target).

@@ -6,6 +6,7 @@
 #pragma once
 
 #include "dosekit/flight/beverloo.hpp"
+#include "dosekit/flight/domain.hpp"
 #include "dosekit/flight/gravity_profile.hpp"
 #include "dosekit/flight/kirya.hpp"
 #include "dosekit/flight/scalar.hpp"
@@ -72,8 +73,10 @@ template <Scalar T>
   T hi = len;
   const T rate0 = c * sqrt(g0);
   T tau = rate0 > zero ? min(target / rate0, len) : len * from_double<T>(0.5);
-  const T tol = solve_tolerance<T>() * max(len, from_double<T>(1.0));
   for (int it = 0; it < 64; ++it) {
+    // Relative to the answer (the iterate), not to the segment: a dose that ends early in a long
+    // segment is solved to the same relative precision as one that fills it.
+    const T tol = solve_tolerance<T>() * max(tau, from_double<T>(1.0));
     const T g_tau = max(g0 + slope * tau, zero);
     const T f = c * sqrt_g_integral(g0, g_tau, tau) - target;
     if (f < zero) {
@@ -93,10 +96,32 @@ template <Scalar T>
 }
 }  // namespace detail
 
+/// The first input of time_to_deliver outside its accepted domain (domain.hpp), or nullptr.
+/// One pass over the profile's points (bounded by its capacity).
+template <Scalar T>
+[[nodiscard]] constexpr const char* dose_time_domain_violation(const GravityProfileView<T>& profile,
+                                                               const SqrtGravityRate<T>& rate,
+                                                               T mass_kg, T t_start_s) noexcept {
+  using namespace domain;
+  if (!within<kDoseRateMin, kDoseRateMax>(rate.rate_ref_kg_s))
+    return "rate outside [1e-5, 1] kg/s at g_ref";
+  if (!within<kGMin, kGMax>(rate.g_ref_m_s2))
+    return "g_ref outside [0.01, 4] g0 (0.0980665-39.2266 m/s^2)";
+  if (!within<kDoseMassMin, kDoseMassMax>(mass_kg)) return "mass outside [1e-5, 10] kg";
+  if (!within<-kDoseTimeAbsMax, kDoseTimeAbsMax>(t_start_s)) return "t_start outside +-1e6 s";
+  for (std::size_t k = 0; k < profile.t_s.size(); ++k) {
+    if (!within<-kDoseTimeAbsMax, kDoseTimeAbsMax>(profile.t_s[k]))
+      return "a profile time outside +-1e6 s";
+    if (!within<0.0, kGMax>(profile.g_m_s2[k]))
+      return "a profile g outside [0, 4] g0 (0-39.2266 m/s^2)";
+  }
+  return nullptr;
+}
+
 /// Absolute time (s) at which `mass_kg` has been delivered, flowing from t_start_s under the
-/// profile. invalid_parameter: invalid profile/rate/mass; out_of_domain: the mass is never
-/// reached (g stays 0 after the profile ends); not_converged: the bounded solve failed;
-/// overflow: Fix64 range.
+/// profile. invalid_parameter: invalid profile/rate/mass; out_of_domain: an input outside the
+/// accepted domain (dose_time_domain_violation), or the mass is never reached (g stays 0 after
+/// the profile ends); not_converged: the bounded solve failed; overflow: Fix64 range.
 template <Scalar T>
 [[nodiscard]] Result<T> time_to_deliver(const GravityProfileView<T>& profile,
                                         const SqrtGravityRate<T>& rate, T mass_kg,
@@ -105,6 +130,8 @@ template <Scalar T>
       !is_positive(rate.g_ref_m_s2) || !is_positive(mass_kg) || !is_finite(t_start_s)) {
     return fail(Status::invalid_parameter);
   }
+  if (dose_time_domain_violation(profile, rate, mass_kg, t_start_s) != nullptr)
+    return fail(Status::out_of_domain);
   const T zero = from_double<T>(0.0);
   const T c = rate.rate_ref_kg_s / sqrt(rate.g_ref_m_s2);
   const std::size_t n = profile.t_s.size();

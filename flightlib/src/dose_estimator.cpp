@@ -1,5 +1,6 @@
 // DoseEstimator: Kalman filter over [mass, flow, correction] + a CUSUM jam/resume test and a
-// running-sum slope (see dose_estimator.hpp for the model). Instantiated for float and double.
+// running-sum slope (see dose_estimator.hpp for the model). Instantiated for float, double and
+// Fix64.
 #include "dosekit/flight/dose_estimator.hpp"
 
 #include <limits>
@@ -9,8 +10,24 @@ namespace {
 
 template <class T>
 bool finite(T v) noexcept {
-  return v == v && v < static_cast<T>(1e30F) && v > static_cast<T>(-1e30F);
+  if constexpr (std::is_same_v<T, Fix64>) {
+    return !v.is_nar();
+  } else {
+    return v == v && v < static_cast<T>(1e30F) && v > static_cast<T>(-1e30F);
+  }
 }
+// The most negative finite value (numeric_limits has no Fix64).
+template <class T>
+T lowest() noexcept {
+  if constexpr (std::is_same_v<T, Fix64>) {
+    return Fix64::from_raw(-Fix64::kMaxRaw);
+  } else {
+    return -std::numeric_limits<T>::max();
+  }
+}
+// The internal mass unit (dose_estimator.hpp, "Units").
+template <class T>
+constexpr double kMassUnitKg = std::is_same_v<T, Fix64> ? 0x1p-10 : 1.0;
 template <class T>
 bool positive(T v) noexcept {
   return finite(v) && v > T{};
@@ -27,10 +44,10 @@ T sqrt_of(T v) noexcept {
 
 }  // namespace
 
-template <class T>
+template <Scalar T>
 Status DoseEstimator<T>::configure(const Config& cfg) noexcept {
   m_configured = false;
-  const T one = static_cast<T>(1);
+  const T one = from_double<T>(1);
   const bool ok =
       cfg.prior.kind() != FlowPrior<T>::Kind::none && positive(cfg.target_mass_kg) &&
       positive(cfg.mass_sigma_kg) && finite(cfg.force_sigma_n) && !(cfg.force_sigma_n < T{}) &&
@@ -46,16 +63,20 @@ Status DoseEstimator<T>::configure(const Config& cfg) noexcept {
   if (!ok) return Status::invalid_parameter;
   // Threshold from the false-alarm target: mean run length in ticks = ticks per hour / rate,
   // for the smaller of the two references (the test that alarms more easily).
-  const double rho = static_cast<double>(cfg.jam_flow_tolerance);
-  const double k_jam = (1.0 - static_cast<double>(cfg.jam_fraction)) / rho;
-  const double k_res = static_cast<double>(cfg.resume_fraction) / rho;
-  const double arl =
-      3600.0 / static_cast<double>(cfg.tick_s) / static_cast<double>(cfg.jam_false_alarms_per_h);
+  const double rho = to_double(cfg.jam_flow_tolerance);
+  const double k_jam = (1.0 - to_double(cfg.jam_fraction)) / rho;
+  const double k_res = to_double(cfg.resume_fraction) / rho;
+  const double arl = 3600.0 / to_double(cfg.tick_s) / to_double(cfg.jam_false_alarms_per_h);
   const double h = cusum_threshold(k_jam < k_res ? k_jam : k_res, arl);
   if (!(h > 0.0) || !(h < 1e6)) return Status::invalid_parameter;  // NaN fails both
   m_cfg = cfg;
-  m_threshold = static_cast<T>(h);
-  m_noise_unit = noise_at(static_cast<T>(kG0), false);
+  m_to_unit = from_double<T>(1.0 / kMassUnitKg<T>);
+  m_to_kg = from_double<T>(kMassUnitKg<T>);
+  m_mass_sigma = cfg.mass_sigma_kg * m_to_unit;
+  m_force_sigma = cfg.force_sigma_n * m_to_unit;
+  m_target = cfg.target_mass_kg * m_to_unit;
+  m_threshold = from_double<T>(h);
+  m_noise_unit = noise_at(from_double<T>(kG0), false);
   typename FlowChangeTest<T>::Config tc;
   tc.noise_unit_kg = m_noise_unit;
   tc.flow_tolerance_rel = cfg.jam_flow_tolerance;
@@ -68,16 +89,16 @@ Status DoseEstimator<T>::configure(const Config& cfg) noexcept {
   return Status::ok;
 }
 
-template <class T>
+template <Scalar T>
 T DoseEstimator<T>::noise_at(T g, bool vibrating) const noexcept {
-  const T g_min = static_cast<T>(0.01 * kG0);
+  const T g_min = from_double<T>(0.01 * kG0);
   const T ga = abs_of(g) > g_min ? abs_of(g) : g_min;
-  const T f = m_cfg.force_sigma_n / ga;
-  const T s = sqrt_of(m_cfg.mass_sigma_kg * m_cfg.mass_sigma_kg + f * f);
+  const T f = m_force_sigma / ga;
+  const T s = sqrt_of(m_mass_sigma * m_mass_sigma + f * f);
   return vibrating ? s * m_cfg.vibration_noise_factor : s;
 }
 
-template <class T>
+template <Scalar T>
 T DoseEstimator<T>::accel_median(T a) noexcept {
   // Median of the last three valid readings: one spike (the bench's are 5 m/s^2, 3 g at 0.16
   // g0, which the step rule would otherwise take for a gravity step and multiply into r) never
@@ -92,15 +113,15 @@ T DoseEstimator<T>::accel_median(T a) noexcept {
   return z < lo ? lo : (z > hi ? hi : z);
 }
 
-template <class T>
+template <Scalar T>
 void DoseEstimator<T>::reset_state() noexcept {
   m_started = false;
-  m_x = Vec3(T{}, T{}, static_cast<T>(1));
+  m_x = Vec3(T{}, T{}, from_double<T>(1));
   m_P = Mat3::Zero();
   m_t_mass = m_t_accel = m_g_last = T{};
   m_g_hist = {};
   m_g_count = 0;
-  m_t_last = -std::numeric_limits<T>::max();  // any finite first time is "after" it
+  m_t_last = lowest<T>();  // any finite first time is "after" it
   m_t_last_in = m_t_rejected_in = m_t_offset = T{};
   m_have_time = m_have_rejected = false;
   m_have_g = false;
@@ -121,19 +142,19 @@ void DoseEstimator<T>::reset_state() noexcept {
   m_test.reset();
   m_t_test = T{};
   m_test_armed = false;
-  m_c_old = m_c_new = static_cast<T>(1);
+  m_c_old = m_c_new = from_double<T>(1);
   m_c_var_old = m_c_var_new = m_cfg.correction_sigma0 * m_cfg.correction_sigma0;
   m_t_c_new = T{};
   m_c_clean = false;
   m_sigma_now = m_noise_unit;
   m_est = Estimate{};
-  m_est.correction = static_cast<T>(1);
+  m_est.correction = from_double<T>(1);
   m_est.correction_sd = m_cfg.correction_sigma0;
 }
 
-template <class T>
+template <Scalar T>
 void DoseEstimator<T>::predict(T dt, T p, bool flowing) noexcept {
-  const T half = static_cast<T>(0.5), one = static_cast<T>(1);
+  const T half = from_double<T>(0.5), one = from_double<T>(1);
   const T a = m_cfg.flow_tau_s / (m_cfg.flow_tau_s + dt);
   const T pe = flowing ? p : T{};
   Mat3 F;
@@ -149,8 +170,8 @@ void DoseEstimator<T>::predict(T dt, T p, bool flowing) noexcept {
   const T flow_scale = (flowing || m_jammed ? p : T{}) * c;
   const T g = m_g_last > m_cfg.accel_sigma_m_s2 ? m_g_last : m_cfg.accel_sigma_m_s2;
   const T sigma_p =
-      flowing ? (one - a) * c * p * m_cfg.accel_sigma_m_s2 / (static_cast<T>(2) * g) : T{};
-  const T floor_rate = static_cast<T>(0.01) * m_cfg.mass_sigma_kg;  // kg/s per sqrt(s)
+      flowing ? (one - a) * c * p * m_cfg.accel_sigma_m_s2 / (from_double<T>(2) * g) : T{};
+  const T floor_rate = from_double<T>(0.01) * m_mass_sigma;  // unit/s per sqrt(s)
   const T q_r = m_cfg.flow_noise_rel * m_cfg.flow_noise_rel * flow_scale * flow_scale * dt +
                 floor_rate * floor_rate * dt + sigma_p * sigma_p;
   const T q_m = floor_rate * floor_rate * dt;
@@ -161,7 +182,7 @@ void DoseEstimator<T>::predict(T dt, T p, bool flowing) noexcept {
   m_P(2, 2) += q_c;
 }
 
-template <class T>
+template <Scalar T>
 bool DoseEstimator<T>::measure(T z, T sigma) noexcept {
   const T r = sigma * sigma;
   const T s = m_P(0, 0) + r;
@@ -173,11 +194,11 @@ bool DoseEstimator<T>::measure(T z, T sigma) noexcept {
   Mat3 a = Mat3::Identity();
   a.col(0) -= k;
   m_P = a * m_P * a.transpose() + (k * k.transpose()) * r;
-  m_P = (m_P + m_P.transpose()) * static_cast<T>(0.5);
+  m_P = (m_P + m_P.transpose()) * from_double<T>(0.5);
   return true;
 }
 
-template <class T>
+template <Scalar T>
 void DoseEstimator<T>::slope_add(T t_s, T mass_kg) noexcept {
   DecaySums& w = m_slope;
   const T z = mass_kg / m_noise_unit;
@@ -186,39 +207,39 @@ void DoseEstimator<T>::slope_add(T t_s, T mass_kg) noexcept {
     w.any = true;
     w.t_first = w.t_last = t_s;
     w.z_last = z;
-    w.s0 = w.q0 = static_cast<T>(1);
+    w.s0 = w.q0 = from_double<T>(1);
     return;
   }
   const T dt = t_s - w.t_last;
   if (!(dt > T{})) return;
   // Decay with time constant tau (implicit form: bounded for any dt), then move the time
   // origin to the new sample (t_i -> t_i - dt) and the mass origin to it (z_i -> z_i - dz).
-  const T tau = static_cast<T>(0.5) * m_cfg.jam_window_s;
+  const T tau = from_double<T>(0.5) * m_cfg.jam_window_s;
   const T a = tau / (tau + dt);
   const T a2 = a * a;
-  w.s2 = a * (w.s2 - static_cast<T>(2) * dt * w.s1 + dt * dt * w.s0);
+  w.s2 = a * (w.s2 - from_double<T>(2) * dt * w.s1 + dt * dt * w.s0);
   w.stz = a * (w.stz - dt * w.sz);
   w.s1 = a * (w.s1 - dt * w.s0);
   w.s0 = a * w.s0;
   w.sz = a * w.sz;
-  w.q2 = a2 * (w.q2 - static_cast<T>(2) * dt * w.q1 + dt * dt * w.q0);
+  w.q2 = a2 * (w.q2 - from_double<T>(2) * dt * w.q1 + dt * dt * w.q0);
   w.q1 = a2 * (w.q1 - dt * w.q0);
   w.q0 = a2 * w.q0;
   const T dz = z - w.z_last;
   w.stz -= dz * w.s1;
   w.sz -= dz * w.s0;
-  w.s0 += static_cast<T>(1);  // the new sample at t = 0, z = 0 adds to s0 and q0 only
-  w.q0 += static_cast<T>(1);
+  w.s0 += from_double<T>(1);  // the new sample at t = 0, z = 0 adds to s0 and q0 only
+  w.q0 += from_double<T>(1);
   w.t_last = t_s;
   w.z_last = z;
 }
 
-template <class T>
+template <Scalar T>
 bool DoseEstimator<T>::slope_decreasing(T t_now) const noexcept {
   const DecaySums& w = m_slope;
   // Enough history: five samples' weight and 0.75 of the window since the sums started.
-  if (!w.any || w.s0 < static_cast<T>(5) ||
-      t_now - w.t_first < static_cast<T>(0.75) * m_cfg.jam_window_s) {
+  if (!w.any || w.s0 < from_double<T>(5) ||
+      t_now - w.t_first < from_double<T>(0.75) * m_cfg.jam_window_s) {
     return false;
   }
   const T tm = w.s1 / w.s0;
@@ -226,13 +247,13 @@ bool DoseEstimator<T>::slope_decreasing(T t_now) const noexcept {
   if (!(sxx > T{})) return false;
   const T slope = (w.stz - tm * w.sz) / sxx;  // noise units per second
   // Var(slope) = sigma^2 sum w^2 (t - tm)^2 / sxx^2, sigma in noise units.
-  const T wq = w.q2 - static_cast<T>(2) * tm * w.q1 + tm * tm * w.q0;
+  const T wq = w.q2 - from_double<T>(2) * tm * w.q1 + tm * tm * w.q0;
   const T sig = m_sigma_now / m_noise_unit;
   const T sd = sig * sqrt_of(wq > T{} ? wq : T{}) / sxx;
-  return slope < -static_cast<T>(5) * sd;
+  return slope < -from_double<T>(5) * sd;
 }
 
-template <class T>
+template <Scalar T>
 void DoseEstimator<T>::feed_test(T t_s, T mass_kg, T p, bool gate_open) noexcept {
   const bool armed = gate_open && t_s - m_t_gate_open >= m_cfg.jam_window_s;
   if (armed && !m_test_armed) {
@@ -248,7 +269,7 @@ void DoseEstimator<T>::feed_test(T t_s, T mass_kg, T p, bool gate_open) noexcept
   // armed, not jammed and at rest on every sample of the half window (its data agreed with
   // "flowing" throughout); until then c is the value at the gate's opening.
   if (!armed || m_jammed || !m_test.at_rest()) m_c_clean = false;
-  if (m_c_clean && t_s - m_t_c_new >= static_cast<T>(0.5) * m_cfg.jam_window_s) {
+  if (m_c_clean && t_s - m_t_c_new >= from_double<T>(0.5) * m_cfg.jam_window_s) {
     m_c_old = m_c_new;
     m_c_var_old = m_c_var_new;
     m_c_new = m_x(2);
@@ -294,24 +315,26 @@ void DoseEstimator<T>::feed_test(T t_s, T mass_kg, T p, bool gate_open) noexcept
   }
 }
 
-template <class T>
+template <Scalar T>
 void DoseEstimator<T>::publish(T t_now, T p, T g, bool flowing, bool implausible,
                                bool stale) noexcept {
   Estimate& e = m_est;
   e.t_s = t_now;
-  e.mass_kg = m_x(0);
-  e.mass_sd_kg = sqrt_of(m_P(0, 0));
-  e.flow_kg_s = m_x(1);
-  e.flow_sd_kg_s = sqrt_of(m_P(1, 1));
-  e.mass_flow_cov = m_P(0, 1);
-  e.mass_noise_kg = m_sigma_now;
+  // The state in kg (x 1 for float and double: their values unchanged).
+  const T flow_sd = sqrt_of(m_P(1, 1));
+  e.mass_kg = m_x(0) * m_to_kg;
+  e.mass_sd_kg = sqrt_of(m_P(0, 0)) * m_to_kg;
+  e.flow_kg_s = m_x(1) * m_to_kg;
+  e.flow_sd_kg_s = flow_sd * m_to_kg;
+  e.mass_flow_cov = m_P(0, 1) * m_to_kg * m_to_kg;
+  e.mass_noise_kg = m_sigma_now * m_to_kg;
   e.jam_statistic = m_test.statistic();
   e.jam_threshold = m_threshold;
   e.correction = m_x(2);
   e.correction_sd = sqrt_of(m_P(2, 2));
-  e.prior_flow_kg_s = flowing ? p : T{};
+  e.prior_flow_kg_s = flowing ? p * m_to_kg : T{};
   e.g_used_m_s2 = g;
-  const T remaining = m_cfg.target_mass_kg - m_x(0);
+  const T remaining = m_target - m_x(0);
   if (!m_done_reached && !(remaining > T{})) {
     m_done_reached = true;
     m_t_done_reached = t_now;
@@ -322,13 +345,13 @@ void DoseEstimator<T>::publish(T t_now, T p, T g, bool flowing, bool implausible
   if (m_done_reached) {
     e.t_done_valid = true;
     e.t_done_s = m_t_done_reached;
-  } else if (flowing && m_x(1) > static_cast<T>(2) * e.flow_sd_kg_s && m_x(1) > T{}) {
+  } else if (flowing && m_x(1) > from_double<T>(2) * flow_sd && m_x(1) > T{}) {
     // t_done = t + (M - m) / r; first-order propagation of the (m, r) covariance.
     const T r = m_x(1);
-    const T j0 = -static_cast<T>(1) / r;
+    const T j0 = -from_double<T>(1) / r;
     const T j1 = -remaining / (r * r);
     const T var =
-        j0 * j0 * m_P(0, 0) + static_cast<T>(2) * j0 * j1 * m_P(0, 1) + j1 * j1 * m_P(1, 1);
+        j0 * j0 * m_P(0, 0) + from_double<T>(2) * j0 * j1 * m_P(0, 1) + j1 * j1 * m_P(1, 1);
     const T t_done = t_now + remaining / r;
     if (finite(t_done)) {
       e.t_done_valid = true;
@@ -351,7 +374,7 @@ void DoseEstimator<T>::publish(T t_now, T p, T g, bool flowing, bool implausible
   }
 }
 
-template <class T>
+template <Scalar T>
 void DoseEstimator<T>::apply_input_changes(T p, T g, bool flowing) noexcept {
   // The inputs for the next interval are known now. Two of their changes act on the flow at
   // once, as linear maps of the state (covariance mapped alike):
@@ -363,7 +386,7 @@ void DoseEstimator<T>::apply_input_changes(T p, T g, bool flowing) noexcept {
     a(1, 2) = p;
     changed = true;
   } else if (flowing && m_p_prev > T{} && p > T{} &&
-             abs_of(g - m_g_prev) > static_cast<T>(6) * m_cfg.accel_sigma_m_s2) {
+             abs_of(g - m_g_prev) > from_double<T>(6) * m_cfg.accel_sigma_m_s2) {
     // A gravity step beyond the accelerometer noise: the law says r is proportional to p(g),
     // and the grains respond far faster than a tick, so r := r p / p_prev. Smaller changes
     // (noise, slow ramps) are left to the relaxation, so accelerometer noise is not multiplied in.
@@ -379,7 +402,7 @@ void DoseEstimator<T>::apply_input_changes(T p, T g, bool flowing) noexcept {
   m_flowing_prev = flowing;
 }
 
-template <class T>
+template <Scalar T>
 bool DoseEstimator<T>::to_time_base(T t, T& t_internal) noexcept {
   // See "Time base" in the header. A step is on a base when 0 < t - t_base <= max_time_step_s.
   const auto on = [this, t](T t_base) {
@@ -416,7 +439,7 @@ bool DoseEstimator<T>::to_time_base(T t, T& t_internal) noexcept {
   return true;
 }
 
-template <class T>
+template <Scalar T>
 Status DoseEstimator<T>::update(const Sample& in) noexcept {
   if (!m_configured) return Status::not_configured;
   const std::uint32_t rebases = m_est.time_rebases;
@@ -437,7 +460,7 @@ Status DoseEstimator<T>::update(const Sample& in) noexcept {
   return ret;
 }
 
-template <class T>
+template <Scalar T>
 Status DoseEstimator<T>::update_on_time_base(const Sample& s, T t_s) noexcept {
   // t_s: the sample's time on the internal time base (s.t_s is on the caller's clock)
   Status ret = Status::ok;
@@ -463,8 +486,9 @@ Status DoseEstimator<T>::update_on_time_base(const Sample& s, T t_s) noexcept {
   }
   const T g = m_have_g ? m_g_last : T{};
   const Sampled<T> prior = m_have_g ? m_cfg.prior.rate_kg_s(g) : Sampled<T>{};
-  const T p = prior.status == Status::invalid_parameter ? T{} : prior.value;
-  m_sigma_now = noise_at(m_have_g ? g : static_cast<T>(kG0), s.vibrator_on);
+  const T p = prior.status == Status::invalid_parameter ? T{} : prior.value * m_to_unit;
+  const T mass = mass_ok ? s.mass_kg * m_to_unit : T{};  // the load cell in the internal unit
+  m_sigma_now = noise_at(m_have_g ? g : from_double<T>(kG0), s.vibrator_on);
 
   if (s.gate_open && !m_gate_was_open) {
     m_t_gate_open = t_s;
@@ -489,11 +513,11 @@ Status DoseEstimator<T>::update_on_time_base(const Sample& s, T t_s) noexcept {
       return ret;
     }
     m_started = true;
-    m_x = Vec3(s.mass_kg, T{}, static_cast<T>(1));
+    m_x = Vec3(mass, T{}, from_double<T>(1));
     m_P = Mat3::Zero();
     m_P(0, 0) = m_sigma_now * m_sigma_now;
     const T r0 = m_cfg.correction_sigma0 * p;
-    m_P(1, 1) = r0 * r0 + static_cast<T>(1e-4) * m_cfg.mass_sigma_kg * m_cfg.mass_sigma_kg;
+    m_P(1, 1) = r0 * r0 + from_double<T>(1e-4) * m_mass_sigma * m_mass_sigma;
     m_P(2, 2) = m_cfg.correction_sigma0 * m_cfg.correction_sigma0;
     m_t_mass = t_s;
     if (!m_have_g) m_t_accel = t_s;
@@ -501,8 +525,8 @@ Status DoseEstimator<T>::update_on_time_base(const Sample& s, T t_s) noexcept {
     m_p_prev = p;
     m_g_prev = g;
     apply_input_changes(p, g, s.gate_open);
-    slope_add(t_s, s.mass_kg);
-    feed_test(t_s, s.mass_kg, p, s.gate_open);
+    slope_add(t_s, mass);
+    feed_test(t_s, mass, p, s.gate_open);
     publish(t_s, p, g, s.gate_open, implausible, !m_have_g);
     return ret;
   }
@@ -514,13 +538,13 @@ Status DoseEstimator<T>::update_on_time_base(const Sample& s, T t_s) noexcept {
   predict(dt, m_p_prev, m_flowing_prev);
   m_est.jam_detected_now = false;
   if (mass_ok) {
-    const T innovation = s.mass_kg - m_x(0);
-    if (measure(s.mass_kg, m_sigma_now)) {
+    const T innovation = mass - m_x(0);
+    if (measure(mass, m_sigma_now)) {
       m_rejects = 0;
       m_pending = false;
       m_t_mass = t_s;
-      slope_add(t_s, s.mass_kg);
-      feed_test(t_s, s.mass_kg, p, s.gate_open);
+      slope_add(t_s, mass);
+      feed_test(t_s, mass, p, s.gate_open);
     } else {
       ret = Status::implausible_input;
       const bool up = innovation > T{};
@@ -536,31 +560,31 @@ Status DoseEstimator<T>::update_on_time_base(const Sample& s, T t_s) noexcept {
       // from spikes alone takes more than h / (clip - k) = 3 low ones in a row after the first.
       const bool stop_evidence = !m_jammed && !up && m_pending && !m_pending_up;
       implausible = !resumption;
-      if (resumption || stop_evidence) feed_test(t_s, s.mass_kg, p, s.gate_open);
+      if (resumption || stop_evidence) feed_test(t_s, mass, p, s.gate_open);
       // A one-tick outlier never reaches the decreasing-mass slope; a deviation that repeats
       // with the same sign on the next tick is a signal (drift, step) and goes in, with its
       // predecessor.
       if (m_pending && m_pending_up == up) {
         if (!m_pending_in_slope) slope_add(m_pending_t, m_pending_mass);
-        slope_add(t_s, s.mass_kg);
+        slope_add(t_s, mass);
         m_pending_in_slope = true;  // later repeats add only themselves
       } else {
         m_pending = true;
         m_pending_up = up;
         m_pending_in_slope = false;
         m_pending_t = t_s;
-        m_pending_mass = s.mass_kg;
+        m_pending_mass = mass;
       }
       if (++m_rejects >= m_cfg.spike_reseat_ticks) {
         // The "spike" persists: the load cell really moved (bump, re-tare). Re-seat the mass
         // on it rather than reject it forever; the health stays implausible for this tick.
-        m_x(0) = s.mass_kg;
+        m_x(0) = mass;
         m_P(0, 1) = m_P(1, 0) = m_P(0, 2) = m_P(2, 0) = T{};
         m_P(0, 0) = m_sigma_now * m_sigma_now;
         m_rejects = 0;
         m_pending = false;
         m_t_mass = t_s;
-        if (!resumption && !stop_evidence) feed_test(t_s, s.mass_kg, p, s.gate_open);
+        if (!resumption && !stop_evidence) feed_test(t_s, mass, p, s.gate_open);
       }
     }
   }
@@ -575,5 +599,6 @@ Status DoseEstimator<T>::update_on_time_base(const Sample& s, T t_s) noexcept {
 
 template class DoseEstimator<float>;
 template class DoseEstimator<double>;
+template class DoseEstimator<Fix64>;
 
 }  // namespace dosekit::flight

@@ -95,7 +95,7 @@ int main() {
     const unsigned stack = stack_used_below(sp);
     totals.passed += g.passed;
     totals.failed += g.failed;
-    sh::write("golden raw bits (Fix64, flow table, codecs): ");
+    sh::write("golden raw bits (Fix64 models, flow table, estimator, codecs): ");
     sh::write_unsigned(g.passed);
     sh::write(" passed, ");
     sh::write_unsigned(g.failed);

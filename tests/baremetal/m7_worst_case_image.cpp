@@ -179,11 +179,12 @@ template <class T>
 void run_estimator(const char* type) {
   static fl::DoseEstimator<T> estimator;
   fl::DoseConfig<T> cfg;
-  const auto prior = fl::FlowPrior<T>::sqrt_law(static_cast<T>(0.005), static_cast<T>(1.62));
+  const auto prior =
+      fl::FlowPrior<T>::sqrt_law(fl::from_double<T>(0.005), fl::from_double<T>(1.62));
   if (!prior) return;
   cfg.prior = *prior;
-  cfg.target_mass_kg = static_cast<T>(1.0);  // never reached: the run stays in its dose
-  cfg.jam_window_s = static_cast<T>(1.26);   // the longest settle the tests use; O(1) anyway
+  cfg.target_mass_kg = fl::from_double<T>(1.0);  // never reached: the run stays in its dose
+  cfg.jam_window_s = fl::from_double<T>(1.26);   // the longest settle the tests use; O(1) anyway
   if (estimator.configure(cfg) != fl::Status::ok) {
     sh::write("estimator configure failed\n");
     sh::exit(1);
@@ -200,9 +201,9 @@ void run_estimator(const char* type) {
     if (!jammed) m += 0.01 * 0.005 * __builtin_sqrt(g / 1.62);
     double reading = m + 0.001 * noise();
     if (k % 97 == 96) reading += 0.05;
-    samples[k].t_s = static_cast<T>(t);
-    samples[k].accel_m_s2 = static_cast<T>(g + 0.02 * noise());
-    samples[k].mass_kg = static_cast<T>(reading);
+    samples[k].t_s = fl::from_double<T>(t);
+    samples[k].accel_m_s2 = fl::from_double<T>(g + 0.02 * noise());
+    samples[k].mass_kg = fl::from_double<T>(reading);
     samples[k].gate_open = true;
     samples[k].vibrator_on = t >= 6.0 && t < 9.0;
   }
@@ -291,6 +292,7 @@ int main() {
   run_models<double>("double");
   run_estimator<float>("float");
   run_estimator<double>("double");
+  run_estimator<fl::Fix64>("Fix64");
   run_codecs();
   sh::write("wcet done\n");
   return 0;

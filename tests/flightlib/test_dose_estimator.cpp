@@ -61,22 +61,25 @@ std::vector<Tick> make_log(const Scenario& sc) {
 }
 
 template <class T>
-dosekit::flight::DoseConfig<T> make_config(double target_kg, const Scenario& sc) {
+dosekit::flight::DoseConfig<T> make_config(double target_kg, const Scenario& sc,
+                                           double rate_ref = kRateRef) {
+  using dosekit::flight::from_double;
   dosekit::flight::DoseConfig<T> cfg;
-  cfg.prior = FlowPrior<T>::sqrt_law(static_cast<T>(kRateRef), static_cast<T>(kG0)).value();
-  cfg.target_mass_kg = static_cast<T>(target_kg);
-  cfg.mass_sigma_kg = static_cast<T>(sc.sigma_m);
-  cfg.accel_sigma_m_s2 = static_cast<T>(sc.sigma_a);
-  cfg.tick_s = static_cast<T>(sc.tick_s);
+  cfg.prior = FlowPrior<T>::sqrt_law(from_double<T>(rate_ref), from_double<T>(kG0)).value();
+  cfg.target_mass_kg = from_double<T>(target_kg);
+  cfg.mass_sigma_kg = from_double<T>(sc.sigma_m);
+  cfg.accel_sigma_m_s2 = from_double<T>(sc.sigma_a);
+  cfg.tick_s = from_double<T>(sc.tick_s);
   return cfg;
 }
 
 template <class T>
 dosekit::flight::DoseSample<T> sample_of(const Tick& k) {
+  using dosekit::flight::from_double;
   dosekit::flight::DoseSample<T> s;
-  s.t_s = static_cast<T>(k.t);
-  s.accel_m_s2 = static_cast<T>(k.accel_meas);
-  s.mass_kg = static_cast<T>(k.mass_meas);
+  s.t_s = from_double<T>(k.t);
+  s.accel_m_s2 = from_double<T>(k.accel_meas);
+  s.mass_kg = from_double<T>(k.mass_meas);
   s.gate_open = k.gate;
   return s;
 }
@@ -715,6 +718,81 @@ TEST(DoseEstimator, FloatAndDoubleAgreeOnTheMarsRun) {
     }
   }
   EXPECT_LT(worst, 1e-3);
+}
+
+// Fix64: the same filter in the internal unit of 2^-10 kg (dose_estimator.hpp, "Units"), run
+// beside DoseEstimator<double> on the same logs: a steady Mars dose, a jam and its resumption,
+// a lunar-to-2 g step, and a bench-scale flow of 0.5 g/s under 0.2 g noise. Per tick: the
+// mass and flow differences in units of the double filter's own sigma, the completion time's
+// difference relative to the time still to go, and the health; the jam's detection tick.
+TEST(DoseEstimatorFix64, FollowsTheDoubleFilterWithinAFractionOfItsOwnSigma) {
+  using dosekit::flight::Fix64;
+  using dosekit::flight::to_double;
+  struct Case {
+    const char* name;
+    Scenario sc;
+    double target_kg, rate_ref;
+    double bound = 1e-3;  // worst mass and flow difference allowed (sigma of the double filter)
+  };
+  std::vector<Case> cases(4);
+  cases[0] = {"Mars, 24 g/s", Scenario{}, 0.2, kRateRef};
+  cases[1] = {"jam 3-5 s", Scenario{}, 1.0, kRateRef};
+  cases[1].sc.t_end_s = 8.0;
+  cases[1].sc.blocked = [](double t) { return t >= 3.0 && t < 5.0; };
+  // c's snapshots are taken every jam_window_s / 2 on the sample clock; 0.01 s ticks are not
+  // exact in Fix64 (nor in binary floats), so a snapshot can fall one tick apart, and the c
+  // restored at the jam (hence the flow after the resumption) differs by ~0.7 %: a decision
+  // at a tick boundary, not a drift of the arithmetic (with a tick of 1/64 s, exact in both,
+  // the same run agrees to 4e-5 sigma).
+  cases[1].bound = 0.5;
+  cases[2] = {"0.16 -> 2 g0 at 4 s", Scenario{}, 1.0, kRateRef};
+  cases[2].sc.t_end_s = 7.0;
+  cases[2].sc.g = [](double t) { return t < 4.0 ? 0.16 * kG0 : 2.0 * kG0; };
+  cases[3] = {"0.5 g/s, 0.2 g noise", Scenario{}, 0.004, 0.5e-3 / std::sqrt(kMars / kG0)};
+  cases[3].sc.c_true = 1.0;
+  cases[3].sc.sigma_m = 2e-4;
+  cases[3].sc.sigma_a = 0.02;
+  cases[3].sc.tick_s = 0.02;
+  std::printf(
+      "| case | ticks | mass (sigma) | flow (sigma) | t_done (of time to go) | health differs "
+      "| jam tick double / Fix64 |\n|---|---|---|---|---|---|---|\n");
+  for (const Case& c : cases) {
+    const auto log = make_log(c.sc);
+    dosekit::flight::DoseEstimator<double> d;
+    dosekit::flight::DoseEstimator<Fix64> f;
+    ASSERT_EQ(d.configure(make_config<double>(c.target_kg, c.sc, c.rate_ref)), Status::ok);
+    ASSERT_EQ(f.configure(make_config<Fix64>(c.target_kg, c.sc, c.rate_ref)), Status::ok);
+    double worst_m = 0, worst_r = 0, worst_t = 0;
+    int health_diff = 0, jam_d = -1, jam_f = -1, i = 0;
+    for (const auto& k : log) {
+      ASSERT_EQ(d.update(sample_of<double>(k)), f.update(sample_of<Fix64>(k))) << c.name << k.t;
+      const auto& a = d.estimate();
+      const auto& b = f.estimate();
+      if (a.mass_sd_kg > 0) {
+        worst_m = std::max(worst_m, std::fabs(to_double(b.mass_kg) - a.mass_kg) / a.mass_sd_kg);
+      }
+      if (a.flow_sd_kg_s > 0) {
+        worst_r =
+            std::max(worst_r, std::fabs(to_double(b.flow_kg_s) - a.flow_kg_s) / a.flow_sd_kg_s);
+      }
+      if (a.t_done_valid && b.t_done_valid && a.t_done_s - k.t > 0.1) {
+        worst_t =
+            std::max(worst_t, std::fabs(to_double(b.t_done_s) - a.t_done_s) / (a.t_done_s - k.t));
+      }
+      health_diff += a.health != b.health ? 1 : 0;
+      if (a.jam_detected_now && jam_d < 0) jam_d = i;
+      if (b.jam_detected_now && jam_f < 0) jam_f = i;
+      ++i;
+    }
+    std::printf("| %s | %d | %.2g | %.2g | %.2g | %d | %d / %d |\n", c.name, i, worst_m, worst_r,
+                worst_t, health_diff, jam_d, jam_f);
+    EXPECT_LT(worst_m, c.bound) << c.name;
+    EXPECT_LT(worst_r, c.bound) << c.name;
+    EXPECT_LT(worst_t, 2e-2 * c.bound) << c.name;
+    EXPECT_LE(health_diff, 2) << c.name;
+    EXPECT_LE(std::abs(jam_f - jam_d), 1) << c.name;
+    EXPECT_EQ(f.estimate().jam_count, d.estimate().jam_count) << c.name;
+  }
 }
 
 }  // namespace

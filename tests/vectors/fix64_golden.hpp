@@ -8,7 +8,7 @@
 
 namespace dosekit::vectors {
 
-inline constexpr std::int64_t kFix64Golden[1036] = {
+inline constexpr std::int64_t kFix64Golden[1119] = {
     INT64_MIN,  // Fix64 a * b
     INT64_C(37076465513691),  // Fix64 a / b
     INT64_C(83370719139508),  // Fix64 sqrt |a|
@@ -1024,6 +1024,89 @@ inline constexpr std::int64_t kFix64Golden[1036] = {
     INT64_C(34789235),  // FlowTable eval
     INT64_C(2),  // FlowTable eval status
     INT64_C(34789235),  // FlowTable eval
+    INT64_C(0),  // DoseEstimator prior status
+    INT64_C(0),  // DoseEstimator configure status
+    INT64_C(0),  // DoseEstimator update status
+    INT64_C(371401),  // DoseEstimator mass
+    INT64_C(13),  // DoseEstimator flow
+    INT64_C(0),  // DoseEstimator t_done
+    INT64_C(1),  // DoseEstimator health
+    INT64_C(0),  // DoseEstimator update status
+    INT64_C(10004471),  // DoseEstimator mass
+    INT64_C(19852949),  // DoseEstimator flow
+    INT64_C(931256631190),  // DoseEstimator t_done
+    INT64_C(1),  // DoseEstimator health
+    INT64_C(0),  // DoseEstimator update status
+    INT64_C(19252615),  // DoseEstimator mass
+    INT64_C(19087361),  // DoseEstimator flow
+    INT64_C(968504996458),  // DoseEstimator t_done
+    INT64_C(1),  // DoseEstimator health
+    INT64_C(0),  // DoseEstimator update status
+    INT64_C(28726524),  // DoseEstimator mass
+    INT64_C(19070908),  // DoseEstimator flow
+    INT64_C(969348881164),  // DoseEstimator t_done
+    INT64_C(1),  // DoseEstimator health
+    INT64_C(0),  // DoseEstimator update status
+    INT64_C(39045162),  // DoseEstimator mass
+    INT64_C(19562524),  // DoseEstimator flow
+    INT64_C(945085474823),  // DoseEstimator t_done
+    INT64_C(1),  // DoseEstimator health
+    INT64_C(0),  // DoseEstimator update status
+    INT64_C(48243674),  // DoseEstimator mass
+    INT64_C(19183848),  // DoseEstimator flow
+    INT64_C(963617767466),  // DoseEstimator t_done
+    INT64_C(1),  // DoseEstimator health
+    INT64_C(0),  // DoseEstimator update status
+    INT64_C(54456697),  // DoseEstimator mass
+    INT64_C(17136855),  // DoseEstimator flow
+    INT64_C(1077778069890),  // DoseEstimator t_done
+    INT64_C(1),  // DoseEstimator health
+    INT64_C(0),  // DoseEstimator update status
+    INT64_C(56236398),  // DoseEstimator mass
+    INT64_C(5354401),  // DoseEstimator flow
+    INT64_C(0),  // DoseEstimator t_done
+    INT64_C(2),  // DoseEstimator health
+    INT64_C(0),  // DoseEstimator update status
+    INT64_C(52865441),  // DoseEstimator mass
+    INT64_C(-27917),  // DoseEstimator flow
+    INT64_C(0),  // DoseEstimator t_done
+    INT64_C(2),  // DoseEstimator health
+    INT64_C(0),  // DoseEstimator update status
+    INT64_C(52810597),  // DoseEstimator mass
+    INT64_C(22515),  // DoseEstimator flow
+    INT64_C(0),  // DoseEstimator t_done
+    INT64_C(2),  // DoseEstimator health
+    INT64_C(0),  // DoseEstimator update status
+    INT64_C(55806372),  // DoseEstimator mass
+    INT64_C(82391),  // DoseEstimator flow
+    INT64_C(0),  // DoseEstimator t_done
+    INT64_C(2),  // DoseEstimator health
+    INT64_C(0),  // DoseEstimator update status
+    INT64_C(76546022),  // DoseEstimator mass
+    INT64_C(18961229),  // DoseEstimator flow
+    INT64_C(981254668341),  // DoseEstimator t_done
+    INT64_C(3),  // DoseEstimator health
+    INT64_C(0),  // DoseEstimator update status
+    INT64_C(86573220),  // DoseEstimator mass
+    INT64_C(19052551),  // DoseEstimator flow
+    INT64_C(976561735592),  // DoseEstimator t_done
+    INT64_C(1),  // DoseEstimator health
+    INT64_C(0),  // DoseEstimator update status
+    INT64_C(96711075),  // DoseEstimator mass
+    INT64_C(19377431),  // DoseEstimator flow
+    INT64_C(960556601307),  // DoseEstimator t_done
+    INT64_C(1),  // DoseEstimator health
+    INT64_C(0),  // DoseEstimator update status
+    INT64_C(106164198),  // DoseEstimator mass
+    INT64_C(19205030),  // DoseEstimator flow
+    INT64_C(968943270874),  // DoseEstimator t_done
+    INT64_C(1),  // DoseEstimator health
+    INT64_C(0),  // DoseEstimator update status
+    INT64_C(115865617),  // DoseEstimator mass
+    INT64_C(19281616),  // DoseEstimator flow
+    INT64_C(965208954538),  // DoseEstimator t_done
+    INT64_C(1),  // DoseEstimator health
+    INT64_C(1),  // DoseEstimator jam_count
     INT64_C(65535),  // crc16_ccitt
     INT64_C(65535),  // crc16_ccitt_bitwise
     INT64_C(1054),  // crc16_ccitt

@@ -1,6 +1,7 @@
 // The golden-vector workload of the integer-exact parts of flightlib: Fix64 arithmetic, every
 // model in Fix64 on the shared vectors' inputs (flight_vectors.hpp), the flow table in Fix64,
-// and the codecs (CRC-16, space packets, link frames). eval_golden(emit) calls
+// the dose estimator in Fix64 on a synthetic dose with a jam, and the codecs (CRC-16, space
+// packets, link frames). eval_golden(emit) calls
 // emit(label, value) once per result, in a fixed order; gen_fix64_golden writes the sequence
 // on the host into fix64_golden.hpp, and check_golden() (fix64_golden_check.hpp) compares it
 // value for value on x86-64, aarch64 and the Cortex-M7. Every value is an integer (a Fix64
@@ -16,6 +17,7 @@
 #include "dosekit/flight/beverloo.hpp"
 #include "dosekit/flight/crc16.hpp"
 #include "dosekit/flight/dla.hpp"
+#include "dosekit/flight/dose_estimator.hpp"
 #include "dosekit/flight/dose_time.hpp"
 #include "dosekit/flight/fixed_point.hpp"
 #include "dosekit/flight/flow_table.hpp"
@@ -222,6 +224,48 @@ void codecs(Emit& emit) {
   if (back) emit("link decode SensorFrame tick", back->tick);
 }
 
+// DoseEstimator<Fix64> over 8 s at 100 Hz: gate open at 0.5 s, a flow of 0.9 of the prior,
+// stopped 3-4.5 s; load cell +-1 mg and accelerometer +-0.016 m/s^2 of uniform noise from the
+// LCG (raw Fix64 steps, no floating point). Every 0.5 s: status, mass, flow, t_done, health.
+template <class Emit>
+void estimator(Emit& emit) {
+  using namespace dosekit::flight;
+  static DoseEstimator<Fix64> est;  // ~1 kB: static, not on a small target stack
+  const auto prior =
+      FlowPrior<Fix64>::sqrt_law(from_double<Fix64>(0.005), from_double<Fix64>(1.62));
+  emit("DoseEstimator prior status", prior ? 0 : status_code(prior.error()));
+  if (!prior) return;
+  DoseConfig<Fix64> cfg;
+  cfg.prior = *prior;
+  cfg.target_mass_kg = from_double<Fix64>(1.0);  // not reached: t_done stays a prediction
+  cfg.tick_s = from_double<Fix64>(0.01);
+  emit("DoseEstimator configure status", status_code(est.configure(cfg)));
+  Lcg64 rng;
+  const Fix64 tick = from_double<Fix64>(0.01);
+  const Fix64 per_tick = from_double<Fix64>(0.9 * 0.005 * 0.01);
+  const Fix64 g = from_double<Fix64>(1.62);
+  Fix64 m{};
+  for (int k = 0; k < 800; ++k) {
+    const bool open = k >= 50, stopped = k >= 300 && k < 450;
+    if (open && !stopped) m += per_tick;
+    DoseSample<Fix64> s;
+    s.t_s = Fix64(k) * tick;
+    s.mass_kg = m + Fix64::from_raw(static_cast<std::int64_t>(rng.next() >> 41) - (1LL << 22));
+    s.accel_m_s2 = g + Fix64::from_raw(static_cast<std::int64_t>(rng.next() >> 37) - (1LL << 26));
+    s.gate_open = open;
+    const Status st = est.update(s);
+    if (k % 50 == 49) {
+      const DoseEstimate<Fix64>& e = est.estimate();
+      emit("DoseEstimator update status", status_code(st));
+      emit_fix(emit, "DoseEstimator mass", e.mass_kg);
+      emit_fix(emit, "DoseEstimator flow", e.flow_kg_s);
+      emit_fix(emit, "DoseEstimator t_done", e.t_done_s);
+      emit("DoseEstimator health", static_cast<std::int64_t>(e.health));
+    }
+  }
+  emit("DoseEstimator jam_count", est.estimate().jam_count);
+}
+
 }  // namespace golden_detail
 
 /// Calls emit(const char* label, std::int64_t value) for every golden value, in order.
@@ -230,6 +274,7 @@ void eval_golden(Emit&& emit) {
   golden_detail::arithmetic(emit);
   golden_detail::models(emit);
   golden_detail::flow_table(emit);
+  golden_detail::estimator(emit);
   golden_detail::codecs(emit);
 }
 

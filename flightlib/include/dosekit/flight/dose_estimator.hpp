@@ -53,6 +53,12 @@
 // counts it and the health of that tick is time_fault. So a clock step costs one sample, and
 // no sequence of stamps stops the estimator for longer than it keeps sending bad ones.
 // Every time the estimate reports (t_s, t_done_s, last_jam_t_s) is on the caller's clock.
+// Units. The state and its covariance are in an internal mass unit: kg for float and double
+// (their results are those of a kg filter), 2^-10 kg (~1 g) for Fix64, whose step of 2^-32
+// would otherwise hold a variance of (0.1 g)^2 = 1e-8 kg^2 in 43 steps; there it is ~1e-2
+// units^2. Inputs and the estimate are in kg for every type; the conversions are exact
+// (powers of two). Fix64's error against double: tests/flightlib/test_dose_estimator.cpp,
+// docs/estimator.md.
 // Context: one task; not reentrant, not thread-safe (one instance per dosing station).
 #pragma once
 
@@ -63,10 +69,36 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "dosekit/flight/fixed_point.hpp"
 #include "dosekit/flight/flow_change_test.hpp"
 #include "dosekit/flight/flow_prior.hpp"
+#include "dosekit/flight/scalar.hpp"
 #include "dosekit/flight/status.hpp"
 #include "dosekit/flight/units.hpp"
+
+// Eigen's view of Fix64 (the estimator's 3x3 algebra needs +, -, *, / and the constants only).
+template <>
+struct Eigen::NumTraits<dosekit::flight::Fix64> {
+  using Fix64 = dosekit::flight::Fix64;
+  using Real = Fix64;
+  using NonInteger = Fix64;
+  using Literal = Fix64;
+  using Nested = Fix64;
+  enum {
+    IsComplex = 0,
+    IsInteger = 0,
+    IsSigned = 1,
+    RequireInitialization = 0,
+    ReadCost = 1,
+    AddCost = 1,
+    MulCost = 4
+  };
+  static constexpr int digits10() { return 9; }
+  static constexpr Fix64 epsilon() { return Fix64::from_raw(1); }
+  static constexpr Fix64 dummy_precision() { return Fix64::from_raw(1 << 12); }
+  static constexpr Fix64 highest() { return Fix64::from_raw(Fix64::kMaxRaw); }
+  static constexpr Fix64 lowest() { return Fix64::from_raw(-Fix64::kMaxRaw); }
+};
 
 namespace dosekit::flight {
 
@@ -105,7 +137,7 @@ enum class DoseHealth : std::uint8_t {
 }
 
 /// One control tick of sensor data.
-template <class T>
+template <Scalar T>
 struct DoseSample {
   T t_s{};         ///< time (s), increasing by at most Config::max_time_step_s per sample
   T accel_m_s2{};  ///< acceleration along the hopper axis, towards the orifice (m/s^2)
@@ -116,36 +148,36 @@ struct DoseSample {
   bool mass_valid = true;
 };
 
-template <class T>
+template <Scalar T>
 struct DoseConfig {
   FlowPrior<T> prior;                               ///< model prior flow at g
-  T target_mass_kg = static_cast<T>(0.1);           ///< commanded dose (kg)
-  T mass_sigma_kg = static_cast<T>(1e-3);           ///< load-cell noise in kg (1 sigma, sigma_e)
+  T target_mass_kg = from_double<T>(0.1);           ///< commanded dose (kg)
+  T mass_sigma_kg = from_double<T>(1e-3);           ///< load-cell noise in kg (1 sigma, sigma_e)
   T force_sigma_n = T{};                            ///< load-cell force noise (1 sigma, N, sigma_F)
-  T accel_sigma_m_s2 = static_cast<T>(0.05);        ///< accelerometer noise (1 sigma)
-  T tick_s = static_cast<T>(0.01);                  ///< nominal tick period (s)
-  T flow_tau_s = static_cast<T>(0.05);              ///< flow response time (s)
-  T flow_noise_rel = static_cast<T>(0.2);           ///< flow process noise, x prior, per sqrt(s)
-  T correction_sigma0 = static_cast<T>(0.3);        ///< initial sigma of c (model trust)
-  T correction_noise = static_cast<T>(0.02);        ///< drift of c per sqrt(s)
-  T jam_window_s = static_cast<T>(0.4);             ///< settle after opening, resumed hold (s)
-  T jam_fraction = static_cast<T>(0.5);             ///< jam test's reference, x expected flow
-  T resume_fraction = static_cast<T>(0.5);          ///< resume test's reference, x expected flow
-  T jam_flow_tolerance = static_cast<T>(0.2);       ///< rho: flow deviation the test follows
-  T jam_false_alarms_per_h = static_cast<T>(1e-4);  ///< design false-alarm rate (per hour)
-  T spike_sigma = static_cast<T>(6);                ///< innovation gate (sigmas)
+  T accel_sigma_m_s2 = from_double<T>(0.05);        ///< accelerometer noise (1 sigma)
+  T tick_s = from_double<T>(0.01);                  ///< nominal tick period (s)
+  T flow_tau_s = from_double<T>(0.05);              ///< flow response time (s)
+  T flow_noise_rel = from_double<T>(0.2);           ///< flow process noise, x prior, per sqrt(s)
+  T correction_sigma0 = from_double<T>(0.3);        ///< initial sigma of c (model trust)
+  T correction_noise = from_double<T>(0.02);        ///< drift of c per sqrt(s)
+  T jam_window_s = from_double<T>(0.4);             ///< settle after opening, resumed hold (s)
+  T jam_fraction = from_double<T>(0.5);             ///< jam test's reference, x expected flow
+  T resume_fraction = from_double<T>(0.5);          ///< resume test's reference, x expected flow
+  T jam_flow_tolerance = from_double<T>(0.2);       ///< rho: flow deviation the test follows
+  T jam_false_alarms_per_h = from_double<T>(1e-4);  ///< design false-alarm rate (per hour)
+  T spike_sigma = from_double<T>(6);                ///< innovation gate (sigmas)
   std::uint16_t spike_reseat_ticks = 10;            ///< consecutive rejects before re-seating m
-  T stale_after_s = static_cast<T>(0.1);            ///< no valid data this long = stale
-  T slow_g_m_s2 = static_cast<T>(0.2 * kG0);        ///< below it, "slow" (m/s^2)
-  T accel_max_m_s2 = static_cast<T>(50);            ///< |a| above it is implausible
-  T vibration_noise_factor = static_cast<T>(3);     ///< load-cell sigma x this when vibrating
-  T max_time_step_s = static_cast<T>(1);            ///< a larger step between samples is a clock
+  T stale_after_s = from_double<T>(0.1);            ///< no valid data this long = stale
+  T slow_g_m_s2 = from_double<T>(0.2 * kG0);        ///< below it, "slow" (m/s^2)
+  T accel_max_m_s2 = from_double<T>(50);            ///< |a| above it is implausible
+  T vibration_noise_factor = from_double<T>(3);     ///< load-cell sigma x this when vibrating
+  T max_time_step_s = from_double<T>(1);            ///< a larger step between samples is a clock
                                                     ///< fault (s), > tick_s (see "Time base")
 };
 
 /// What the estimator believes after a tick. Never NaN or inf: a time to dose that cannot be
 /// predicted (not flowing) has t_done_valid = false and t_done_s = t_done_sd_s = 0.
-template <class T>
+template <Scalar T>
 struct DoseEstimate {
   T t_s{};
   T mass_kg{}, mass_sd_kg{};
@@ -171,7 +203,7 @@ struct DoseEstimate {
   std::uint32_t time_rebases = 0;    ///< time base re-initialised after a confirmed clock step
 };
 
-template <class T>
+template <Scalar T>
 class DoseEstimator {
  public:
   using Config = DoseConfig<T>;
@@ -260,10 +292,13 @@ class DoseEstimator {
   T m_c_new{}, m_c_var_new{}, m_t_c_new{};  // the newer snapshot and its time
   bool m_c_clean = false;                   // the test has been at rest since m_t_c_new
   T m_noise_unit{};                         // sigma_m at g0 without vibration (the test's unit)
+  // Internal mass unit (see "Units" above): kg for float and double, 2^-10 kg for Fix64.
+  T m_to_unit{}, m_to_kg{};                       // x 1/unit, x unit (exact: powers of two)
+  T m_mass_sigma{}, m_force_sigma{}, m_target{};  // the configuration's, in the internal unit
   Estimate m_est{};
 };
 
 }  // namespace dosekit::flight
 
-// The member functions are defined in src/dose_estimator.cpp and instantiated there for float
-// and double.
+// The member functions are defined in src/dose_estimator.cpp and instantiated there for float,
+// double and Fix64.

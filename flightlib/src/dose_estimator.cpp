@@ -66,9 +66,16 @@ Status DoseEstimator<T>::configure(const Config& cfg) noexcept {
   const double rho = to_double(cfg.jam_flow_tolerance);
   const double k_jam = (1.0 - to_double(cfg.jam_fraction)) / rho;
   const double k_res = to_double(cfg.resume_fraction) / rho;
-  const double arl = 3600.0 / to_double(cfg.tick_s) / to_double(cfg.jam_false_alarms_per_h);
-  const double h = cusum_threshold(k_jam < k_res ? k_jam : k_res, arl);
+  // The two jam tests share the false-alarm target, half each: the CUSUM's mean run length in
+  // ticks = ticks per hour / (rate / 2); the slope-change GLR's per-candidate alpha = (rate / 2)
+  // x tick / 3600 s / its kBins candidates (Bonferroni).
+  const double ticks_per_h = 3600.0 / to_double(cfg.tick_s);
+  const double half_rate = 0.5 * to_double(cfg.jam_false_alarms_per_h);
+  const double h = cusum_threshold(k_jam < k_res ? k_jam : k_res, ticks_per_h / half_rate);
   if (!(h > 0.0) || !(h < 1e6)) return Status::invalid_parameter;  // NaN fails both
+  const double h_glr = normal_upper_quantile(half_rate / ticks_per_h /
+                                             static_cast<double>(SlopeChangeTest<T>::kBins));
+  if (!(h_glr > 0.0) || !positive(cfg.jam_glr_window_s)) return Status::invalid_parameter;
   m_cfg = cfg;
   m_to_unit = from_double<T>(1.0 / kMassUnitKg<T>);
   m_to_kg = from_double<T>(kMassUnitKg<T>);
@@ -84,6 +91,13 @@ Status DoseEstimator<T>::configure(const Config& cfg) noexcept {
   tc.resume_fraction = cfg.resume_fraction;
   tc.threshold = m_threshold;
   if (m_test.configure(tc) != Status::ok) return Status::invalid_parameter;
+  typename SlopeChangeTest<T>::Config gc;
+  gc.noise_unit_kg = m_noise_unit;
+  gc.window_s = cfg.jam_glr_window_s;
+  gc.jam_fraction = cfg.jam_fraction;
+  gc.threshold = from_double<T>(h_glr);
+  gc.min_before_s = cfg.jam_glr_window_s * from_double<T>(0.25);
+  if (m_glr.configure(gc) != Status::ok) return Status::invalid_parameter;
   reset_state();
   m_configured = true;
   return Status::ok;
@@ -140,7 +154,8 @@ void DoseEstimator<T>::reset_state() noexcept {
   m_pending_in_slope = false;
   slope_reset();
   m_test.reset();
-  m_t_test = T{};
+  m_glr.reset();
+  m_t_test = m_t_glr = T{};
   m_test_armed = false;
   m_c_old = m_c_new = from_double<T>(1);
   m_c_var_old = m_c_var_new = m_cfg.correction_sigma0 * m_cfg.correction_sigma0;
@@ -254,12 +269,13 @@ bool DoseEstimator<T>::slope_decreasing(T t_now) const noexcept {
 }
 
 template <Scalar T>
-void DoseEstimator<T>::feed_test(T t_s, T mass_kg, T p, bool gate_open) noexcept {
+void DoseEstimator<T>::feed_test(T t_s, T mass_kg, T p, bool gate_open, bool gated) noexcept {
   const bool armed = gate_open && t_s - m_t_gate_open >= m_cfg.jam_window_s;
   if (armed && !m_test_armed) {
     // Start the test on the settled flow: the start-up transient is not a jam.
     m_test.reset();
     m_test.hold(m_jammed);
+    m_glr.reset();
   }
   m_test_armed = armed;
   // c for the test: a snapshot from before any change it is looking for. While the flow stops
@@ -284,7 +300,20 @@ void DoseEstimator<T>::feed_test(T t_s, T mass_kg, T p, bool gate_open) noexcept
   const T expected = gate_open ? c * p : T{};
   const T dt = t_s - m_t_test;
   m_t_test = t_s;
-  const FlowEvent ev = m_test.observe(dt, mass_kg, m_sigma_now, expected, armed);
+  FlowEvent ev = m_test.observe(dt, mass_kg, m_sigma_now, expected, armed);
+  // The slope-change GLR watches for a stop while the held state is "flowing" and armed; on a
+  // stop the CUSUM is told, so that it watches for the resumption from here.
+  if (!armed || m_jammed || ev != FlowEvent::none) {
+    m_glr.reset();
+    m_t_glr = t_s;
+  } else if (gated) {
+    const T dt_glr = t_s - m_t_glr;
+    m_t_glr = t_s;
+    if (m_glr.observe(dt_glr, mass_kg, m_sigma_now, expected)) {
+      ev = FlowEvent::jam;
+      m_test.hold(true);
+    }
+  }
   if (ev == FlowEvent::jam) {
     m_jammed = true;
     m_resumed_recent = false;
@@ -526,7 +555,7 @@ Status DoseEstimator<T>::update_on_time_base(const Sample& s, T t_s) noexcept {
     m_g_prev = g;
     apply_input_changes(p, g, s.gate_open);
     slope_add(t_s, mass);
-    feed_test(t_s, mass, p, s.gate_open);
+    feed_test(t_s, mass, p, s.gate_open, true);
     publish(t_s, p, g, s.gate_open, implausible, !m_have_g);
     return ret;
   }
@@ -544,7 +573,7 @@ Status DoseEstimator<T>::update_on_time_base(const Sample& s, T t_s) noexcept {
       m_pending = false;
       m_t_mass = t_s;
       slope_add(t_s, mass);
-      feed_test(t_s, mass, p, s.gate_open);
+      feed_test(t_s, mass, p, s.gate_open, true);
     } else {
       ret = Status::implausible_input;
       const bool up = innovation > T{};
@@ -560,7 +589,7 @@ Status DoseEstimator<T>::update_on_time_base(const Sample& s, T t_s) noexcept {
       // from spikes alone takes more than h / (clip - k) = 3 low ones in a row after the first.
       const bool stop_evidence = !m_jammed && !up && m_pending && !m_pending_up;
       implausible = !resumption;
-      if (resumption || stop_evidence) feed_test(t_s, mass, p, s.gate_open);
+      if (resumption || stop_evidence) feed_test(t_s, mass, p, s.gate_open, false);
       // A one-tick outlier never reaches the decreasing-mass slope; a deviation that repeats
       // with the same sign on the next tick is a signal (drift, step) and goes in, with its
       // predecessor.
@@ -584,7 +613,7 @@ Status DoseEstimator<T>::update_on_time_base(const Sample& s, T t_s) noexcept {
         m_rejects = 0;
         m_pending = false;
         m_t_mass = t_s;
-        if (!resumption && !stop_evidence) feed_test(t_s, mass, p, s.gate_open);
+        if (!resumption && !stop_evidence) feed_test(t_s, mass, p, s.gate_open, false);
       }
     }
   }

@@ -1062,49 +1062,49 @@ inline constexpr std::int64_t kFix64Golden[1119] = {
     INT64_C(1077778069890),  // DoseEstimator t_done
     INT64_C(1),  // DoseEstimator health
     INT64_C(0),  // DoseEstimator update status
-    INT64_C(56236398),  // DoseEstimator mass
-    INT64_C(5354401),  // DoseEstimator flow
+    INT64_C(52228003),  // DoseEstimator mass
+    INT64_C(-26057),  // DoseEstimator flow
     INT64_C(0),  // DoseEstimator t_done
     INT64_C(2),  // DoseEstimator health
     INT64_C(0),  // DoseEstimator update status
-    INT64_C(52865441),  // DoseEstimator mass
-    INT64_C(-27917),  // DoseEstimator flow
+    INT64_C(50826361),  // DoseEstimator mass
+    INT64_C(-14056),  // DoseEstimator flow
     INT64_C(0),  // DoseEstimator t_done
     INT64_C(2),  // DoseEstimator health
     INT64_C(0),  // DoseEstimator update status
-    INT64_C(52810597),  // DoseEstimator mass
-    INT64_C(22515),  // DoseEstimator flow
+    INT64_C(51377218),  // DoseEstimator mass
+    INT64_C(32624),  // DoseEstimator flow
     INT64_C(0),  // DoseEstimator t_done
     INT64_C(2),  // DoseEstimator health
     INT64_C(0),  // DoseEstimator update status
-    INT64_C(55806372),  // DoseEstimator mass
-    INT64_C(82391),  // DoseEstimator flow
+    INT64_C(54504876),  // DoseEstimator mass
+    INT64_C(91559),  // DoseEstimator flow
     INT64_C(0),  // DoseEstimator t_done
     INT64_C(2),  // DoseEstimator health
     INT64_C(0),  // DoseEstimator update status
-    INT64_C(76546022),  // DoseEstimator mass
-    INT64_C(18961229),  // DoseEstimator flow
-    INT64_C(981254668341),  // DoseEstimator t_done
-    INT64_C(3),  // DoseEstimator health
-    INT64_C(0),  // DoseEstimator update status
-    INT64_C(86573220),  // DoseEstimator mass
-    INT64_C(19052551),  // DoseEstimator flow
-    INT64_C(976561735592),  // DoseEstimator t_done
+    INT64_C(76990821),  // DoseEstimator mass
+    INT64_C(18874873),  // DoseEstimator flow
+    INT64_C(985525168938),  // DoseEstimator t_done
     INT64_C(1),  // DoseEstimator health
     INT64_C(0),  // DoseEstimator update status
-    INT64_C(96711075),  // DoseEstimator mass
-    INT64_C(19377431),  // DoseEstimator flow
-    INT64_C(960556601307),  // DoseEstimator t_done
+    INT64_C(86672787),  // DoseEstimator mass
+    INT64_C(18934603),  // DoseEstimator flow
+    INT64_C(982448757121),  // DoseEstimator t_done
     INT64_C(1),  // DoseEstimator health
     INT64_C(0),  // DoseEstimator update status
-    INT64_C(106164198),  // DoseEstimator mass
-    INT64_C(19205030),  // DoseEstimator flow
-    INT64_C(968943270874),  // DoseEstimator t_done
+    INT64_C(96720053),  // DoseEstimator mass
+    INT64_C(19272785),  // DoseEstimator flow
+    INT64_C(965607137363),  // DoseEstimator t_done
     INT64_C(1),  // DoseEstimator health
     INT64_C(0),  // DoseEstimator update status
-    INT64_C(115865617),  // DoseEstimator mass
-    INT64_C(19281616),  // DoseEstimator flow
-    INT64_C(965208954538),  // DoseEstimator t_done
+    INT64_C(106132481),  // DoseEstimator mass
+    INT64_C(19111600),  // DoseEstimator flow
+    INT64_C(973529983388),  // DoseEstimator t_done
+    INT64_C(1),  // DoseEstimator health
+    INT64_C(0),  // DoseEstimator update status
+    INT64_C(115823361),  // DoseEstimator mass
+    INT64_C(19209442),  // DoseEstimator flow
+    INT64_C(968715937087),  // DoseEstimator t_done
     INT64_C(1),  // DoseEstimator health
     INT64_C(1),  // DoseEstimator jam_count
     INT64_C(65535),  // crc16_ccitt

@@ -29,15 +29,19 @@
 // test agreed with "flowing" (jam_window_s/2 to jam_window_s old; c at the gate's opening until
 // then), so the filter's learning during the detection latency cannot hide the stop.
 // While jammed the filter's flow model is "no flow" and c is restored to that lagged value, so
-// a blockage never teaches the filter that the model is wrong.
+// a blockage never teaches the filter that the model is wrong. Beside the CUSUM, a window GLR
+// (slope_change_test.hpp) fits the last jam_glr_window_s of gated samples against the expected
+// mass and declares the stop when the drop of flow is significant at the other half of the
+// false-alarm target: it reaches the signal-to-noise limit far closer than the CUSUM, whose
+// tracking filter adapts to the stop (docs/estimator.md).
 // Mass decreasing beyond the noise: the slope of an exponentially weighted least-squares fit
 // (time constant jam_window_s / 2, running sums, O(1)) below -5 sigma of that slope.
 //
-// Rules: no heap, no exceptions; fixed memory (Eigen fixed-size 3x3 and a few scalars), and
-// every update() is O(1) with no data-dependent loop: the detection and slope work is running
-// sums and one CUSUM step per sample, whatever the tick rate or jam_window_s. Stale or invalid
-// inputs are never fed into the state: flagged-invalid or NaN values are skipped, load-cell
-// spikes are gated by the innovation, the gravity in use is the median of the last three
+// Rules: no heap, no exceptions; fixed memory (Eigen fixed-size 3x3, the GLR's 24 bins and a
+// few scalars), and every update() has a fixed, data-independent cost: running sums, one
+// CUSUM step and two passes over the GLR's bins per sample, whatever the tick rate or window. Stale
+// or invalid inputs are never fed into the state: flagged-invalid or NaN values are skipped,
+// load-cell spikes are gated by the innovation, the gravity in use is the median of the last three
 // valid accelerometer readings (one spike never reaches the prior), and a sample whose time
 // is off the time base is rejected whole.
 //
@@ -73,6 +77,7 @@
 #include "dosekit/flight/flow_change_test.hpp"
 #include "dosekit/flight/flow_prior.hpp"
 #include "dosekit/flight/scalar.hpp"
+#include "dosekit/flight/slope_change_test.hpp"
 #include "dosekit/flight/status.hpp"
 #include "dosekit/flight/units.hpp"
 
@@ -165,6 +170,7 @@ struct DoseConfig {
   T resume_fraction = from_double<T>(0.5);          ///< resume test's reference, x expected flow
   T jam_flow_tolerance = from_double<T>(0.2);       ///< rho: flow deviation the test follows
   T jam_false_alarms_per_h = from_double<T>(1e-4);  ///< design false-alarm rate (per hour)
+  T jam_glr_window_s = from_double<T>(3);           ///< span of the slope-change test's fit (s)
   T spike_sigma = from_double<T>(6);                ///< innovation gate (sigmas)
   std::uint16_t spike_reseat_ticks = 10;            ///< consecutive rejects before re-seating m
   T stale_after_s = from_double<T>(0.1);            ///< no valid data this long = stale
@@ -242,7 +248,10 @@ class DoseEstimator {
   [[nodiscard]] bool slope_decreasing(T t_now) const noexcept;
   [[nodiscard]] T noise_at(T g, bool vibrating) const noexcept;
   [[nodiscard]] T accel_median(T a) noexcept;  // median of the last three valid readings
-  void feed_test(T t_s, T mass_kg, T p, bool gate_open) noexcept;
+  // gated: a sample the filter's spike gate let through (the GLR takes only those: one sample
+  // can move its z by at most spike_sigma / sqrt(<T,T>), where an unclipped 10 g spike would be
+  // an alarm on its own).
+  void feed_test(T t_s, T mass_kg, T p, bool gate_open, bool gated) noexcept;
 
   void reset_state() noexcept;
   [[nodiscard]] bool to_time_base(T t_s, T& t_internal_s) noexcept;  // false: sample rejected
@@ -285,8 +294,10 @@ class DoseEstimator {
   T m_pending_t{}, m_pending_mass{};
   DecaySums m_slope{};
   FlowChangeTest<T> m_test{};
+  SlopeChangeTest<T> m_glr{};  // the window GLR beside the CUSUM (slope_change_test.hpp)
   T m_threshold{};
   T m_t_test{};  // time of the last sample fed to the test
+  T m_t_glr{};   // time of the last sample fed to the GLR
   bool m_test_armed = false;
   T m_c_old{}, m_c_var_old{};  // c and its variance jam_window_s / 2 .. jam_window_s ago
   T m_c_new{}, m_c_var_new{}, m_t_c_new{};  // the newer snapshot and its time

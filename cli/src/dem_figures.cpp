@@ -193,6 +193,12 @@ FigureInfo fig11(const std::string& dir, bool quick, int threads) {
   c.vdw_cutoff_m = 0.01 * c.diameter_m;
   c.jam_window_s = t_switch + 0.25;  // do not stop on the lunar blockage: wait for 2 g
   c.t_max_s = t_switch + (quick ? 1.0 : 3.0);
+  // Frames every 25 ms (removed after use): the arch just before the switch, the bed at the end.
+  const std::string frames = dir + "/fig11_frames";
+  std::filesystem::remove_all(frames);
+  c.out_dir = frames;
+  const double dt = dem::step_limits(c).dt_auto_s;
+  c.vtk_every = std::max<std::int64_t>(1, std::llround(0.025 / dt));
   progress("figures: DEM fig11 (lunar, then 2 g, cohesion)");
   const dem::CaseResult r = dem::run_case(c, [&](double t, double m, std::size_t left) {
     char line[160];
@@ -216,6 +222,29 @@ FigureInfo fig11(const std::string& dir, bool quick, int threads) {
   }
   const std::string csv = dir + "/fig11.csv";
   write_csv(csv, "t_s,g_m_s2,mass_kg", rows);
+  // The last frame before the switch (the arch under lunar g) and the last one (what 2 g0 left).
+  std::string before, last;
+  double t_before = -1.0, t_last_frame = -1.0;
+  for (const auto& entry : std::filesystem::directory_iterator(frames + "/vtk")) {
+    const std::string name = entry.path().filename().string();  // grains_<step>.vtk
+    const double t = std::stod(name.substr(7, name.size() - 11)) * r.dt_s - r.settle_time_s;
+    if (t < t_switch && t > t_before) t_before = t, before = entry.path().string();
+    if (t > t_last_frame) t_last_frame = t, last = entry.path().string();
+  }
+  if (before.empty()) throw std::runtime_error("fig11: no frame before the switch");
+  const OutletArch arch = find_outlet_arch(read_vtk_frame(before), c.orifice_m, c.diameter_m);
+  std::vector<std::vector<double>> arch_rows;
+  for (const auto& q : arch.layer) arch_rows.push_back({q.x, q.y, q.z, q.r, q.speed});
+  const std::string arch_csv = dir + "/fig11_arch.csv";
+  write_csv(arch_csv, "x_m,y_m,z_m,r_m,speed_m_s", arch_rows);
+  // Where the grains left at the end sit: the second stage (0 < z < h_s), the first (h_s .. 2 h_s)
+  // or the box above.
+  std::size_t held[3] = {0, 0, 0};
+  for (const auto& q : read_vtk_frame(last)) {
+    if (q.z < -q.r) continue;
+    held[q.z < c.stage_height_m ? 0 : (q.z < 2.0 * c.stage_height_m ? 1 : 2)] += 1;
+  }
+  std::filesystem::remove_all(frames);
   char extra_cmd[128];
   std::snprintf(extra_cmd, sizeof extra_cmd,
                 "set key top left\nset arrow from %g, graph 0 to %g, graph 1 nohead dt 3", t_switch,
@@ -223,13 +252,19 @@ FigureInfo fig11(const std::string& dir, bool quick, int threads) {
   char label[96];
   std::snprintf(label, sizeof label, "DEM (dosekit), Bo = %g at lunar g, outlet %g d", kBondLunar,
                 kOrificeD);
+  char arch_label[240];
+  std::snprintf(arch_label, sizeof arch_label,
+                "\nset label 1 \"held at t = %.3f s: %zu grains over the outlet, centres %.2f-%.2f "
+                "mm above its plane\" at graph 0.03, graph 0.62",
+                t_before, arch.grains, arch.z_centre_m * 1e3, arch.z_top_m * 1e3);
+  std::string plot_extra = std::string(extra_cmd) + arch_label;
   render_plot({dir + "/fig11.png",
                "Fig. 11: mass discharged, lunar gravity then 2 g (cohesive)",
                "t after gate opening (s)",
                "discharged mass (kg)",
                false,
                false,
-               extra_cmd,
+               plot_extra,
                {{csv, 1, 3, label, "lines lw 2"}}});
   Json extra = Json::object();
   extra["t_switch_s"] = t_switch;
@@ -244,14 +279,81 @@ FigureInfo fig11(const std::string& dir, bool quick, int threads) {
   extra["mass_discharged_kg"] = r.mass_discharged_kg;
   extra["stop_reason"] = dem::to_string(r.stop_reason);
   extra["particles"] = r.particles;
+  Json a = Json::object();
+  a["t_s"] = t_before;
+  a["grains"] = arch.grains;
+  a["z_bottom_m"] = arch.z_bottom_m;
+  a["z_centre_min_m"] = arch.z_centre_m;
+  a["z_top_m"] = arch.z_top_m;
+  a["z_bottom_over_D"] = arch.z_bottom_m / c.orifice_m;
+  a["speed_max_m_s"] = arch.speed_max_m_s;
+  a["in"] = arch.z_top_m < c.stage_height_m ? "stage 2 (the outlet stage)" : "stage 1 or above";
+  extra["arch"] = a;
+  Json h = Json::object();
+  h["t_s"] = t_last_frame;
+  h["stage2"] = held[0];
+  h["stage1"] = held[1];
+  h["box"] = held[2];
+  extra["held_at_end"] = h;
   return {"fig11",
           "DEM discharge under lunar, then 2 g gravity (cohesion)",
           {dir + "/fig11.png"},
-          {csv, prof},
+          {csv, prof, arch_csv},
           extra};
 }
 
 }  // namespace
+
+std::vector<FrameGrain> read_vtk_frame(const std::string& path) {
+  std::ifstream in(path);
+  std::string word;
+  std::size_t n = 0;
+  std::vector<FrameGrain> g;
+  while (in >> word) {
+    if (word == "POINTS") {
+      in >> n >> word;
+      g.resize(n);
+      for (auto& q : g) in >> q.x >> q.y >> q.z;
+    } else if (word == "radius") {
+      in >> word >> word >> word;  // "double 1 LOOKUP_TABLE default"
+      in >> word;
+      for (auto& q : g) in >> q.r;
+    } else if (word == "velocity") {
+      in >> word;
+      for (auto& q : g) {
+        double vx = 0, vy = 0, vz = 0;
+        in >> vx >> vy >> vz;
+        q.speed = std::sqrt(vx * vx + vy * vy + vz * vz);
+      }
+    }
+  }
+  if (!in.eof() || g.empty()) throw std::runtime_error("cannot read the VTK frame " + path);
+  return g;
+}
+
+OutletArch find_outlet_arch(const std::vector<FrameGrain>& frame, double orifice_m,
+                            double d_mean_m) {
+  OutletArch a;
+  double z_min = 1e30;
+  for (const auto& q : frame) {
+    if (std::abs(q.x) < 0.5 * orifice_m && std::abs(q.y) < 0.5 * orifice_m && q.z > -q.r)
+      z_min = std::min(z_min, q.z);
+  }
+  if (z_min > 1e29) return a;
+  a.z_centre_m = z_min;
+  a.z_bottom_m = 1e30;
+  for (const auto& q : frame) {
+    if (std::abs(q.x) < 0.5 * orifice_m && std::abs(q.y) < 0.5 * orifice_m && q.z > -q.r &&
+        q.z < z_min + d_mean_m) {
+      a.layer.push_back(q);
+      a.z_bottom_m = std::min(a.z_bottom_m, q.z - q.r);
+      a.z_top_m = std::max(a.z_top_m, q.z);
+      a.speed_max_m_s = std::max(a.speed_max_m_s, q.speed);
+    }
+  }
+  a.grains = a.layer.size();
+  return a;
+}
 
 double dem_bulk_density(double grain_density_kg_m3, double porosity, bool* measured) {
   const bool ok = porosity > 0.0 && porosity < 1.0;

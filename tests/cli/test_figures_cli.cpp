@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "dosekit/cli/figures.hpp"
 #include "support/run_process.hpp"
 
 namespace fs = std::filesystem;
@@ -87,4 +88,50 @@ TEST(FiguresCli, BadOnlyIsRefusedBeforeAnythingRuns) {
   EXPECT_TRUE(p.out.empty());
   EXPECT_NE(p.err.find("--only: no figure named 'fig8'"), std::string::npos) << p.err;
   EXPECT_FALSE(fs::exists(dir));
+}
+
+// Fig. 11's arch: read back a frame in dem::write_vtk's format and find what holds the outlet.
+TEST(FiguresCli, TheOutletArchIsTheLowestStaticLayerOverTheOutlet) {
+  namespace fs = std::filesystem;
+  const fs::path vtk = fs::temp_directory_path() / "dosekit_fig11_arch_frame.vtk";
+  // Over a 5 mm outlet: a plug of 1 mm grains resting at the outlet plane (centres at 0.5 mm),
+  // a second layer at 1.3 mm, one grain higher up (2.6 mm); beside it two grains on the
+  // walls; one grain below the plane (already leaving) that is no part of it.
+  struct G {
+    double x, y, z, r, vz;
+  };
+  const std::vector<G> grains = {
+      {-1.5e-3, 0, 0.5e-3, 0.5e-3, 0},    {0, 0, 0.5e-3, 0.5e-3, 0},
+      {1.5e-3, 0, 0.52e-3, 0.5e-3, 1e-6}, {0, 1e-3, 1.3e-3, 0.5e-3, 0},
+      {0, 0, 2.6e-3, 0.5e-3, 0},          {4e-3, 0, 0.2e-3, 0.5e-3, 0},
+      {-4e-3, 3e-3, 0.6e-3, 0.5e-3, 0},   {1e-3, 1e-3, -1e-3, 0.5e-3, -0.3}};
+  {
+    std::ofstream f(vtk);
+    f << "# vtk DataFile Version 3.0\ndosekit dem grains\nASCII\nDATASET POLYDATA\nPOINTS "
+      << grains.size() << " double\n";
+    for (const G& g : grains) f << g.x << " " << g.y << " " << g.z << "\n";
+    f << "VERTICES " << grains.size() << " " << 2 * grains.size() << "\n";
+    for (std::size_t k = 0; k < grains.size(); ++k) f << "1 " << k << "\n";
+    f << "POINT_DATA " << grains.size() << "\nSCALARS radius double 1\nLOOKUP_TABLE default\n";
+    for (const G& g : grains) f << g.r << "\n";
+    f << "SCALARS id unsigned_int 1\nLOOKUP_TABLE default\n";
+    for (std::size_t k = 0; k < grains.size(); ++k) f << k << "\n";
+    f << "VECTORS velocity double\n";
+    for (const G& g : grains) f << "0 0 " << g.vz << "\n";
+  }
+  const auto frame = dosekit::cli::read_vtk_frame(vtk.string());
+  ASSERT_EQ(frame.size(), grains.size());
+  EXPECT_DOUBLE_EQ(frame[7].speed, 0.3);
+  const auto arch = dosekit::cli::find_outlet_arch(frame, 5e-3, 1e-3);
+  EXPECT_EQ(arch.grains, 4U);  // the plug's three and the layer above them, not 2.6 mm
+  EXPECT_DOUBLE_EQ(arch.z_centre_m, 0.5e-3);
+  EXPECT_DOUBLE_EQ(arch.z_top_m, 1.3e-3);
+  EXPECT_NEAR(arch.z_bottom_m, 0.0, 1e-15);
+  EXPECT_DOUBLE_EQ(arch.speed_max_m_s, 1e-6);
+  // Nothing over the outlet: no arch.
+  EXPECT_EQ(dosekit::cli::find_outlet_arch({{4e-3, 0, 0.5e-3, 0.5e-3, 0}}, 5e-3, 1e-3).grains, 0U);
+  // A file that is not a frame is an error naming it.
+  std::ofstream(vtk) << "not a frame\n";
+  EXPECT_THROW((void)dosekit::cli::read_vtk_frame(vtk.string()), std::runtime_error);
+  fs::remove(vtk);
 }
